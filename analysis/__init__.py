@@ -1,0 +1,1 @@
+"""The batch that regenerates the paper: parameter profiles, the papermill driver, benchmarks."""

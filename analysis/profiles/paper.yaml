@@ -1,0 +1,11 @@
+description: The paper's settings; `make reproduce` executes every run of this profile.
+defaults:
+  seed: 0
+runs:
+  - name: strategy_clustering
+    notebook: strategy_clustering.ipynb
+    parameters:
+      dataset: synthetic
+      n_per_strategy: 60
+      n_strategies: 3
+      k_max: 8

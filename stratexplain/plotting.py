@@ -1,0 +1,86 @@
+"""Figures of the strategy clustering: the silhouette curve and the t-SNE scatter."""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.lines import Line2D
+
+from stratexplain.clustering import StrategyClusters
+from stratexplain.style import strategy_color
+
+__all__ = ["plot_silhouette", "plot_strategy_scatter"]
+
+_TRUE_MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*")
+
+
+def plot_silhouette(clusters: StrategyClusters, ax: Axes | None = None) -> Axes:
+    """Mean silhouette score against the number of strategy clusters, the chosen k marked."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(4, 3))
+    table = clusters.silhouette
+    ax.plot(table["k"], table["silhouette"], "-o", color="#333333", label="mean silhouette")
+    best = table[table["selected"]]
+    ax.plot(
+        best["k"], best["silhouette"], "o", ms=12, mfc="none", mec=strategy_color(1), mew=2,
+        label=f"selected k = {clusters.k}",
+    )  # fmt: skip
+    ax.set_xlabel("number of strategy clusters k")
+    ax.set_ylabel("mean silhouette score")
+    ax.set_xticks(table["k"])
+    ax.legend(frameon=False)
+    return ax
+
+
+def plot_strategy_scatter(
+    embedding: np.ndarray,
+    clusters: StrategyClusters,
+    true_labels: np.ndarray | None = None,
+    ax: Axes | None = None,
+    strategy_names: list[str] | None = None,
+) -> Axes:
+    """The 2-D embedding of the latent strategies, one colour per strategy cluster.
+
+    Parameters
+    ----------
+    embedding : array of shape (l, 2)
+        For example from :func:`stratexplain.clustering.embed_tsne`.
+    clusters : StrategyClusters
+        Colours come from ``clusters.labels``; representatives are drawn as black-edged stars.
+    true_labels : array of shape (l,), optional
+        True strategies, drawn as marker shapes (to see whether clusters match them).
+    strategy_names : list of str, optional
+        Legend names of the clusters (default "strategy 1", ...).
+    """
+    embedding = np.asarray(embedding, dtype=float)
+    if embedding.shape != (len(clusters.labels), 2):
+        raise ValueError(
+            f"embedding: got shape {embedding.shape}; expected ({len(clusters.labels)}, 2)"
+        )
+    if ax is None:
+        _, ax = plt.subplots(figsize=(4.5, 4))
+    names = strategy_names or [f"strategy {c + 1}" for c in range(clusters.k)]
+    handles = []
+    for c in range(clusters.k):
+        members = clusters.labels == c
+        if true_labels is None:
+            ax.scatter(*embedding[members].T, s=14, color=strategy_color(c), alpha=0.75, lw=0)
+        else:
+            for t in np.unique(true_labels[members]):
+                sel = members & (true_labels == t)
+                marker = _TRUE_MARKERS[int(t) % len(_TRUE_MARKERS)]
+                ax.scatter(*embedding[sel].T, s=14, color=strategy_color(c), alpha=0.75, lw=0, marker=marker)
+        handles.append(Line2D([], [], ls="", marker="o", color=strategy_color(c), label=names[c]))
+    rep = embedding[clusters.representatives]
+    ax.scatter(*rep.T, s=160, marker="*", c=[strategy_color(c) for c in range(clusters.k)], edgecolors="black", linewidths=1.0, zorder=3)
+    handles.append(Line2D([], [], ls="", marker="*", ms=11, mfc="white", mec="black", label="representative"))
+    if true_labels is not None:
+        for t in np.unique(true_labels):
+            handles.append(
+                Line2D([], [], ls="", marker=_TRUE_MARKERS[int(t) % len(_TRUE_MARKERS)], color="#555555", label=f"true strategy {int(t) + 1}")
+            )
+    ax.set_xlabel("t-SNE 1")
+    ax.set_ylabel("t-SNE 2")
+    ax.legend(handles=handles, frameon=False, fontsize=8, loc="best")
+    return ax

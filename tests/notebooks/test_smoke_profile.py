@@ -1,0 +1,40 @@
+"""Every run of the smoke profile executes under papermill and records metrics."""
+
+from __future__ import annotations
+
+import json
+
+import nbformat
+import pytest
+
+from analysis.run import NOTEBOOKS, load_profile
+from tests.conftest import smoke_run_names
+
+pytestmark = pytest.mark.notebook
+
+
+@pytest.mark.parametrize("run_name", smoke_run_names())
+def test_smoke_run_succeeds_and_writes_metrics(smoke, run_name):
+    metrics = smoke.metrics(run_name)
+    assert metrics, f"{run_name} recorded no metrics"
+    assert (smoke.output_dir / f"{run_name}.ipynb").is_file()
+    json.dumps(metrics)
+
+
+def test_every_notebook_is_in_both_profiles():
+    notebooks = {p.name for p in NOTEBOOKS.glob("*.ipynb")}
+    for profile in ("smoke", "paper"):
+        _, runs = load_profile(profile)
+        assert notebooks == {r.notebook.name for r in runs}, profile
+
+
+@pytest.mark.parametrize("path", sorted(NOTEBOOKS.glob("*.ipynb")), ids=lambda p: p.name)
+def test_notebook_is_committed_clean_with_a_parameters_cell(path):
+    nb = nbformat.read(path, as_version=4)
+    assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code"), "outputs committed"
+    tagged = [c for c in nb.cells if "parameters" in c.get("metadata", {}).get("tags", [])]
+    assert len(tagged) == 1, "exactly one cell tagged 'parameters'"
+    source = tagged[0].source
+    for name in ("output_dir", "run_name", "profile", "seed"):
+        assert f"{name} =" in source, f"parameters cell lacks {name}"
+    assert nb.metadata["kernelspec"]["name"] == "python3"
