@@ -79,15 +79,21 @@ def load_profile(name: str) -> tuple[dict[str, Any], list[Run]]:
             raise ValueError(f"profile {name!r}: runs[{i}] must be a mapping with a 'notebook'")
         notebook = NOTEBOOKS / entry["notebook"]
         if not notebook.is_file():
-            raise ValueError(f"profile {name!r}: runs[{i}].notebook {entry['notebook']!r} is not under notebooks/")
+            raise ValueError(
+                f"profile {name!r}: runs[{i}].notebook {entry['notebook']!r} is not under notebooks/"
+            )
         run_name = entry.get("name", notebook.stem)
         if run_name in seen:
-            raise ValueError(f"profile {name!r}: run name {run_name!r} appears twice; names must be unique")
+            raise ValueError(
+                f"profile {name!r}: run name {run_name!r} appears twice; names must be unique"
+            )
         seen.add(run_name)
         params = {**defaults, **(entry.get("parameters") or {})}
         clash = [k for k in RESERVED if k in params]
         if clash:
-            raise ValueError(f"profile {name!r}: runs[{i}] sets {clash}, which the driver sets itself")
+            raise ValueError(
+                f"profile {name!r}: runs[{i}] sets {clash}, which the driver sets itself"
+            )
         runs.append(Run(run_name, notebook, params))
     return raw, runs
 
@@ -215,10 +221,24 @@ def _print_summary(outcomes: Sequence[Outcome], output_dir: Path) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m analysis.run", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        prog="python -m analysis.run", description=__doc__.splitlines()[0]
+    )
     parser.add_argument("--profile", default="paper", help=f"one of {available_profiles()}")
-    parser.add_argument("--only", action="append", metavar="NOTEBOOK", help="run only this notebook or run name (repeatable)")
-    parser.add_argument("-p", "--parameter", action="append", default=[], metavar="KEY=VALUE", help="override a parameter of every selected notebook that declares it")
+    parser.add_argument(
+        "--only",
+        action="append",
+        metavar="NOTEBOOK",
+        help="run only this notebook or run name (repeatable)",
+    )
+    parser.add_argument(
+        "-p",
+        "--parameter",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a parameter of every selected notebook that declares it",
+    )
     parser.add_argument("--output-dir", type=Path, help="default: analysis/output/<profile>")
     parser.add_argument("--list", action="store_true", help="list the profile's runs and exit")
     args = parser.parse_args(argv)
@@ -236,7 +256,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     _print_summary(outcomes, output_dir)
     failures = [o.run.name for o in outcomes if not o.ok]
     if failures:
-        print(f"\n{len(failures)} of {len(outcomes)} notebook(s) failed: {', '.join(failures)}", file=sys.stderr)
+        print(
+            f"\n{len(failures)} of {len(outcomes)} notebook(s) failed: {', '.join(failures)}",
+            file=sys.stderr,
+        )
         return 1
     return 0
 

@@ -73,6 +73,13 @@ class StrategyClusters:
             raise ValueError(f"cluster: got {cluster}; expected an index in [0, {self.k})")
         return np.flatnonzero(self.labels == cluster)
 
+    def silhouette_scores(self) -> dict[int, float]:
+        """Mean silhouette score of every k tried, ``{k: score}``."""
+        return {
+            int(k): float(s)
+            for k, s in zip(self.silhouette["k"], self.silhouette["silhouette"], strict=True)
+        }
+
     def to_frame(self) -> pd.DataFrame:
         """One row per strategy cluster: size, representative, mean silhouette of its members."""
         return pd.DataFrame(
@@ -240,12 +247,16 @@ def cluster_strategies(
             continue
         samples = silhouette_samples(x, model.labels_)
         fits[value] = (model, samples)
-        rows.append({"k": value, "silhouette": float(samples.mean()), "inertia": float(model.inertia_)})
+        rows.append(
+            {"k": value, "silhouette": float(samples.mean()), "inertia": float(model.inertia_)}
+        )
     table = pd.DataFrame(rows)
     if k is None:
         valid = table.dropna(subset=["silhouette"])
         if valid.empty:
-            raise ValueError("latents: every k tried left empty clusters; expected distinct latent vectors")
+            raise ValueError(
+                "latents: every k tried left empty clusters; expected distinct latent vectors"
+            )
         k = int(valid.loc[valid["silhouette"].idxmax(), "k"])
     if k not in fits:
         raise ValueError(f"k: got k = {k}, which leaves empty clusters; expected fewer clusters")

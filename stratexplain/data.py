@@ -20,7 +20,13 @@ import pandas as pd
 
 from stratexplain._io import atomic_path
 
-__all__ = ["TrajectoryDataset", "load_dataset", "resample_trajectory", "resampled_latents", "synthetic_dataset"]
+__all__ = [
+    "TrajectoryDataset",
+    "load_dataset",
+    "resample_trajectory",
+    "resampled_latents",
+    "synthetic_dataset",
+]
 
 _FORMAT_VERSION = 1
 
@@ -131,7 +137,9 @@ class TrajectoryDataset:
         if latents.ndim == 1:
             latents = latents[None, :]
         if latents.ndim != 2 or latents.shape[1] == 0:
-            raise _fail("latents", f"an array of shape {latents.shape}", f"shape ({n_traj}, q), q >= 1")
+            raise _fail(
+                "latents", f"an array of shape {latents.shape}", f"shape ({n_traj}, q), q >= 1"
+            )
         if latents.shape[0] != n_traj:
             raise _fail(
                 "latents",
@@ -182,7 +190,9 @@ class TrajectoryDataset:
         try:
             json.dumps(metadata)
         except TypeError as err:
-            raise _fail("metadata", f"a value that is not JSON-serialisable ({err})", "JSON data") from None
+            raise _fail(
+                "metadata", f"a value that is not JSON-serialisable ({err})", "JSON data"
+            ) from None
         set_(self, "metadata", metadata)
 
     # ------------------------------------------------------------------ views
@@ -227,7 +237,9 @@ class TrajectoryDataset:
         if idx.size == 0:
             raise _fail("indices", "an empty selection", "at least one trajectory")
         if idx.min() < -len(self) or idx.max() >= len(self):
-            raise _fail("indices", f"values in [{idx.min()}, {idx.max()}]", f"indices below {len(self)}")
+            raise _fail(
+                "indices", f"values in [{idx.min()}, {idx.max()}]", f"indices below {len(self)}"
+            )
         return TrajectoryDataset(
             trajectories=[self.trajectories[i] for i in idx],
             latents=self.latents[idx],
@@ -313,16 +325,22 @@ class TrajectoryDataset:
         """Load a dataset written by :meth:`save` (validated like a new one)."""
         path = Path(path)
         if not path.is_file():
-            raise _fail("path", repr(str(path)), "an existing .npz file written by TrajectoryDataset.save")
+            raise _fail(
+                "path", repr(str(path)), "an existing .npz file written by TrajectoryDataset.save"
+            )
         with np.load(path, allow_pickle=False) as archive:
             missing = {"header", "states", "lengths", "latents"} - set(archive.files)
             if missing:
-                raise _fail("path", f"a file without {sorted(missing)}", "a TrajectoryDataset .npz file")
+                raise _fail(
+                    "path", f"a file without {sorted(missing)}", "a TrajectoryDataset .npz file"
+                )
             header = json.loads(str(archive["header"]))
             lengths = archive["lengths"].astype(int)
             states = archive["states"]
             if lengths.sum() != len(states):
-                raise _fail("lengths", f"a total of {lengths.sum()} steps", f"{len(states)} stored states")
+                raise _fail(
+                    "lengths", f"a total of {lengths.sum()} steps", f"{len(states)} stored states"
+                )
             splits = np.split(states, np.cumsum(lengths)[:-1])
             return cls(
                 trajectories=splits,
@@ -369,7 +387,11 @@ class TrajectoryDataset:
         required = ["trajectory", "t", "agent"]
         missing = [c for c in required if c not in frame.columns]
         if missing:
-            raise _fail("columns", f"a table without {missing}", f"the columns {required} and state features")
+            raise _fail(
+                "columns",
+                f"a table without {missing}",
+                f"the columns {required} and state features",
+            )
         if len(frame) == 0:
             raise _fail("frame", "an empty table", "at least one row")
         present = list(dict.fromkeys(frame["agent"].astype(str)))
@@ -381,11 +403,19 @@ class TrajectoryDataset:
             raise _fail("agent", f"unknown agent(s) {unknown}", f"one of {agents}")
         if features is None:
             skip = set(required) | {label_column}
-            features = [c for c in frame.columns if c not in skip and pd.api.types.is_numeric_dtype(frame[c])]
+            features = [
+                c
+                for c in frame.columns
+                if c not in skip and pd.api.types.is_numeric_dtype(frame[c])
+            ]
         features = list(features)
         absent = [c for c in features if c not in frame.columns]
         if absent:
-            raise _fail("features", f"columns {absent} that the table lacks", f"columns of {list(frame.columns)}")
+            raise _fail(
+                "features",
+                f"columns {absent} that the table lacks",
+                f"columns of {list(frame.columns)}",
+            )
         if not features:
             raise _fail("features", "no state feature columns", "at least one numeric state column")
         for c in features:
@@ -393,17 +423,22 @@ class TrajectoryDataset:
                 raise _fail(f"column {c!r}", f"dtype {frame[c].dtype}", "numeric state values")
 
         frame = frame.assign(agent=frame["agent"].astype(str))
-        wide = frame.pivot_table(index=["trajectory", "t"], columns="agent", values=features, aggfunc="first", dropna=False)
         duplicated = frame.duplicated(["trajectory", "t", "agent"])
         if duplicated.any():
             row = frame[duplicated].iloc[0]
             raise _fail(
-                "rows", f"a repeated (trajectory, t, agent) = ({row.trajectory}, {row.t}, {row.agent})",
+                "rows",
+                f"a repeated (trajectory, t, agent) = ({row.trajectory}, {row.t}, {row.agent})",
                 "one row per trajectory, time step and agent",
             )
+        steps = frame[["trajectory", "t"]].drop_duplicates().sort_values(["trajectory", "t"])
+        wide = steps.set_index(["trajectory", "t"])
+        for agent in agents:
+            block = frame.loc[frame["agent"] == agent, ["trajectory", "t", *features]]
+            block = block.set_index(["trajectory", "t"]).add_prefix(f"{agent}.")
+            wide = wide.join(block, how="left")
         state_columns = [f"{a}.{f}" for a in agents for f in features]
-        wide = wide.reindex(columns=pd.MultiIndex.from_tuples([(f, a) for a in agents for f in features]))
-        values = wide.to_numpy(dtype=float)
+        values = wide[state_columns].to_numpy(dtype=float)
         if np.isnan(values).any():
             t_idx, c_idx = np.argwhere(np.isnan(values))[0]
             traj, t = wide.index[t_idx]
@@ -418,10 +453,16 @@ class TrajectoryDataset:
         labels = None
         if label_column is not None:
             if label_column not in frame.columns:
-                raise _fail("label_column", repr(label_column), f"a column of {list(frame.columns)}")
+                raise _fail(
+                    "label_column", repr(label_column), f"a column of {list(frame.columns)}"
+                )
             per_traj = frame.groupby("trajectory")[label_column].nunique()
             if (per_traj > 1).any():
-                raise _fail(label_column, f"several labels in trajectory {per_traj.idxmax()}", "one label per trajectory")
+                raise _fail(
+                    label_column,
+                    f"several labels in trajectory {per_traj.idxmax()}",
+                    "one label per trajectory",
+                )
             labels = frame.groupby("trajectory")[label_column].first().reindex(order).to_numpy()
         if isinstance(latents, str):
             if latents != "resample":
@@ -457,7 +498,7 @@ def _jsonable(value: Any) -> Any:
 
 def _feature_name(column: str, agent: str) -> str:
     prefix = f"{agent}."
-    return column[len(prefix):] if column.startswith(prefix) else column
+    return column[len(prefix) :] if column.startswith(prefix) else column
 
 
 def _columns_by_prefix(agents: Sequence[str], columns: Sequence[str]) -> dict[str, tuple[int, ...]]:
@@ -597,7 +638,9 @@ def synthetic_dataset(
     )
 
 
-def load_dataset(source: str | os.PathLike, seed: int = 0, **synthetic_options: Any) -> TrajectoryDataset:
+def load_dataset(
+    source: str | os.PathLike, seed: int = 0, **synthetic_options: Any
+) -> TrajectoryDataset:
     """Load a dataset by name or path: ``"synthetic"``, a ``.npz`` file or a long-format ``.csv``.
 
     Parameters
@@ -614,4 +657,6 @@ def load_dataset(source: str | os.PathLike, seed: int = 0, **synthetic_options: 
         return TrajectoryDataset.load(path)
     if path.suffix == ".csv":
         return TrajectoryDataset.from_long_csv(path)
-    raise _fail("source", repr(str(source)), "'synthetic', a .npz dataset file or a long-format .csv file")
+    raise _fail(
+        "source", repr(str(source)), "'synthetic', a .npz dataset file or a long-format .csv file"
+    )

@@ -97,13 +97,17 @@ class Outputs:
             paths.append(target)
         return paths[0]
 
-    def table(self, frame: pd.DataFrame, name: str, markdown: bool = True, index: bool = False) -> Path:
+    def table(
+        self, frame: pd.DataFrame, name: str, markdown: bool = True, index: bool = False
+    ) -> Path:
         """Save a table as CSV (and Markdown); returns the CSV path."""
         target = self.path("tables", name, ".csv")
         with atomic_path(target) as tmp:
             frame.to_csv(tmp, index=index)
         if markdown:
-            atomic_write_text(self.path("tables", name, ".md"), _markdown(frame, index=index) + "\n")
+            atomic_write_text(
+                self.path("tables", name, ".md"), _markdown(frame, index=index) + "\n"
+            )
         return target
 
     def media_path(self, name: str, suffix: str) -> Path:
@@ -139,5 +143,7 @@ def read_metrics(output_dir: str | os.PathLike, run_name: str) -> dict[str, Any]
     """Read the metrics JSON a run wrote under ``output_dir``."""
     path = Path(output_dir) / "metrics" / f"{run_name}.json"
     if not path.is_file():
-        raise FileNotFoundError(f"run_name: no metrics for {run_name!r} under {output_dir} ({path.name} missing)")
+        raise FileNotFoundError(
+            f"run_name: no metrics for {run_name!r} under {output_dir} ({path.name} missing)"
+        )
     return json.loads(path.read_text(encoding="utf-8"))

@@ -70,15 +70,39 @@ def plot_strategy_scatter(
             for t in np.unique(true_labels[members]):
                 sel = members & (true_labels == t)
                 marker = _TRUE_MARKERS[int(t) % len(_TRUE_MARKERS)]
-                ax.scatter(*embedding[sel].T, s=14, color=strategy_color(c), alpha=0.75, lw=0, marker=marker)
+                ax.scatter(
+                    *embedding[sel].T,
+                    s=14,
+                    color=strategy_color(c),
+                    alpha=0.75,
+                    lw=0,
+                    marker=marker,
+                )
         handles.append(Line2D([], [], ls="", marker="o", color=strategy_color(c), label=names[c]))
     rep = embedding[clusters.representatives]
-    ax.scatter(*rep.T, s=160, marker="*", c=[strategy_color(c) for c in range(clusters.k)], edgecolors="black", linewidths=1.0, zorder=3)
-    handles.append(Line2D([], [], ls="", marker="*", ms=11, mfc="white", mec="black", label="representative"))
+    ax.scatter(
+        *rep.T,
+        s=160,
+        marker="*",
+        c=[strategy_color(c) for c in range(clusters.k)],
+        edgecolors="black",
+        linewidths=1.0,
+        zorder=3,
+    )
+    handles.append(
+        Line2D([], [], ls="", marker="*", ms=11, mfc="white", mec="black", label="representative")
+    )
     if true_labels is not None:
         for t in np.unique(true_labels):
             handles.append(
-                Line2D([], [], ls="", marker=_TRUE_MARKERS[int(t) % len(_TRUE_MARKERS)], color="#555555", label=f"true strategy {int(t) + 1}")
+                Line2D(
+                    [],
+                    [],
+                    ls="",
+                    marker=_TRUE_MARKERS[int(t) % len(_TRUE_MARKERS)],
+                    color="#555555",
+                    label=f"true strategy {int(t) + 1}",
+                )
             )
     ax.set_xlabel("t-SNE 1")
     ax.set_ylabel("t-SNE 2")

@@ -42,7 +42,12 @@ AGENT_COLORS: dict[str, str] = {
     "3": "#2ca02c",
 }
 
-CONDITION_ORDER: tuple[str, ...] = ("landmark_images", "landmark_videos", "videos", "no_explanation")
+CONDITION_ORDER: tuple[str, ...] = (
+    "landmark_images",
+    "landmark_videos",
+    "videos",
+    "no_explanation",
+)
 CONDITION_LABELS: dict[str, str] = {
     "landmark_images": "Landmarks",
     "landmark_videos": "Landmark videos",

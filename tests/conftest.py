@@ -19,7 +19,9 @@ class SmokeRuns:
 
     def outcome(self, run_name: str) -> Outcome:
         if run_name not in self._outcomes:
-            (result,) = run_profile("smoke", only=[run_name], output_dir=self.output_dir, progress=False)
+            (result,) = run_profile(
+                "smoke", only=[run_name], output_dir=self.output_dir, progress=False
+            )
             self._outcomes[run_name] = result
         return self._outcomes[run_name]
 

@@ -1,0 +1,150 @@
+"""Strategy clustering: silhouette sweep, k-means, representatives, t-SNE."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pytest
+from sklearn.datasets import make_blobs
+from sklearn.metrics import adjusted_rand_score, silhouette_score
+
+from stratexplain.clustering import cluster_strategies, embed_tsne, prepare_latents
+from stratexplain.data import synthetic_dataset
+from stratexplain.plotting import plot_silhouette, plot_strategy_scatter
+
+
+@pytest.fixture(scope="module")
+def blobs():
+    x, y = make_blobs(n_samples=120, centers=4, n_features=6, cluster_std=0.6, random_state=7)
+    return x, y
+
+
+def test_recovers_known_k_on_blobs(blobs):
+    x, y = blobs
+    result = cluster_strategies(x, seed=0)
+    assert result.k == 4
+    assert adjusted_rand_score(y, result.labels) == pytest.approx(1.0)
+    assert result.silhouette["k"].tolist() == list(range(2, 9))
+    assert result.silhouette["selected"].sum() == 1
+
+
+@pytest.mark.parametrize("n_strategies", [2, 3, 5])
+def test_recovers_known_k_on_synthetic_trajectories(n_strategies):
+    ds = synthetic_dataset(n_per_strategy=15, n_strategies=n_strategies, seed=1)
+    result = cluster_strategies(ds, seed=0)
+    assert result.k == n_strategies
+    assert adjusted_rand_score(ds.labels, result.labels) > 0.95
+
+
+def test_silhouette_scores_agree_with_scikit_learn(blobs):
+    x, _ = blobs
+    result = cluster_strategies(x, seed=3, standardize=True, pca=3)
+    features, _, _ = prepare_latents(x, standardize=True, pca=3, seed=3)
+    np.testing.assert_allclose(result.features, features)
+    from sklearn.cluster import KMeans
+
+    for row in result.silhouette.itertuples():
+        labels = KMeans(n_clusters=row.k, n_init=10, random_state=3).fit_predict(features)
+        assert row.silhouette == pytest.approx(silhouette_score(features, labels), abs=1e-12)
+    chosen = result.silhouette.loc[result.silhouette["selected"], "silhouette"].item()
+    assert chosen == pytest.approx(silhouette_score(features, result.labels))
+    assert chosen == result.silhouette["silhouette"].max()
+    assert result.sample_silhouette.mean() == pytest.approx(chosen)
+
+
+def test_same_seed_same_labels(blobs):
+    x, _ = blobs
+    noisy = x + np.random.default_rng(0).normal(0, 2.0, x.shape)
+    a = cluster_strategies(noisy, seed=11)
+    b = cluster_strategies(noisy, seed=11)
+    np.testing.assert_array_equal(a.labels, b.labels)
+    np.testing.assert_array_equal(a.centers, b.centers)
+    np.testing.assert_array_equal(embed_tsne(noisy, seed=2), embed_tsne(noisy, seed=2))
+
+
+def test_labels_numbered_by_first_appearance_and_representatives_are_nearest(blobs):
+    x, _ = blobs
+    result = cluster_strategies(x, k=4, seed=0)
+    firsts = [np.flatnonzero(result.labels == c)[0] for c in range(result.k)]
+    assert firsts == sorted(firsts)
+    for c, rep in enumerate(result.representatives):
+        members = result.members(c)
+        assert rep in members
+        dist = np.linalg.norm(x[members] - result.centers[c], axis=1)
+        assert rep == members[np.argmin(dist)]
+        # Without transforms the centre is the members' mean.
+        np.testing.assert_allclose(result.centers[c], x[members].mean(axis=0), atol=1e-8)
+    frame = result.to_frame()
+    assert frame["size"].sum() == len(x)
+
+
+def test_centers_map_back_through_standardisation(blobs):
+    x, _ = blobs
+    result = cluster_strategies(x * [1, 10, 100, 1, 1, 1], k=4, standardize=True)
+    for c in range(result.k):
+        members = result.members(c)
+        np.testing.assert_allclose(
+            result.centers[c], (x * [1, 10, 100, 1, 1, 1])[members].mean(0), rtol=1e-6
+        )
+
+
+def test_fixed_k_is_added_to_the_sweep(blobs):
+    x, _ = blobs
+    result = cluster_strategies(x, k=9, k_range=range(2, 5))
+    assert result.k == 9
+    assert result.silhouette["k"].tolist() == [2, 3, 4, 9]
+    assert result.silhouette.set_index("k").loc[9, "selected"]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"k": 10}, r"k: got k = 10; expected 2 <= k <= 9"),
+        ({"k": 1}, r"k: got k = 1"),
+        ({"k": 2.5}, r"k: got 2.5"),
+        ({"k_range": []}, r"k_range: got an empty range"),
+        ({"k_range": range(2, 12)}, r"k_range: got k = 10"),
+        ({"k_range": [1, 2]}, r"k_range: got k = 1"),
+        ({"pca": 0}, r"pca: got 0"),
+        ({"pca": 1.5}, r"pca: got 1.5"),
+        ({"n_init": 0}, r"n_init: got 0"),
+    ],
+)
+def test_clear_errors(kwargs, message):
+    x = np.random.default_rng(0).normal(size=(10, 3))
+    with pytest.raises(ValueError, match=message):
+        cluster_strategies(x, **kwargs)
+
+
+def test_too_few_trajectories_and_bad_shapes():
+    with pytest.raises(ValueError, match="latents: got 2 trajectories; expected at least 3"):
+        cluster_strategies(np.zeros((2, 3)))
+    with pytest.raises(ValueError, match="latents: got an array of shape"):
+        cluster_strategies(np.zeros(5))
+    with pytest.raises(ValueError, match="non-finite"):
+        cluster_strategies(np.array([[0.0, np.nan]] * 5))
+
+
+def test_duplicate_latents_do_not_crash():
+    x = np.repeat(np.array([[0.0, 0.0], [5.0, 5.0]]), 5, axis=0)
+    result = cluster_strategies(x, k_range=range(2, 5))
+    assert result.k == 2
+    assert result.silhouette["silhouette"].isna().sum() >= 1
+
+
+def test_tsne_small_dataset_and_plots(blobs):
+    x, y = blobs
+    emb = embed_tsne(x[:8], seed=0)
+    assert emb.shape == (8, 2)
+    result = cluster_strategies(x, seed=0)
+    fig, axes = plt.subplots(1, 2)
+    plot_silhouette(result, ax=axes[0])
+    plot_strategy_scatter(embed_tsne(x, seed=0), result, true_labels=y, ax=axes[1])
+    assert axes[0].get_xlabel() and axes[1].get_legend() is not None
+    with pytest.raises(ValueError, match="embedding"):
+        plot_strategy_scatter(emb, result)
+    plt.close(fig)
