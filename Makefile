@@ -1,5 +1,5 @@
 # stratexplain: `make reproduce` regenerates the paper's outputs, `make test` runs the test suite.
-PYTHON ?= python3.11
+PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
