@@ -238,13 +238,14 @@ def cluster_strategies(
     ks = sorted(set(int(v) for v in ks))
 
     x, scaler, pca_model = prepare_latents(x_raw, standardize=standardize, pca=pca, seed=seed)
+    n_distinct = len(np.unique(x, axis=0))
     rows, fits = [], {}
     for value in ks:
-        model = KMeans(n_clusters=value, n_init=n_init, random_state=seed).fit(x)
-        if len(np.unique(model.labels_)) < value:
-            # Fewer distinct points than clusters: silhouette undefined for the empty clusters.
-            rows.append({"k": value, "silhouette": np.nan, "inertia": float(model.inertia_)})
+        if value > n_distinct:
+            # Fewer distinct vectors than clusters: some clusters would be empty.
+            rows.append({"k": value, "silhouette": np.nan, "inertia": np.nan})
             continue
+        model = KMeans(n_clusters=value, n_init=n_init, random_state=seed).fit(x)
         samples = silhouette_samples(x, model.labels_)
         fits[value] = (model, samples)
         rows.append(

@@ -36,6 +36,8 @@ _STRATEGY_PALETTE = (
 
 AGENT_COLORS: dict[str, str] = {
     "H": "#1f77b4",
+    "A": "#1f77b4",
+    "B": "#d62728",
     "R": "#d62728",
     "1": "#1f77b4",
     "2": "#d62728",

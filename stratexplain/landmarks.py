@@ -1,0 +1,284 @@
+"""Strategy-conditioned landmark states (paper Sec. IV-B, Definition 1).
+
+A strategy landmark is a state, or a cluster of states, that every trajectory of a strategy cluster
+passes through. Following the paper, the states of a strategy's trajectories are discretised with
+the task's discretisation and clustered into ``k_i`` state clusters; the state clusters that the
+strategy's trajectories pass through (all of them, or a fraction ``min_coverage`` to tolerate noisy
+demonstrations) are its landmarks, ordered by the normalised time at which they are visited.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+from sklearn.cluster import KMeans
+
+from stratexplain.clustering import StrategyClusters
+from stratexplain.data import TrajectoryDataset
+
+__all__ = ["Landmark", "StrategyLandmarks", "find_landmarks"]
+
+Discretize = Callable[[np.ndarray], np.ndarray]
+
+
+@dataclass(frozen=True, eq=False)
+class Landmark:
+    """One landmark of one strategy.
+
+    Attributes
+    ----------
+    strategy : int
+        The strategy cluster it belongs to.
+    order : int
+        Its place in the strategy's sequence of landmarks (1-based, by mean normalised time).
+    coverage : float
+        Fraction of the strategy's trajectories that visit it.
+    time : float
+        Mean normalised time in [0, 1] of the visits (each visiting trajectory weighs the same).
+    state : ndarray of shape (n,)
+        The representative real state: the medoid of the state cluster.
+    feature : ndarray of shape (d,)
+        The medoid's discretised features.
+    trajectory : int
+        Index (in the dataset) of the trajectory the medoid comes from.
+    step : int
+        Time step of the medoid in that trajectory.
+    n_states : int
+        Number of discretised states in the state cluster.
+    """
+
+    strategy: int
+    order: int
+    coverage: float
+    time: float
+    state: np.ndarray
+    feature: np.ndarray
+    trajectory: int
+    step: int
+    n_states: int
+
+
+@dataclass(frozen=True, eq=False)
+class StrategyLandmarks:
+    """The landmarks of every strategy cluster.
+
+    Attributes
+    ----------
+    landmarks : tuple of Landmark
+        All landmarks, by strategy and then order.
+    candidates : DataFrame
+        Every state cluster considered (kept or not): strategy, coverage, time, n_states, kept.
+    min_coverage : float
+        The coverage threshold used.
+    n_state_clusters : int
+        The number of state clusters ``k_i`` asked for per strategy.
+    """
+
+    landmarks: tuple[Landmark, ...]
+    candidates: pd.DataFrame
+    min_coverage: float
+    n_state_clusters: int
+
+    @property
+    def strategies(self) -> list[int]:
+        """The strategy clusters, in order."""
+        return sorted(set(self.candidates["strategy"]))
+
+    def for_strategy(self, strategy: int) -> list[Landmark]:
+        """The landmarks of one strategy, in temporal order."""
+        if strategy not in self.strategies:
+            raise ValueError(f"strategy: got {strategy}; expected one of {self.strategies}")
+        return [lm for lm in self.landmarks if lm.strategy == strategy]
+
+    def states(self, strategy: int) -> np.ndarray:
+        """The representative states of one strategy's landmarks, shape (n_landmarks, n)."""
+        chosen = self.for_strategy(strategy)
+        if not chosen:
+            return np.empty((0, 0))
+        return np.stack([lm.state for lm in chosen])
+
+    def to_frame(self) -> pd.DataFrame:
+        """One row per landmark: strategy, order, coverage, time, source trajectory and step, state."""
+        return pd.DataFrame(
+            [
+                {
+                    "strategy": lm.strategy,
+                    "order": lm.order,
+                    "coverage": lm.coverage,
+                    "time": lm.time,
+                    "trajectory": lm.trajectory,
+                    "step": lm.step,
+                    "n_states": lm.n_states,
+                    "state": np.array2string(lm.state, precision=3, separator=", "),
+                }
+                for lm in self.landmarks
+            ],
+            columns=[
+                "strategy",
+                "order",
+                "coverage",
+                "time",
+                "trajectory",
+                "step",
+                "n_states",
+                "state",
+            ],
+        )
+
+
+def _identity(states: np.ndarray) -> np.ndarray:
+    return np.asarray(states, dtype=float)
+
+
+def _medoid(points: np.ndarray) -> int:
+    """Index of the point with the least total distance to the others (a subsample when large)."""
+    if len(points) > 2000:
+        # Distances to a fixed, evenly spaced subsample keep memory bounded; deterministic.
+        ref = points[np.linspace(0, len(points) - 1, 2000).astype(int)]
+    else:
+        ref = points
+    total = np.zeros(len(points))
+    for start in range(0, len(points), 1024):
+        block = points[start : start + 1024]
+        total[start : start + 1024] = np.linalg.norm(
+            block[:, None, :] - ref[None, :, :], axis=2
+        ).sum(1)
+    return int(np.argmin(total))
+
+
+def find_landmarks(
+    dataset: TrajectoryDataset,
+    clusters: StrategyClusters,
+    discretize: Discretize | None = None,
+    n_state_clusters: int = 8,
+    min_coverage: float = 0.95,
+    seed: int = 0,
+) -> StrategyLandmarks:
+    """Find the strategy-conditioned landmark states of every strategy cluster.
+
+    Parameters
+    ----------
+    dataset : TrajectoryDataset
+        The trajectories whose latents were clustered.
+    clusters : StrategyClusters
+        The strategy clusters of ``dataset`` (``clusters.labels`` has one entry per trajectory).
+    discretize : callable, optional
+        Maps a trajectory's joint states (T, n) to discrete features (T, d), e.g. a task's
+        ``discretize``. Defaults to the raw states.
+    n_state_clusters : int
+        ``k_i``, the number of state clusters per strategy (fewer when a strategy has fewer
+        distinct discretised states).
+    min_coverage : float
+        Keep the state clusters visited by at least this fraction of the strategy's trajectories;
+        Definition 1 asks for all (1.0).
+    seed : int
+        Seed of the state clustering.
+
+    Returns
+    -------
+    StrategyLandmarks
+
+    Notes
+    -----
+    Each trajectory's time steps are normalised to ``t / (T - 1)``. A state cluster's time is the
+    mean, over the trajectories that visit it, of their mean normalised visit time, so long and
+    short games weigh the same; landmarks are ordered by it. The representative state is the
+    medoid of the cluster's discretised states, so it is a real state of the data.
+
+    Examples
+    --------
+    >>> from stratexplain.clustering import cluster_strategies
+    >>> from stratexplain.data import synthetic_dataset
+    >>> ds = synthetic_dataset(n_per_strategy=10, n_strategies=2, noise=0.05)
+    >>> result = find_landmarks(ds, cluster_strategies(ds), n_state_clusters=3, min_coverage=1.0)
+    >>> [lm.order for lm in result.for_strategy(0)]
+    [1, 2, 3]
+    """
+    if not isinstance(dataset, TrajectoryDataset):
+        raise ValueError(f"dataset: got {type(dataset).__name__}; expected a TrajectoryDataset")
+    if len(clusters.labels) != len(dataset):
+        raise ValueError(
+            f"clusters: got labels for {len(clusters.labels)} trajectories; expected one per "
+            f"trajectory of the dataset ({len(dataset)})"
+        )
+    if (
+        isinstance(n_state_clusters, bool)
+        or not isinstance(n_state_clusters, int | np.integer)
+        or n_state_clusters < 1
+    ):
+        raise ValueError(f"n_state_clusters: got {n_state_clusters!r}; expected an integer >= 1")
+    if not 0.0 < min_coverage <= 1.0:
+        raise ValueError(f"min_coverage: got {min_coverage!r}; expected a fraction in (0, 1]")
+    discretize = discretize or _identity
+
+    landmarks: list[Landmark] = []
+    rows = []
+    for strategy in range(clusters.k):
+        members = clusters.members(strategy)
+        features, times, owners, steps = [], [], [], []
+        for j in members:
+            traj = dataset.trajectories[j]
+            feat = np.asarray(discretize(traj), dtype=float)
+            if feat.ndim != 2 or len(feat) != len(traj):
+                raise ValueError(
+                    f"discretize: returned shape {feat.shape} for a trajectory of {len(traj)} steps; "
+                    f"expected ({len(traj)}, d)"
+                )
+            features.append(feat)
+            times.append(np.arange(len(traj)) / max(len(traj) - 1, 1))
+            owners.append(np.full(len(traj), j))
+            steps.append(np.arange(len(traj)))
+        x = np.concatenate(features)
+        time = np.concatenate(times)
+        owner = np.concatenate(owners)
+        step = np.concatenate(steps)
+        n_distinct = len(np.unique(x, axis=0))
+        k_i = int(min(n_state_clusters, n_distinct))
+        assignment = KMeans(n_clusters=k_i, n_init=10, random_state=seed).fit_predict(x)
+
+        kept = []
+        for c in range(k_i):
+            inside = assignment == c
+            visitors = np.unique(owner[inside])
+            coverage = len(visitors) / len(members)
+            per_traj = [time[inside & (owner == j)].mean() for j in visitors]
+            mean_time = float(np.mean(per_traj))
+            keep = coverage >= min_coverage - 1e-12
+            rows.append(
+                {
+                    "strategy": strategy,
+                    "state_cluster": c,
+                    "coverage": coverage,
+                    "time": mean_time,
+                    "n_states": int(inside.sum()),
+                    "kept": keep,
+                }
+            )
+            if keep:
+                idx = np.flatnonzero(inside)
+                medoid = idx[_medoid(x[idx])]
+                kept.append((mean_time, coverage, medoid, int(inside.sum())))
+        for order, (mean_time, coverage, medoid, size) in enumerate(sorted(kept), start=1):
+            j, t = int(owner[medoid]), int(step[medoid])
+            landmarks.append(
+                Landmark(
+                    strategy=strategy,
+                    order=order,
+                    coverage=float(coverage),
+                    time=mean_time,
+                    state=np.array(dataset.trajectories[j][t]),
+                    feature=x[medoid],
+                    trajectory=j,
+                    step=t,
+                    n_states=size,
+                )
+            )
+    candidates = (
+        pd.DataFrame(rows).sort_values(["strategy", "time"], kind="stable").reset_index(drop=True)
+    )
+    return StrategyLandmarks(
+        tuple(landmarks), candidates, float(min_coverage), int(n_state_clusters)
+    )

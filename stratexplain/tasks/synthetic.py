@@ -1,0 +1,78 @@
+"""A minimal task around :func:`stratexplain.data.synthetic_dataset`: a worked example of the interface.
+
+Two agents, ``"A"`` and ``"B"``, cross the plane and swap sides; each strategy sends them round its
+own pair of waypoints. Small enough to read in a minute, it shows what a user's own task needs to
+provide to run through the pipeline.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from matplotlib.axes import Axes
+
+from stratexplain.data import TrajectoryDataset, synthetic_dataset
+from stratexplain.style import agent_color
+
+__all__ = ["SyntheticTask"]
+
+
+@dataclass(frozen=True)
+class SyntheticTask:
+    """Two agents swapping sides through strategy-specific waypoints.
+
+    Parameters
+    ----------
+    n_strategies : int
+        Number of strategies of the generated datasets.
+    cell : float
+        Edge of the grid cells that :meth:`discretize` snaps positions to.
+    """
+
+    n_strategies: int = 3
+    cell: float = 0.5
+    name: str = "synthetic"
+    agents: tuple[str, ...] = ("A", "B")
+
+    def dataset(self, n: int, seed: int = 0, **options: Any) -> TrajectoryDataset:
+        """``n`` trajectories (rounded down to a multiple of ``n_strategies``)."""
+        if n < self.n_strategies:
+            raise ValueError(f"n: got {n}; expected at least n_strategies = {self.n_strategies}")
+        return synthetic_dataset(
+            n_per_strategy=n // self.n_strategies,
+            n_strategies=self.n_strategies,
+            seed=seed,
+            **options,
+        )
+
+    def discretize(self, states: np.ndarray) -> np.ndarray:
+        """Snap every position to the centre of its grid cell."""
+        return (np.floor(np.asarray(states, dtype=float) / self.cell) + 0.5) * self.cell
+
+    def draw_state(self, state: np.ndarray, ax: Axes, **options: Any) -> Axes:
+        """Both agents as coloured discs on the plane."""
+        state = np.asarray(state, dtype=float)
+        for i, agent in enumerate(self.agents):
+            ax.plot(*state[2 * i : 2 * i + 2], "o", ms=10, color=agent_color(agent), label=agent)
+        self._frame(ax)
+        return ax
+
+    def draw_trajectory(self, trajectory: np.ndarray, ax: Axes, **options: Any) -> Axes:
+        """Both agents' paths, starts as discs."""
+        trajectory = np.asarray(trajectory, dtype=float)
+        for i, agent in enumerate(self.agents):
+            xy = trajectory[:, 2 * i : 2 * i + 2]
+            ax.plot(*xy.T, "-", color=agent_color(agent), alpha=0.8, label=agent, **options)
+            ax.plot(*xy[0], "o", color=agent_color(agent))
+        self._frame(ax)
+        return ax
+
+    @staticmethod
+    def _frame(ax: Axes) -> None:
+        ax.set_xlim(-2.8, 2.8)
+        ax.set_ylim(-2.3, 2.3)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x")
+        ax.set_ylabel("y")
