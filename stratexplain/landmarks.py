@@ -19,7 +19,7 @@ from sklearn.cluster import KMeans
 from stratexplain.clustering import StrategyClusters
 from stratexplain.data import TrajectoryDataset
 
-__all__ = ["Landmark", "StrategyLandmarks", "find_landmarks"]
+__all__ = ["Landmark", "StrategyLandmarks", "align_landmarks", "find_landmarks"]
 
 Discretize = Callable[[np.ndarray], np.ndarray]
 
@@ -282,3 +282,44 @@ def find_landmarks(
     return StrategyLandmarks(
         tuple(landmarks), candidates, float(min_coverage), int(n_state_clusters)
     )
+
+
+def align_landmarks(
+    trajectory: np.ndarray,
+    landmarks: list[Landmark],
+    discretize: Discretize | None = None,
+) -> np.ndarray:
+    """The step of a trajectory at which it passes each landmark, in the landmarks' order.
+
+    Used to freeze a rollout at its landmarks (the landmark video): for each landmark in turn, the
+    first step at or after the previous landmark's step whose discretised state is nearest to the
+    landmark's feature.
+
+    Parameters
+    ----------
+    trajectory : array of shape (T, n)
+    landmarks : list of Landmark
+        One strategy's landmarks, in temporal order.
+    discretize : callable, optional
+        The discretisation the landmarks were found with (default: raw states).
+
+    Returns
+    -------
+    ndarray of int, shape (len(landmarks),), non-decreasing
+    """
+    traj = np.asarray(trajectory, dtype=float)
+    if traj.ndim != 2 or len(traj) == 0:
+        raise ValueError(f"trajectory: got shape {traj.shape}; expected (T, n) with T >= 1")
+    feat = np.asarray((discretize or _identity)(traj), dtype=float)
+    steps = np.empty(len(landmarks), dtype=int)
+    start = 0
+    for i, lm in enumerate(landmarks):
+        if lm.feature.shape != feat.shape[1:]:
+            raise ValueError(
+                f"landmarks[{i}]: got a feature of shape {lm.feature.shape}; expected {feat.shape[1:]}"
+                " (the same discretisation as the trajectory's)"
+            )
+        dist = np.linalg.norm(feat[start:] - lm.feature, axis=1)
+        start = start + int(np.argmin(dist))
+        steps[i] = start
+    return steps

@@ -1,0 +1,255 @@
+"""Visual explanations (paper Sec. IV-B, IV-D, IV-E): landmark images, rollout video, landmark video.
+
+Everything here is task-agnostic: a task draws one state on a matplotlib axes (its ``draw_state``),
+and this module lays states out in a row, turns them into frames, and writes MP4 (H.264, through
+the ffmpeg binary that the ``imageio-ffmpeg`` wheel ships) or GIF files.
+"""
+
+from __future__ import annotations
+
+import os
+import textwrap
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from stratexplain._io import atomic_path
+from stratexplain.landmarks import Landmark
+
+__all__ = [
+    "landmark_figure",
+    "landmark_video_frames",
+    "render_frame",
+    "rollout_frames",
+    "write_video",
+]
+
+DrawState = Callable[..., Any]
+_FORMATS = (".mp4", ".gif")
+
+
+def _draw_fn(task_or_draw: Any) -> DrawState:
+    draw = getattr(task_or_draw, "draw_state", task_or_draw)
+    if not callable(draw):
+        raise ValueError(
+            f"task: got {type(task_or_draw).__name__}; expected a task with draw_state(state, ax) "
+            "or such a function"
+        )
+    return draw
+
+
+def _wrap(text: str, width: int) -> str:
+    return "\n".join(textwrap.wrap(text, width=width)) if text else ""
+
+
+def landmark_figure(
+    task: Any,
+    landmarks: Sequence[Landmark] | np.ndarray,
+    captions: Sequence[str] | None = None,
+    title: str | None = None,
+    panel_size: float = 2.6,
+    caption_width: int = 28,
+) -> Figure:
+    """The landmark explanation of one strategy: its landmark states in a row, numbered and captioned.
+
+    Parameters
+    ----------
+    task : Task or callable
+        Draws a state: a task's ``draw_state(state, ax)`` or that function itself.
+    landmarks : sequence of Landmark, or array of shape (n_landmarks, n)
+        The strategy's landmarks in temporal order (or their states).
+    captions : sequence of str, optional
+        One caption per landmark, e.g. the narration of how the team got there. Defaults to
+        "Landmark 1", "Landmark 2", ...
+    title : str, optional
+        Figure title, e.g. the strategy's name.
+    panel_size : float
+        Width and height of each panel, in inches.
+    caption_width : int
+        Characters per caption line.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    states = [lm.state if isinstance(lm, Landmark) else np.asarray(lm) for lm in landmarks]
+    if not states:
+        raise ValueError("landmarks: got an empty sequence; expected at least one landmark")
+    if captions is not None and len(captions) != len(states):
+        raise ValueError(
+            f"captions: got {len(captions)}; expected one per landmark ({len(states)})"
+        )
+    draw = _draw_fn(task)
+    n = len(states)
+    fig = Figure(figsize=(panel_size * n, panel_size + 0.9), layout="constrained")
+    axes = fig.subplots(1, n, squeeze=False)[0]
+    for i, (ax, state) in enumerate(zip(axes, states, strict=True)):
+        draw(state, ax)
+        ax.set_title(f"{i + 1}", fontweight="bold")
+        text = captions[i] if captions is not None else f"Landmark {i + 1}"
+        ax.set_xlabel(_wrap(text, caption_width), fontsize=8)
+        ax.set_ylabel("")
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def render_frame(
+    task: Any,
+    state: np.ndarray,
+    caption: str | None = None,
+    title: str | None = None,
+    size: tuple[float, float] = (4.0, 4.4),
+    dpi: int = 100,
+    caption_width: int = 44,
+) -> np.ndarray:
+    """Draw one state (with an on-screen caption) and return the picture as an RGB array.
+
+    Every frame of one size has the same pixel dimensions (even numbers, as H.264 wants).
+    """
+    draw = _draw_fn(task)
+    fig = Figure(figsize=size, dpi=dpi)
+    canvas = FigureCanvasAgg(fig)
+    bottom = 0.2 if caption else 0.08
+    ax = fig.add_axes((0.1, bottom, 0.85, 0.9 - bottom - (0.05 if title else 0.0)))
+    draw(np.asarray(state), ax)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    if caption:
+        fig.text(
+            0.5, 0.02, _wrap(caption, caption_width), ha="center", va="bottom", fontsize=9,
+            bbox={"boxstyle": "round", "facecolor": "#fff7d6", "edgecolor": "#b59b3b"},
+        )  # fmt: skip
+    canvas.draw()
+    frame = np.asarray(canvas.buffer_rgba())[..., :3]
+    h, w = frame.shape[:2]
+    return np.ascontiguousarray(frame[: h - h % 2, : w - w % 2])
+
+
+def rollout_frames(
+    task: Any,
+    trajectory: np.ndarray,
+    title: str | None = None,
+    progress: bool = False,
+    **frame_options: Any,
+) -> list[np.ndarray]:
+    """One frame per state of a trajectory: the video explanation baseline (Sec. IV-D)."""
+    from tqdm.auto import tqdm
+
+    trajectory = np.asarray(trajectory)
+    if trajectory.ndim != 2 or len(trajectory) == 0:
+        raise ValueError(f"trajectory: got shape {trajectory.shape}; expected (T, n) with T >= 1")
+    steps = tqdm(trajectory, desc="frames", disable=not progress, leave=False)
+    return [render_frame(task, s, title=title, **frame_options) for s in steps]
+
+
+def landmark_video_frames(
+    task: Any,
+    trajectory: np.ndarray,
+    landmark_steps: Sequence[int],
+    captions: Sequence[str] | None = None,
+    fps: float = 4.0,
+    freeze_seconds: float = 10.0,
+    title: str | None = None,
+    progress: bool = False,
+    **frame_options: Any,
+) -> list[np.ndarray]:
+    """The landmark video (Sec. IV-E): the rollout, frozen on each landmark with its caption.
+
+    Parameters
+    ----------
+    task : Task or callable
+    trajectory : array of shape (T, n)
+        The rollout, usually the strategy cluster's representative trajectory.
+    landmark_steps : sequence of int
+        The step of each landmark in ``trajectory`` (non-decreasing), e.g. from
+        :func:`stratexplain.landmarks.align_landmarks`.
+    captions : sequence of str, optional
+        One caption per landmark; defaults to "Landmark 1", ...
+    fps : float
+        Frames per second of the video the frames are meant for.
+    freeze_seconds : float
+        How long the video stays on each landmark (10 s in the paper).
+    """
+    from tqdm.auto import tqdm
+
+    trajectory = np.asarray(trajectory)
+    steps = [int(s) for s in landmark_steps]
+    if any(s < 0 or s >= len(trajectory) for s in steps):
+        raise ValueError(f"landmark_steps: got {steps}; expected steps in [0, {len(trajectory)})")
+    if any(b < a for a, b in zip(steps, steps[1:], strict=False)):
+        raise ValueError(f"landmark_steps: got {steps}; expected a non-decreasing sequence")
+    if captions is not None and len(captions) != len(steps):
+        raise ValueError(f"captions: got {len(captions)}; expected one per landmark ({len(steps)})")
+    if fps <= 0:
+        raise ValueError(f"fps: got {fps}; expected a positive number of frames per second")
+    if freeze_seconds < 0:
+        raise ValueError(f"freeze_seconds: got {freeze_seconds}; expected a non-negative duration")
+    hold = max(int(round(freeze_seconds * fps)), 1)
+    at_step: dict[int, list[int]] = {}
+    for i, s in enumerate(steps):
+        at_step.setdefault(s, []).append(i)
+    frames = []
+    for t in tqdm(range(len(trajectory)), desc="frames", disable=not progress, leave=False):
+        frames.append(render_frame(task, trajectory[t], title=title, **frame_options))
+        for i in at_step.get(t, []):
+            text = captions[i] if captions is not None else ""
+            caption = f"Landmark {i + 1}: {text}" if text else f"Landmark {i + 1}"
+            frozen = render_frame(
+                task, trajectory[t], caption=caption, title=title, **frame_options
+            )
+            frames.extend([frozen] * hold)
+    return frames
+
+
+def write_video(frames: Sequence[np.ndarray], path: str | os.PathLike, fps: float = 4.0) -> Path:
+    """Write frames as an MP4 (H.264, yuv420p) or a GIF, by the file's suffix; atomically.
+
+    Parameters
+    ----------
+    frames : sequence of arrays of shape (H, W, 3), dtype uint8
+        All of one size.
+    path : path-like
+        Ends in ``.mp4`` or ``.gif``.
+    fps : float
+        Frames per second.
+
+    Returns
+    -------
+    Path
+        The written file.
+    """
+    path = Path(path)
+    if path.suffix.lower() not in _FORMATS:
+        raise ValueError(
+            f"path: got {str(path)!r}; expected a file name ending in {list(_FORMATS)}"
+        )
+    if not frames:
+        raise ValueError("frames: got an empty sequence; expected at least one frame")
+    shapes = {np.asarray(f).shape for f in frames}
+    if len(shapes) != 1:
+        raise ValueError(f"frames: got frames of shapes {sorted(shapes)}; expected one size")
+    (shape,) = shapes
+    if len(shape) != 3 or shape[2] != 3:
+        raise ValueError(f"frames: got frames of shape {shape}; expected (H, W, 3) RGB")
+    if fps <= 0:
+        raise ValueError(f"fps: got {fps}; expected a positive number of frames per second")
+    import imageio.v2 as imageio
+
+    data = [np.asarray(f, dtype=np.uint8) for f in frames]
+    with atomic_path(path) as tmp:
+        if path.suffix.lower() == ".mp4":
+            writer = imageio.get_writer(
+                tmp, format="FFMPEG", mode="I", fps=fps, codec="libx264",
+                pixelformat="yuv420p", macro_block_size=2, ffmpeg_log_level="error",
+            )  # fmt: skip
+            with writer:
+                for frame in data:
+                    writer.append_data(frame)
+        else:
+            imageio.mimsave(tmp, data, format="GIF", duration=1000.0 / fps, loop=0)
+    return path
