@@ -10,7 +10,6 @@ that succeeds and 0 otherwise; success terminates the episode and the step limit
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -76,11 +75,10 @@ class MazeEnv(ParallelEnv):
         self._obs_space = spaces.MultiDiscrete([rows, cols, 3, rows, cols, 3])
         self._act_space = spaces.Discrete(5)
 
-    @functools.lru_cache(maxsize=None)  # noqa: B019 (one space object per agent, as PettingZoo asks)
+    # One space object shared by both agents, returned every time (as PettingZoo asks).
     def observation_space(self, agent: str) -> spaces.MultiDiscrete:
         return self._obs_space
 
-    @functools.lru_cache(maxsize=None)  # noqa: B019
     def action_space(self, agent: str) -> spaces.Discrete:
         return self._act_space
 
