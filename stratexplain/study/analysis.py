@@ -1,0 +1,231 @@
+"""The paper's whole procedure (Sec. VIII) over every measure of both tasks.
+
+For each task and measure: keep the analysed conditions (adherence: the three explained ones), drop
+the IQR outliers per condition, run the one-way ANOVA across conditions with eta squared, and the
+pooled-error Bonferroni post hoc.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
+
+import pandas as pd
+
+from stratexplain.study._checks import check_column, check_data
+from stratexplain.study.outliers import outlier_table, remove_outliers_iqr
+from stratexplain.study.parametric import one_way_anova
+from stratexplain.study.posthoc import posthoc_bonferroni
+from stratexplain.study.schema import MEASURES, TASKS, measure_conditions
+
+__all__ = ["analyse_measures", "clean_measures", "compare_with_reported", "posthoc_measures"]
+
+
+def _check_selection(data: pd.DataFrame, measures, tasks, between: str) -> tuple[list[str], list[str]]:
+    check_data(data)
+    check_column(data, between, "between")
+    check_column(data, "task", "data")
+    measures = list(MEASURES) if measures is None else ([measures] if isinstance(measures, str) else list(measures))
+    for m in measures:
+        if m not in MEASURES:
+            raise ValueError(f"measures: got {m!r}; expected among {list(MEASURES)}")
+        check_column(data, m, "measures")
+    present = [t for t in TASKS if t in set(data["task"])]
+    tasks = present if tasks is None else ([tasks] if isinstance(tasks, str) else list(tasks))
+    for t in tasks:
+        if t not in present:
+            raise ValueError(f"tasks: got {t!r}; expected among the tasks in data {present}")
+    return measures, tasks
+
+
+def _steps(
+    data: pd.DataFrame, measures, tasks, between: str, outliers: bool, k: float
+) -> Iterator[tuple[str, str, pd.DataFrame, pd.DataFrame]]:
+    """(task, measure, cleaned long data, outlier table) for each analysis."""
+    measures, tasks = _check_selection(data, measures, tasks, between)
+    for task in tasks:
+        for measure in measures:
+            part = data.loc[(data["task"] == task) & data[between].isin(measure_conditions(measure))]
+            part = part.loc[part[measure].notna()]
+            fences = outlier_table(part, measure, by=between, k=k)
+            cleaned = remove_outliers_iqr(part, measure, by=between, k=k) if outliers else part
+            if not outliers:
+                fences["n_outliers"] = 0
+            yield task, measure, cleaned, fences
+
+
+def clean_measures(
+    data: pd.DataFrame,
+    measures: str | Sequence[str] | None = None,
+    tasks: str | Sequence[str] | None = None,
+    between: str = "condition",
+    outliers: bool = True,
+    k: float = 1.5,
+) -> pd.DataFrame:
+    """The observations each analysis uses, in long format.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``participant``, ``task``, ``measure``, ``between`` and ``value``: for each task and
+        measure, the non-missing values of the analysed conditions that survive the outlier rule.
+
+    Examples
+    --------
+    >>> from stratexplain.study import synthetic_study_data
+    >>> long = clean_measures(synthetic_study_data(seed=0), measures="strategy_adherence", tasks="maze")
+    >>> sorted(long["condition"].unique())
+    ['landmark_images', 'landmark_videos', 'videos']
+    """
+    frames = []
+    for task, measure, cleaned, _ in _steps(data, measures, tasks, between, outliers, k):
+        frames.append(pd.DataFrame({
+            "participant": cleaned["participant"].to_numpy() if "participant" in cleaned else range(len(cleaned)),
+            "task": task, "measure": measure, between: cleaned[between].to_numpy(),
+            "value": cleaned[measure].to_numpy(dtype=float),
+        }))  # fmt: skip
+    return pd.concat(frames, ignore_index=True)
+
+
+def _claims(post: pd.DataFrame, threshold: float = 0.05) -> str:
+    parts = []
+    for r in post.loc[post["p_bonf"] < threshold].itertuples(index=False):
+        relation = "<" if r.diff < 0 else ">"
+        value = "<0.01" if r.p_bonf < 0.01 else f"={r.p_bonf:.2f}"
+        parts.append(f"{r.A}{relation}{r.B} p_bonf{value}")
+    return "; ".join(parts)
+
+
+def analyse_measures(
+    data: pd.DataFrame,
+    measures: str | Sequence[str] | None = None,
+    tasks: str | Sequence[str] | None = None,
+    between: str = "condition",
+    outliers: bool = True,
+    k: float = 1.5,
+) -> pd.DataFrame:
+    """Outlier removal, one-way ANOVA and eta squared for every measure of every task.
+
+    Parameters
+    ----------
+    data : pandas.DataFrame
+        Study data in the schema (:func:`~stratexplain.study.validate_study_data`).
+    measures : str or list of str, optional
+        Measures to analyse; all five (:data:`~stratexplain.study.MEASURES`) by default.
+    tasks : str or list of str, optional
+        Tasks to analyse; every task in ``data`` by default.
+    between : str
+        The factor (``"condition"``).
+    outliers : bool
+        Drop IQR outliers per condition first (the paper's procedure).
+    k : float
+        The IQR fence multiplier.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per task and measure: ``task``, ``measure``, ``hypothesis``, ``conditions``
+        (``all4`` or ``explained3``), ``n_outliers``, the columns of
+        :func:`~stratexplain.study.one_way_anova` (``df1``, ``df2``, ``F``, ``p``, ``eta2``, ``N``,
+        ``n_<condition>``, ...), ``min_p_bonf`` and ``posthoc_significant`` (the pairs with
+        p_bonf < 0.05, worded like the paper's claims in ``reported_statistics.csv``).
+
+    See Also
+    --------
+    posthoc_measures : the post hoc tables of the same analyses.
+
+    Examples
+    --------
+    >>> from stratexplain.study import synthetic_study_data
+    >>> results = analyse_measures(synthetic_study_data(seed=0))
+    >>> results.shape[0], results.loc[results["measure"] == "strategy_adherence", "df1"].tolist()
+    (10, [2, 2])
+    """
+    rows = []
+    for task, measure, cleaned, fences in _steps(data, measures, tasks, between, outliers, k):
+        aov = one_way_anova(cleaned, dv=measure, between=between).iloc[0].to_dict()
+        post = posthoc_bonferroni(cleaned, dv=measure, between=between)
+        spec = MEASURES[measure]
+        rows.append({
+            "task": task, "measure": measure, "hypothesis": spec["hypothesis"],
+            "conditions": spec["conditions"], "n_outliers": int(fences["n_outliers"].sum()),
+            **{key: value for key, value in aov.items() if key != "Source"},
+            "min_p_bonf": float(post["p_bonf"].min()), "posthoc_significant": _claims(post),
+        })  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def posthoc_measures(
+    data: pd.DataFrame,
+    measures: str | Sequence[str] | None = None,
+    tasks: str | Sequence[str] | None = None,
+    between: str = "condition",
+    outliers: bool = True,
+    k: float = 1.5,
+) -> pd.DataFrame:
+    """The pooled-error Bonferroni post hoc of every analysis of :func:`analyse_measures`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``task``, ``measure``, then the columns of :func:`~stratexplain.study.posthoc_bonferroni`.
+
+    Examples
+    --------
+    >>> from stratexplain.study import synthetic_study_data
+    >>> post = posthoc_measures(synthetic_study_data(seed=0), tasks="maze")
+    >>> post.groupby("measure", sort=False).size().tolist()
+    [6, 6, 3, 6, 6]
+    """
+    frames = []
+    for task, measure, cleaned, _ in _steps(data, measures, tasks, between, outliers, k):
+        post = posthoc_bonferroni(cleaned, dv=measure, between=between)
+        post.insert(0, "measure", measure)
+        post.insert(0, "task", task)
+        frames.append(post)
+    return pd.concat(frames, ignore_index=True)
+
+
+def compare_with_reported(results: pd.DataFrame, reported: pd.DataFrame) -> pd.DataFrame:
+    """Put recomputed ANOVAs beside the reported ones, row by row.
+
+    Parameters
+    ----------
+    results : pandas.DataFrame
+        From :func:`analyse_measures`.
+    reported : pandas.DataFrame
+        From :func:`~stratexplain.study.load_reported_statistics`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``task``, ``measure``, ``df1``/``df2``/``F``/``p``/``eta2`` recomputed, the reported
+        ``df1_reported``, ``df2_reported``, ``F_reported``, ``p_reported`` (exact or bound),
+        ``eta2_reported``, the post hoc claims of both, ``same_df`` and ``same_significance``
+        (both below or both above 0.05).
+
+    Examples
+    --------
+    >>> import io
+    >>> from stratexplain.study import load_reported_statistics, synthetic_study_data
+    >>> text = "task,measure,hypothesis,conditions,df1,df2,F,p_reported,p_bound,eta2_reported,posthoc_reported\\n"
+    >>> text += "maze,subjective_fluency,H1,all4,3,38,2.06,0.122,,0.14,\\n"
+    >>> rep = load_reported_statistics(io.StringIO(text))
+    >>> table = compare_with_reported(analyse_measures(synthetic_study_data(seed=0)), rep)
+    >>> table[["task", "measure", "df1_reported"]].values.tolist()
+    [['maze', 'subjective_fluency', 3]]
+    """
+    rep = reported.copy()
+    rep["df1_reported"] = rep["df1"].astype(int)
+    rep["df2_reported"] = rep["df2"].astype(int)
+    rep["F_reported"] = rep["F"].astype(float)
+    rep["p_reported"] = [p if p else b for p, b in zip(rep["p_reported"], rep["p_bound"], strict=True)]
+    rep["eta2_reported"] = rep["eta2_reported"].astype(float)
+    rep = rep[["task", "measure", "df1_reported", "df2_reported", "F_reported", "p_reported",
+               "eta2_reported", "posthoc_reported"]]  # fmt: skip
+    ours = results[["task", "measure", "df1", "df2", "F", "p", "eta2", "posthoc_significant"]]
+    table = ours.merge(rep, on=["task", "measure"], how="inner")
+    table["same_df"] = (table["df1"] == table["df1_reported"]) & (table["df2"] == table["df2_reported"])
+    reported_sig = [(p.startswith("<") and float(p[1:]) <= 0.05) or (not p.startswith("<") and float(p) < 0.05)
+                    for p in table["p_reported"]]  # fmt: skip
+    table["same_significance"] = (table["p"] < 0.05) == pd.Series(reported_sig, index=table.index)
+    return table
