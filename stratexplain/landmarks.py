@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -152,7 +153,7 @@ def _medoid(points: np.ndarray) -> int:
 def find_landmarks(
     dataset: TrajectoryDataset,
     clusters: StrategyClusters,
-    discretize: Discretize | None = None,
+    discretize: Discretize | Any | None = None,
     n_state_clusters: int = 8,
     min_coverage: float = 0.95,
     seed: int = 0,
@@ -165,9 +166,9 @@ def find_landmarks(
         The trajectories whose latents were clustered.
     clusters : StrategyClusters
         The strategy clusters of ``dataset`` (``clusters.labels`` has one entry per trajectory).
-    discretize : callable, optional
-        Maps a trajectory's joint states (T, n) to discrete features (T, d), e.g. a task's
-        ``discretize``. Defaults to the raw states.
+    discretize : callable or task, optional
+        Maps a trajectory's joint states (T, n) to discrete features (T, d); a task stands for its
+        ``discretize`` method. Defaults to the raw states.
     n_state_clusters : int
         ``k_i``, the number of state clusters per strategy (fewer when a strategy has fewer
         distinct discretised states).
@@ -212,7 +213,23 @@ def find_landmarks(
         raise ValueError(f"n_state_clusters: got {n_state_clusters!r}; expected an integer >= 1")
     if not 0.0 < min_coverage <= 1.0:
         raise ValueError(f"min_coverage: got {min_coverage!r}; expected a fraction in (0, 1]")
-    discretize = discretize or _identity
+    if discretize is None:
+        discretize = _identity
+    elif not callable(discretize):
+        method = getattr(discretize, "discretize", None)
+        if not callable(method):
+            raise ValueError(
+                f"discretize: got {type(discretize).__name__}, which has no discretize(states); "
+                "expected a task with a state discretisation or a function of the states"
+            )
+        discretize = method
+    sizes = clusters.sizes
+    if np.any(sizes < 2):
+        lonely = np.flatnonzero(sizes < 2).tolist()
+        raise ValueError(
+            f"clusters: got strategy cluster(s) {lonely} with a single trajectory; expected at least "
+            "2 trajectories per strategy for landmarks to mean anything (choose a smaller k)"
+        )
 
     landmarks: list[Landmark] = []
     rows = []

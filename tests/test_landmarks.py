@@ -115,3 +115,23 @@ def test_errors():
     result = find_landmarks(ds, clusters)
     with pytest.raises(ValueError, match="strategy: got 7"):
         result.for_strategy(7)
+
+
+def test_one_trajectory_cluster_and_task_without_discretisation_are_refused():
+    ds = synthetic_dataset(n_per_strategy=5, n_strategies=2)
+    labels = np.r_[np.zeros(9, int), 1]
+    clusters = cluster_strategies(ds, k=2)
+    lonely = type(clusters)(**{**clusters.__dict__, "labels": labels})
+    with pytest.raises(ValueError, match=r"strategy cluster\(s\) \[1\] with a single trajectory"):
+        find_landmarks(ds, lonely)
+
+    class NoGrid:
+        name = "nogrid"
+
+    with pytest.raises(ValueError, match="discretize: got NoGrid, which has no discretize"):
+        find_landmarks(ds, clusters, discretize=NoGrid())
+    # A task stands for its discretisation.
+    task = SyntheticTask(n_strategies=2)
+    by_task = find_landmarks(ds, clusters, discretize=task).to_frame()
+    by_fn = find_landmarks(ds, clusters, discretize=task.discretize).to_frame()
+    assert by_task.equals(by_fn)
