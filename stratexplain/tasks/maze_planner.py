@@ -20,6 +20,8 @@ from enum import IntEnum
 from functools import lru_cache
 from typing import Any
 
+import numpy as np
+
 from stratexplain.tasks.maze_game import (
     ACTIONS,
     AGENTS,
@@ -43,6 +45,7 @@ __all__ = [
     "plan",
     "shortest_path",
     "stage",
+    "strategy_of",
 ]
 
 UNREACHABLE = 10_000
@@ -319,6 +322,38 @@ def stage(strategy: Strategy, state: MazeState) -> int:
     if state.holder(j_b) is None:
         return 1
     return 2
+
+
+def strategy_of(trajectory: Any) -> Strategy | None:
+    """The strategy a game followed, read from who picked up which jewel first.
+
+    Parameters
+    ----------
+    trajectory : array of shape (T, 6)
+        State vectors (columns ``H.row, H.col, H.jewel, R.row, R.col, R.jewel``).
+
+    Returns
+    -------
+    Strategy or None
+        None while fewer than two jewels were collected.
+
+    Examples
+    --------
+    >>> strategy_of(np.array([[0, 0, 0, 0, 0, 0], [0, 0, 2, 0, 0, 0], [0, 0, 2, 0, 0, 1]]))
+    <Strategy.HJ2_RJ1: 3>
+    """
+    traj = np.asarray(trajectory)
+    if traj.ndim != 2 or traj.shape[1] != 6:
+        raise _fail("trajectory", f"an array of shape {traj.shape}", "shape (T, 6)")
+    first_t: dict[int, tuple[int, str]] = {}
+    for agent, col in (("H", 2), ("R", 5)):
+        held = np.flatnonzero(traj[:, col] > 0)
+        if held.size:
+            first_t[int(traj[held[0], col])] = (int(held[0]), agent)
+    if set(first_t) != {1, 2}:
+        return None
+    first_jewel = min(first_t, key=lambda j: first_t[j])
+    return Strategy.from_parts(first_t[1][1], first_jewel)
 
 
 def choose_exits(state: MazeState, layout: MazeLayout = LAYOUT) -> dict[str, int]:

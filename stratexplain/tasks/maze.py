@@ -1,0 +1,197 @@
+"""The collaborative maze (paper Sec. VI; Co-GAIL's level 1): the task as the pipeline sees it.
+
+This module is the maze's public face. The work is done in small modules, re-exported here:
+
+- :mod:`~stratexplain.tasks.maze_game`: layout, state and the pure step function (the rules);
+- :mod:`~stratexplain.tasks.maze_env`: the PettingZoo ``ParallelEnv`` and :func:`run_episode`;
+- :mod:`~stratexplain.tasks.maze_planner`: the four :class:`Strategy` values and :func:`plan`;
+- :mod:`~stratexplain.tasks.maze_demos`: the human-like demonstrator and :func:`demonstrations`;
+- :mod:`~stratexplain.tasks.maze_draw`: pictures of states and games.
+
+:data:`TASK`, a :class:`MazeTask`, implements the :class:`~stratexplain.tasks.base.Task` interface.
+
+Examples
+--------
+>>> from stratexplain.tasks import maze
+>>> ds = maze.TASK.dataset(8, seed=0)
+>>> ds.agents, ds.state_columns[:3]
+(('H', 'R'), ('H.row', 'H.col', 'H.jewel'))
+>>> [maze.Strategy(label).short_name for label in sorted(set(ds.labels.tolist()))]
+['HJ1-RJ2', 'RJ2-HJ1', 'RJ1-HJ2', 'HJ2-RJ1']
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from matplotlib.axes import Axes
+
+from stratexplain.data import TrajectoryDataset
+from stratexplain.tasks.maze_demos import (
+    POSITION_COLUMNS,
+    Demonstrator,
+    Game,
+    demonstrations,
+    human_exits,
+    play_game,
+)
+from stratexplain.tasks.maze_draw import draw_maze, draw_state, draw_trajectory, trajectory_events
+from stratexplain.tasks.maze_env import Episode, MazeEnv, Policy, run_episode
+from stratexplain.tasks.maze_game import (
+    ACTION_NAMES,
+    ACTIONS,
+    AGENTS,
+    LAYOUT,
+    MAZE_MAP,
+    NO_JEWEL,
+    STATE_COLUMNS,
+    Cell,
+    MazeLayout,
+    MazeState,
+    StepResult,
+    check_action,
+    check_state,
+    doors_open,
+    initial_state,
+    is_success,
+    render_ascii,
+    state_from_vector,
+    state_to_vector,
+    step,
+)
+from stratexplain.tasks.maze_planner import (
+    PlayerPlan,
+    Strategy,
+    Subgoal,
+    choose_exits,
+    distance_field,
+    plan,
+    shortest_path,
+    stage,
+    strategy_of,
+)
+
+__all__ = [
+    "ACTIONS",
+    "ACTION_NAMES",
+    "AGENTS",
+    "LAYOUT",
+    "MAZE_MAP",
+    "NO_JEWEL",
+    "POSITION_COLUMNS",
+    "STATE_COLUMNS",
+    "TASK",
+    "Cell",
+    "Demonstrator",
+    "Episode",
+    "Game",
+    "MazeEnv",
+    "MazeLayout",
+    "MazeState",
+    "MazeTask",
+    "PlayerPlan",
+    "Policy",
+    "StepResult",
+    "Strategy",
+    "Subgoal",
+    "check_action",
+    "check_state",
+    "choose_exits",
+    "demonstrations",
+    "DISCRETE_COLUMNS",
+    "discretize",
+    "distance_field",
+    "doors_open",
+    "draw_maze",
+    "draw_state",
+    "draw_trajectory",
+    "human_exits",
+    "initial_state",
+    "is_success",
+    "plan",
+    "play_game",
+    "render_ascii",
+    "run_episode",
+    "shortest_path",
+    "stage",
+    "state_from_vector",
+    "state_to_vector",
+    "step",
+    "strategy_of",
+    "trajectory_events",
+]
+
+DISCRETE_COLUMNS: tuple[str, ...] = (*STATE_COLUMNS, "D1.open", "D2.open")
+"""The features of :func:`discretize`: the state plus whether each door is open."""
+
+
+def discretize(states: np.ndarray, layout: MazeLayout = LAYOUT) -> np.ndarray:
+    """Discrete features of joint states, for landmark clustering.
+
+    The maze's states are already discrete; this checks them, returns them as integers and adds
+    whether each door is open (someone on its button), columns :data:`DISCRETE_COLUMNS`.
+
+    Parameters
+    ----------
+    states : array of shape (T, 6) or (6,)
+
+    Returns
+    -------
+    ndarray of int, shape (T, 8)
+    """
+    arr = np.asarray(states, dtype=float)
+    if arr.ndim == 1:
+        arr = arr[None, :]
+    if arr.ndim != 2 or arr.shape[1] != len(STATE_COLUMNS):
+        raise ValueError(f"states: got an array of shape {np.shape(states)}; expected shape (T, {len(STATE_COLUMNS)})")
+    rows = []
+    for vector in arr:
+        s = state_from_vector(vector, layout=layout)
+        rows.append([*state_to_vector(s), *doors_open(s, layout)])
+    return np.array(rows, dtype=np.int64).reshape(-1, len(DISCRETE_COLUMNS))
+
+
+class MazeTask:
+    """The collaborative maze as a :class:`~stratexplain.tasks.base.Task`.
+
+    Parameters
+    ----------
+    layout : MazeLayout
+        The maze (default: the paper's).
+    """
+
+    name = "maze"
+    agents: tuple[str, ...] = AGENTS
+    state_columns: tuple[str, ...] = STATE_COLUMNS
+    strategies: tuple[Strategy, ...] = tuple(Strategy)
+
+    def __init__(self, layout: MazeLayout = LAYOUT) -> None:
+        self.layout = layout
+
+    def __repr__(self) -> str:
+        return "MazeTask()"
+
+    def dataset(self, n: int, seed: int = 0, **options: Any) -> TrajectoryDataset:
+        """``n`` successful human-like games; see :func:`demonstrations` for the options."""
+        return demonstrations(n=n, seed=seed, layout=self.layout, **options)
+
+    def discretize(self, states: np.ndarray) -> np.ndarray:
+        """See :func:`discretize`."""
+        return discretize(states, self.layout)
+
+    def draw_state(self, state: np.ndarray | MazeState, ax: Axes | None = None, **options: Any) -> Axes:
+        """See :func:`~stratexplain.tasks.maze_draw.draw_state`."""
+        return draw_state(state, ax=ax, layout=self.layout, **options)
+
+    def draw_trajectory(self, trajectory: np.ndarray, ax: Axes | None = None, **options: Any) -> Axes:
+        """See :func:`~stratexplain.tasks.maze_draw.draw_trajectory`."""
+        return draw_trajectory(trajectory, ax=ax, layout=self.layout, **options)
+
+    def make_env(self, max_steps: int = 100, render_mode: str | None = None) -> MazeEnv:
+        """A fresh PettingZoo environment of this maze."""
+        return MazeEnv(max_steps=max_steps, render_mode=render_mode, layout=self.layout)
+
+
+TASK = MazeTask()
+"""The paper's maze task."""
