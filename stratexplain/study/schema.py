@@ -290,6 +290,8 @@ def validate_study_data(
     out.attrs = dict(data.attrs)
 
     def row_error(row: Any, column: str, value: Any, expected: str) -> ValueError:
+        if isinstance(value, np.generic):
+            value = value.item()
         return ValueError(f"data: row {row}, column {column!r}: got {value!r}; expected {expected}")
 
     for column, allowed in (("task", TASKS), ("condition", CONDITIONS)):
@@ -308,34 +310,34 @@ def validate_study_data(
         values = pd.to_numeric(out[column], errors="coerce")
         bad = values.isna() & out[column].notna()
         if bad.any():
-            row = bad.index[np.argmax(bad.to_numpy())]
-            raise row_error(row, column, out.at[row, column], "a number or an empty cell")
+            pos = int(np.argmax(bad.to_numpy()))
+            raise row_error(out.index[pos], column, out[column].iloc[pos], "a number or an empty cell")
         values = values.astype(float)
         infinite = ~np.isfinite(values) & values.notna()
         if infinite.any():
-            row = infinite.index[np.argmax(infinite.to_numpy())]
-            raise row_error(row, column, values[row], "a finite number or an empty cell")
+            pos = int(np.argmax(infinite.to_numpy()))
+            raise row_error(out.index[pos], column, values.iloc[pos], "a finite number or an empty cell")
         if column in FLUENCY_COLUMNS or column == "subjective_fluency":
             outside = (values < lo) | (values > hi)
             if outside.any():
-                row = outside.index[np.argmax(outside.to_numpy())]
-                raise row_error(row, column, values[row], f"a Likert answer in {lo}..{hi}")
+                pos = int(np.argmax(outside.to_numpy()))
+                raise row_error(out.index[pos], column, values.iloc[pos], f"a Likert answer in {lo}..{hi}")
             if column in FLUENCY_COLUMNS:
                 fractional = values.notna() & (values != np.round(values))
                 if fractional.any():
-                    row = fractional.index[np.argmax(fractional.to_numpy())]
-                    raise row_error(row, column, values[row], f"a whole Likert answer in {lo}..{hi}")
+                    pos = int(np.argmax(fractional.to_numpy()))
+                    raise row_error(out.index[pos], column, values.iloc[pos], f"a whole Likert answer in {lo}..{hi}")
         elif (values < 0).any():
-            row = values.index[np.argmax((values < 0).to_numpy())]
-            raise row_error(row, column, values[row], "a non-negative number or an empty cell")
+            pos = int(np.argmax((values < 0).to_numpy()))
+            raise row_error(out.index[pos], column, values.iloc[pos], "a non-negative number or an empty cell")
         out[column] = values
 
     duplicated = out.duplicated(["participant", "task"], keep="first")
     if duplicated.any():
-        row = duplicated.index[np.argmax(duplicated.to_numpy())]
+        pos = int(np.argmax(duplicated.to_numpy()))
         raise row_error(
-            row, "participant", out.at[row, "participant"],
-            f"one row per participant and task (listed twice for task {out.at[row, 'task']!r})",
+            out.index[pos], "participant", out["participant"].iloc[pos],
+            f"one row per participant and task (listed twice for task {out['task'].iloc[pos]!r})",
         )  # fmt: skip
     if "subjective_fluency" not in out.columns:
         out["subjective_fluency"] = fluency_score(out, likert_range=likert_range)

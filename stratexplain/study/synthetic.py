@@ -33,16 +33,16 @@ N_STRATEGIES: dict[str, int] = {"maze": 4, "socialnav": 3}
 
 # (task, measure): mean per condition in CONDITIONS order, and the spread (sd) per condition.
 _MODEL: dict[tuple[str, str], tuple[tuple[float, ...], tuple[float, ...]]] = {
-    ("maze", "task_duration_first_game"): ((46, 48, 60, 72), (12, 13, 22, 16)),
-    ("maze", "subjective_fluency"): ((5.3, 5.2, 4.7, 4.4), (0.9, 0.9, 1.5, 1.0)),
-    ("maze", "strategy_adherence"): ((2.7, 2.2, 1.6, np.nan), (0.6, 0.8, 0.8, np.nan)),
-    ("maze", "strategies_explored"): ((3.4, 3.5, 2.8, 1.9), (0.7, 0.6, 0.9, 0.8)),
-    ("maze", "new_partner_duration"): ((38, 37, 39, 40), (10, 10, 11, 10)),
-    ("socialnav", "task_duration_first_game"): ((21, 20, 21, 38), (4, 4, 5, 7)),
-    ("socialnav", "subjective_fluency"): ((5.6, 5.7, 5.5, 3.9), (0.8, 0.8, 0.9, 1.0)),
+    ("maze", "task_duration_first_game"): ((48, 50, 58, 66), (12, 13, 20, 16)),
+    ("maze", "subjective_fluency"): ((5.2, 5.1, 4.8, 4.5), (1.0, 1.0, 1.4, 1.1)),
+    ("maze", "strategy_adherence"): ((2.6, 2.2, 1.7, np.nan), (0.6, 0.8, 0.8, np.nan)),
+    ("maze", "strategies_explored"): ((3.3, 3.4, 2.8, 2.1), (0.7, 0.6, 0.9, 0.8)),
+    ("maze", "new_partner_duration"): ((38, 38, 39, 39), (10, 10, 11, 10)),
+    ("socialnav", "task_duration_first_game"): ((21, 20, 21, 36), (4, 4, 5, 7)),
+    ("socialnav", "subjective_fluency"): ((5.6, 5.7, 5.5, 4.2), (0.8, 0.8, 0.9, 1.0)),
     ("socialnav", "strategy_adherence"): ((1.5, 1.5, 1.5, np.nan), (0.6, 0.6, 0.6, np.nan)),
     ("socialnav", "strategies_explored"): ((2.7, 2.7, 2.6, 1.5), (0.45, 0.45, 0.5, 0.6)),
-    ("socialnav", "new_partner_duration"): ((22, 22, 24, 26), (5, 5, 6, 6)),
+    ("socialnav", "new_partner_duration"): ((22, 22, 23, 24), (5, 5, 6, 6)),
 }
 
 
