@@ -621,9 +621,10 @@ def _check_problem(
     except Exception as err:  # the user's function failed on these shapes
         raise _fail(
             "control_dims",
-            f"{dims} (a joint control of size {m})",
-            f"sizes adding up to the control size the dynamics take: dynamics(x, u, k) failed on "
-            f"x of shape ({n},), u of shape ({m},): {type(err).__name__}: {err}",
+            f"{dims} (a joint control of size {m}) with x0 of state size {n}",
+            f"sizes adding up to the control size the dynamics take, and a state size they accept "
+            f"(dynamics(x, u, k) failed on x of shape ({n},), u of shape ({m},): "
+            f"{type(err).__name__}: {err})",
         ) from None
     if getattr(out, "shape", None) != (n,):
         raise _fail(
