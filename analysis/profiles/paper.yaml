@@ -9,3 +9,20 @@ runs:
       n_per_strategy: 60
       n_strategies: 3
       k_max: 8
+  - name: study_analysis
+    notebook: study_analysis.ipynb
+    parameters:
+      data: synthetic
+      outliers: true
+      reported_statistics: data/reported_statistics.csv
+      figure_formats: [png, pdf]
+  - name: maze_strategies
+    notebook: maze_strategies.ipynb
+    parameters:
+      n_demonstrations: 200
+      rationality: 3.0
+      pause_prob: 0.04
+      detour_prob: 0.3
+      max_steps: 150
+      n_points: 20
+      k_max: 8

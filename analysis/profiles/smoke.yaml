@@ -9,3 +9,15 @@ runs:
       n_per_strategy: 8
       n_strategies: 3
       k_max: 5
+  - name: study_analysis
+    notebook: study_analysis.ipynb
+    parameters:
+      data: synthetic
+      outliers: true
+      reported_statistics: data/reported_statistics.csv
+      figure_formats: [png]
+  - name: maze_strategies
+    notebook: maze_strategies.ipynb
+    parameters:
+      n_demonstrations: 40
+      k_max: 6

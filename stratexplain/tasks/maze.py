@@ -25,8 +25,10 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+import pandas as pd
 from matplotlib.axes import Axes
 
+from stratexplain.clustering import StrategyClusters
 from stratexplain.data import TrajectoryDataset
 from stratexplain.tasks.maze_demos import (
     POSITION_COLUMNS,
@@ -98,6 +100,7 @@ __all__ = [
     "check_action",
     "check_state",
     "choose_exits",
+    "cluster_strategies_followed",
     "demonstrations",
     "DISCRETE_COLUMNS",
     "discretize",
@@ -109,6 +112,7 @@ __all__ = [
     "human_exits",
     "initial_state",
     "is_success",
+    "length_spread",
     "plan",
     "play_game",
     "render_ascii",
@@ -124,6 +128,35 @@ __all__ = [
 
 DISCRETE_COLUMNS: tuple[str, ...] = (*STATE_COLUMNS, "D1.open", "D2.open")
 """The features of :func:`discretize`: the state plus whether each door is open."""
+
+
+def length_spread(dataset: TrajectoryDataset) -> pd.DataFrame:
+    """How much game lengths vary within each true strategy of a demonstration dataset.
+
+    Returns
+    -------
+    DataFrame
+        One row per strategy: ``strategy`` (label), ``name`` (short name), ``n``, ``min``, ``q1``,
+        ``median``, ``q3``, ``max``, ``mean`` and ``std`` of the number of steps per game.
+    """
+    if dataset.labels is None:
+        raise ValueError("dataset: got a dataset without labels; expected true strategy labels")
+    steps = dataset.lengths - 1
+    rows = []
+    for label in sorted(set(dataset.labels.tolist())):
+        x = steps[dataset.labels == label]
+        rows.append({
+            "strategy": int(label), "name": Strategy(int(label)).short_name, "n": int(x.size),
+            "min": int(x.min()), "q1": float(np.percentile(x, 25)), "median": float(np.median(x)),
+            "q3": float(np.percentile(x, 75)), "max": int(x.max()), "mean": float(x.mean()),
+            "std": float(x.std(ddof=1)) if x.size > 1 else 0.0,
+        })  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def cluster_strategies_followed(clusters: StrategyClusters, dataset: TrajectoryDataset) -> list[Strategy | None]:
+    """The strategy each cluster's representative game followed (read from its jewel pickups)."""
+    return [strategy_of(dataset.trajectories[int(i)]) for i in clusters.representatives]
 
 
 def discretize(states: np.ndarray, layout: MazeLayout = LAYOUT) -> np.ndarray:
