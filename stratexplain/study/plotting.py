@@ -105,12 +105,12 @@ def plot_measure(
         pairs = [(index[a], index[b], p) for a, b, p in zip(significant["A"], significant["B"], significant["p_bonf"], strict=True)
                  if a in index and b in index]  # fmt: skip
         pairs.sort(key=lambda t: (abs(t[1] - t[0]), min(t[0], t[1])))
-        step = 0.1 * span
+        step = 0.13 * span
         for level, (i, j, p) in enumerate(pairs):
             y = high + step * (level + 0.6)
             x1, x2 = positions[min(i, j)], positions[max(i, j)]
             ax.plot([x1, x1, x2, x2], [y - 0.25 * step, y, y, y - 0.25 * step], color="black", linewidth=0.9)
-            ax.text((x1 + x2) / 2, y, significance_stars(p), ha="center", va="bottom", fontsize=10)
+            ax.text((x1 + x2) / 2, y - 0.05 * step, significance_stars(p), ha="center", va="bottom", fontsize=10)
         top = high + step * (len(pairs) + 0.8)
         ax.set_ylim(top=max(ax.get_ylim()[1], top))
     label = MEASURES.get(dv, {}).get("label", dv)
