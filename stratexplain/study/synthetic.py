@@ -62,7 +62,7 @@ def default_synthetic_model() -> pd.DataFrame:
     --------
     >>> model = default_synthetic_model()
     >>> model.query("task == 'socialnav' and measure == 'task_duration_first_game'")["mean"].tolist()
-    [21.0, 20.0, 21.0, 38.0]
+    [21.0, 20.0, 21.0, 36.0]
     """
     rows = []
     for (task, measure), (means, sds) in _MODEL.items():
