@@ -68,12 +68,12 @@ def posthoc_bonferroni(data: pd.DataFrame, dv: str, between: str) -> pd.DataFram
         with np.errstate(divide="ignore", invalid="ignore"):
             t = diff / se
             d = diff / np.sqrt(mse)
-        p_unc = float(2 * stats.t.sf(abs(t), df)) if np.isfinite(t) else np.nan
+        p_unc = float(2 * stats.t.sf(abs(t), df))  # NaN when the pair and the error are both flat
         rows.append({
             "A": names[i], "B": names[j], "n_A": int(sizes[i]), "n_B": int(sizes[j]),
             "mean_A": float(groups[i].mean()), "mean_B": float(groups[j].mean()),
             "diff": float(diff), "se": float(se), "t": float(t), "df": df,
-            "p_unc": p_unc, "p_bonf": min(1.0, p_unc * len(pairs)), "cohen_d": float(d),
+            "p_unc": p_unc, "p_bonf": float(np.minimum(1.0, p_unc * len(pairs))), "cohen_d": float(d),
         })  # fmt: skip
     return pd.DataFrame(rows)
 
