@@ -74,6 +74,7 @@ class MazeEnv(ParallelEnv):
         rows, cols = layout.shape
         self._obs_space = spaces.MultiDiscrete([rows, cols, 3, rows, cols, 3])
         self._act_space = spaces.Discrete(5)
+        self.state_space = self._obs_space
 
     # One space object shared by both agents, returned every time (as PettingZoo asks).
     def observation_space(self, agent: str) -> spaces.MultiDiscrete:

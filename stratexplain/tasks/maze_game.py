@@ -221,7 +221,8 @@ D2 (6, 1), opened by B2 (8, 6); exits E1 (1, 1) and E2 (8, 8); H starts at (2, 3
 class MazeState:
     """The whole game state: both positions and who holds which jewel.
 
-    Doors are not part of the state: they follow from who stands on a button.
+    Doors are not part of the state: they follow from who stands on a button. Construction does
+    not check anything; :func:`check_state` (called by :func:`step`) does.
 
     Attributes
     ----------

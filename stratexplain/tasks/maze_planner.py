@@ -18,6 +18,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from enum import IntEnum
 from functools import lru_cache
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -239,8 +240,10 @@ def distance_field(
     open_doors: tuple[bool, bool] | None = None,
     avoid: Cell | None = None,
     layout: MazeLayout = LAYOUT,
-) -> dict[Cell, int]:
+) -> Mapping[Cell, int]:
     """Steps from every cell to ``goal`` (breadth-first search); unreachable cells are absent.
+
+    The result is cached and read-only.
 
     Parameters
     ----------
@@ -263,7 +266,7 @@ def distance_field(
             if nb in cells and nb not in dist:
                 dist[nb] = dist[cell] + 1
                 queue.append(nb)
-    return dist
+    return MappingProxyType(dist)
 
 
 def shortest_path(
