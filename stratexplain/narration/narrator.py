@@ -71,8 +71,8 @@ def _pick(clauses: Sequence[Sequence[str]], join: Callable[[Sequence[str]], str]
         key = (-sum(choice), -max(choice), n, tuple(-i for i in choice))
         if best_key is None or key > best_key:
             best, best_key = text, key
-    if best is None:
-        best = join([c[-1] for c in clauses])
+    if best is None:  # too much happened: leave out the last clauses
+        return _pick(clauses[:-1], join, max_words) if len(clauses) > 1 else join([clauses[0][-1]])
     return best
 
 
@@ -218,7 +218,7 @@ def narrate_maze(
 def _agent_list(names: Sequence[str]) -> str:
     if len(names) == 1:
         return f"agent {names[0]}"
-    return "agents " + " and ".join(names)
+    return "agents " + ", ".join(names[:-1]) + " and " + names[-1]
 
 
 def narrate_socialnav(
@@ -255,7 +255,7 @@ def narrate_socialnav(
     >>> b = [-1.5, 0, 0.6, 0, -0.1, 1.5, 0.6, -1.57, 0.1, -1.5, 0.6, 1.57]
     >>> c = [0.8, 0.4, 0.6, 0, -0.4, 0.5, 0.2, -1.57, 0.3, -0.9, 0.3, 1.57]
     >>> narrate_socialnav(b, c)
-    'Agent 1 goes first, swerving left; agents 2 and 3 slow down.'
+    'Agent 1 goes first, swerving left; agents 2 and 3 slow down and yield.'
     """
     words = words or SocialNavWords()
     b, c = words.state(state_b), words.state(state_c)
@@ -311,7 +311,7 @@ def narrate_socialnav(
             clauses.append([f"{group} go first"])
     elif now:
         rest = ", then ".join(f"agent {names[i]}" for i in now[1:])
-        clauses.append([f"agent {names[now[0]]} goes first, then {rest}"])
+        clauses.append([f"agent {names[now[0]]} goes first, then {rest}", f"agent {names[now[0]]} goes first"])
     mentioned.update(now)
     for (i, j), side in passes.items():
         pair = f"agents {names[i]} and {names[j]}"

@@ -289,6 +289,7 @@ def _landmark_prompt(b: str, c: str) -> str:
 
 # -- social navigation --------------------------------------------------------------------------
 
+_NUMBERS = {2: "Two", 3: "Three", 4: "Four", 5: "Five"}
 _COMPASS = ("east", "north-east", "north", "north-west", "west", "south-west", "south", "south-east")
 
 
@@ -302,27 +303,27 @@ def _xy(p: Sequence[float]) -> str:
     return f"({p[0]:.1f}, {p[1]:.1f})"
 
 
-def _socialnav_defaults() -> dict[str, Any]:
-    """The nominal scenario: from :mod:`stratexplain.tasks.socialnav` when it offers it."""
-    scenario = {
-        "starts": ((-3.0, 0.0), (-0.1, 3.0), (0.1, -3.0)),
-        "goals": ((3.0, 0.0), (-0.1, -3.0), (0.1, 3.0)),
-        "headings": (0.0, -math.pi / 2, math.pi / 2),
-        "speeds": (0.05, 0.1, 0.1),
+def _socialnav_defaults(scenario: Any | None) -> dict[str, Any]:
+    """Starts, goals, headings, speeds and limits of a social-navigation scenario.
+
+    ``scenario`` is a :class:`stratexplain.tasks.socialnav.Scenario` (or anything with its
+    ``starts``, ``goals``, ``speed_bounds``, ``proximity`` and ``duration``); None means the
+    nominal scenario of :mod:`stratexplain.tasks.socialnav`.
+    """
+    if scenario is None:
+        from stratexplain.tasks.socialnav import NOMINAL
+
+        scenario = NOMINAL
+    starts = np.asarray(scenario.starts, dtype=float)
+    return {
+        "starts": tuple((float(a), float(b)) for a, b in starts[:, :2]),
+        "speeds": tuple(float(v) for v in starts[:, 2]),
+        "headings": tuple(float(p) for p in starts[:, 3]),
+        "goals": tuple((float(a), float(b)) for a, b in np.asarray(scenario.goals, dtype=float)),
+        "speed_range": tuple(float(v) for v in scenario.speed_bounds),
+        "min_distance": float(scenario.proximity),
+        "horizon": float(scenario.duration),
     }
-    try:  # the task module, where present, is the source of the scenario
-        from stratexplain.tasks import socialnav  # type: ignore[attr-defined]
-    except ImportError:
-        return scenario
-    x0 = getattr(socialnav, "INITIAL_STATE", None)
-    goals = getattr(socialnav, "GOALS", None)
-    if x0 is not None and goals is not None:
-        x0 = np.asarray(x0, dtype=float).reshape(3, 4)
-        scenario["starts"] = tuple((float(a), float(b)) for a, b in x0[:, :2])
-        scenario["speeds"] = tuple(float(v) for v in x0[:, 2])
-        scenario["headings"] = tuple(float(p) for p in x0[:, 3])
-        scenario["goals"] = tuple((float(a), float(b)) for a, b in np.asarray(goals, dtype=float).reshape(3, 2))
-    return scenario
 
 
 @dataclass(frozen=True)
@@ -332,39 +333,49 @@ class SocialNavWords:
     A state is the vector ``(px, py, v, psi)`` of agent 1, then agent 2, then agent 3 (12 numbers;
     positions in metres, ``v`` in m/s, heading ``psi`` in radians, 0 along +x, counter-clockwise).
 
+    Every value not given comes from ``scenario``.
+
     Parameters
     ----------
+    scenario : stratexplain.tasks.socialnav.Scenario, optional
+        The game; default the nominal scenario (:data:`stratexplain.tasks.socialnav.NOMINAL`).
     starts, goals : sequence of (x, y), optional
-        Each agent's start and goal. Default: the nominal scenario (of
-        :mod:`stratexplain.tasks.socialnav` when it defines ``INITIAL_STATE`` and ``GOALS``).
+        Each agent's start and goal.
     headings, speeds : sequence of float, optional
         Initial headings (radians) and speeds (m/s).
-    min_distance : float
+    min_distance : float, optional
         The distance the agents try to keep from each other (m).
-    speed_range : (float, float)
+    speed_range : (float, float), optional
         The speeds the agents keep to (m/s).
-    horizon : float
+    horizon : float, optional
         Duration of the game (s).
 
     Examples
     --------
     >>> words = SocialNavWords()
     >>> words.describe_state([-3, 0, 0.05, 0, -0.1, 3, 0.1, -1.5708, 0.1, -3, 0.1, 1.5708])
-    'Agent 1 is at (-3.0, 0.0), heading east at 0.1 m/s. Agent 2 is at (-0.1, 3.0), heading south at 0.1 m/s. Agent 3 is at (0.1, -3.0), heading north at 0.1 m/s.'
+    'Agent 1 is at (-3.0, 0.0), heading east at 0.05 m/s. Agent 2 is at (-0.1, 3.0), heading south at 0.10 m/s. Agent 3 is at (0.1, -3.0), heading north at 0.10 m/s.'
     """
 
+    scenario: Any | None = field(default=None, repr=False)
     starts: tuple[tuple[float, float], ...] | None = None
     goals: tuple[tuple[float, float], ...] | None = None
     headings: tuple[float, ...] | None = None
     speeds: tuple[float, ...] | None = None
-    min_distance: float = 1.2
-    speed_range: tuple[float, float] = (-0.05, 2.0)
-    horizon: float = 10.0
+    min_distance: float | None = None
+    speed_range: tuple[float, float] | None = None
+    horizon: float | None = None
     agents: tuple[str, ...] = SOCIALNAV_AGENTS
     task: str = field(default="socialnav", init=False)
 
     def __post_init__(self) -> None:
-        defaults = _socialnav_defaults()
+        given = (self.starts, self.goals, self.headings, self.speeds, self.min_distance, self.speed_range, self.horizon)
+        defaults = _socialnav_defaults(self.scenario) if any(v is None for v in given) else {}
+        for name in ("min_distance", "horizon"):
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, defaults[name])
+        if self.speed_range is None:
+            object.__setattr__(self, "speed_range", defaults["speed_range"])
         for name in ("starts", "goals"):
             value = getattr(self, name)
             value = defaults[name] if value is None else value
@@ -381,6 +392,8 @@ class SocialNavWords:
             object.__setattr__(self, name, tuple(float(a) for a in arr))
         if not self.min_distance > 0:
             raise ValueError(f"min_distance: got {self.min_distance!r}; expected a distance > 0")
+        if not self.horizon > 0:
+            raise ValueError(f"horizon: got {self.horizon!r}; expected a duration > 0 (s)")
 
     def state(self, state: Sequence[float] | np.ndarray) -> np.ndarray:
         """The state as an array of shape (3, 4): one row ``(px, py, v, psi)`` per agent."""
@@ -397,14 +410,15 @@ class SocialNavWords:
         """Where each agent is, where it heads and how fast."""
         s = self.state(state)
         return " ".join(
-            f"Agent {a} is at {_xy(row[:2])}, heading {compass(row[3])} at {abs(row[2]):.1f} m/s."
+            f"Agent {a} is at {_xy(row[:2])}, heading {compass(row[3])} at {row[2]:.2f} m/s."
             for a, row in zip(self.agents, s, strict=True)
         )
 
     def game_description(self) -> str:
         """The game description prompt: the plane, each agent's start and goal, the rules."""
         lines = [
-            f"{len(self.agents)} agents, {', '.join(self.agents[:-1])} and {self.agents[-1]}, move "
+            f"{_NUMBERS.get(len(self.agents), str(len(self.agents)))} agents, called "
+            f"{', '.join(self.agents[:-1])} and {self.agents[-1]}, move "
             f"on an open plane. Positions are (x, y) in metres, x to the east and y to the north; "
             f"headings are compass directions. At the start:",
         ]

@@ -1,0 +1,113 @@
+"""The response cache: keys, hits and misses, atomic writes, unreadable files."""
+
+from __future__ import annotations
+
+import json
+import os
+
+import pytest
+
+from stratexplain import _io
+from stratexplain.narration import CacheError, ResponseCache
+from stratexplain.narration.cache import CACHE_FORMAT
+
+MESSAGES = [{"role": "system", "content": "game"}, {"role": "user", "content": "pair 1"}]
+
+
+def test_key_depends_on_backend_model_temperature_and_every_message():
+    key = ResponseCache.key("openai", "m", MESSAGES, 0.0)
+    assert key == ResponseCache.key("openai", "m", [dict(m) for m in MESSAGES], 0.0)
+    assert len(key) == 64 and int(key, 16) >= 0
+    others = [
+        ResponseCache.key("other", "m", MESSAGES, 0.0),
+        ResponseCache.key("openai", "m2", MESSAGES, 0.0),
+        ResponseCache.key("openai", "m", MESSAGES, 0.7),
+        ResponseCache.key("openai", "m", [MESSAGES[0], {"role": "user", "content": "pair 2"}], 0.0),
+        ResponseCache.key("openai", "m", [{"role": "system", "content": "other game"}, MESSAGES[1]], 0.0),
+        # The same last prompt after a different conversation.
+        ResponseCache.key("openai", "m", [MESSAGES[0], {"role": "user", "content": "x"}, {"role": "assistant", "content": "y"}, MESSAGES[1]], 0.0),
+    ]
+    assert len({key, *others}) == len(others) + 1
+
+
+def test_miss_then_hit_and_the_file_survives_a_new_object(tmp_path):
+    path = tmp_path / "sub" / "cache.json"
+    cache = ResponseCache(path)
+    key = cache.key("openai", "m", MESSAGES)
+    assert cache.get(key) is None and (cache.hits, cache.misses) == (0, 1)
+    assert not path.exists()
+    cache.put(key, "H moves up.", backend="openai", model="m", prompt="pair 1")
+    assert cache.get(key) == "H moves up." and (cache.hits, cache.misses) == (1, 1)
+    again = ResponseCache(path)
+    assert len(again) == 1 and key in again and again.get(key) == "H moves up."
+    document = json.loads(path.read_text())
+    assert document["format"] == CACHE_FORMAT
+    assert document["entries"][key] == {"backend": "openai", "model": "m", "prompt": "pair 1", "response": "H moves up."}
+
+
+def test_entries_of_another_writer_are_kept(tmp_path):
+    path = tmp_path / "cache.json"
+    first, second = ResponseCache(path), ResponseCache(path)
+    first.put("a" * 64, "one")
+    second.put("b" * 64, "two")
+    assert set(json.loads(path.read_text())["entries"]) == {"a" * 64, "b" * 64}
+
+
+def test_empty_responses_are_never_stored(tmp_path):
+    cache = ResponseCache(tmp_path / "cache.json")
+    for bad in ("", "  \n", None):
+        with pytest.raises(ValueError, match="response: got"):
+            cache.put("k" * 64, bad)  # type: ignore[arg-type]
+    assert not (tmp_path / "cache.json").exists()
+
+
+def test_a_failing_write_leaves_the_old_cache_intact(tmp_path, monkeypatch):
+    path = tmp_path / "cache.json"
+    cache = ResponseCache(path)
+    cache.put("a" * 64, "old answer")
+    before = path.read_bytes()
+
+    def broken_replace(src, dst):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(_io.os, "replace", broken_replace)
+    with pytest.raises(OSError, match="disk full"):
+        cache.put("b" * 64, "new answer")
+    monkeypatch.undo()
+    assert path.read_bytes() == before
+    assert sorted(os.listdir(tmp_path)) == ["cache.json"], "no temporary file left behind"
+    assert ResponseCache(path).get("b" * 64) is None
+
+
+def test_a_write_interrupted_half_way_leaves_the_old_cache_intact(tmp_path, monkeypatch):
+    path = tmp_path / "cache.json"
+    ResponseCache(path).put("a" * 64, "old answer")
+    before = path.read_bytes()
+    real_write_text = _io.Path.write_text
+
+    def half_then_fail(self, text, *args, **kwargs):
+        real_write_text(self, text[: len(text) // 2], *args, **kwargs)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(_io.Path, "write_text", half_then_fail)
+    with pytest.raises(KeyboardInterrupt):
+        ResponseCache(path).put("b" * 64, "new answer")
+    monkeypatch.undo()
+    assert path.read_bytes() == before
+    assert sorted(os.listdir(tmp_path)) == ["cache.json"]
+
+
+@pytest.mark.parametrize(
+    ("content", "match"),
+    [
+        ("{not json", "not valid JSON"),
+        (json.dumps({"format": "something else", "entries": {}}), "not a narration cache"),
+        (json.dumps({"format": CACHE_FORMAT, "entries": {"k": {"no": "response"}}}), "malformed entries"),
+    ],
+)
+def test_unreadable_cache_files_are_errors_not_overwritten(tmp_path, content, match):
+    path = tmp_path / "cache.json"
+    path.write_text(content)
+    with pytest.raises(CacheError, match=match):
+        ResponseCache(path)
+    assert path.read_text() == content
