@@ -16,7 +16,7 @@ strategy cluster, mapping ``(state, step)`` to a :class:`Categorical` or a :clas
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -24,6 +24,7 @@ import pandas as pd
 
 from stratexplain.clustering import StrategyClusters
 from stratexplain.data import TrajectoryDataset
+from stratexplain.landmarks import Landmark, StrategyLandmarks
 
 __all__ = [
     "Categorical",
@@ -33,6 +34,7 @@ __all__ = [
     "kl_divergence",
     "mean_pairwise_kl",
     "strategy_criticality",
+    "with_initial_landmarks",
 ]
 
 
@@ -188,8 +190,8 @@ class CriticalStates:
     threshold : float
         The threshold ``t``.
     initial_steps : ndarray of int, shape (k,)
-        Per strategy, the step of its first strategy-critical state (its initial landmark); the
-        step of the highest criticality when no state passes the threshold.
+        Per strategy, the step of its initial landmark in its representative trajectory (see
+        :func:`find_critical_states`).
     initial_states : ndarray of shape (k, n)
         Those states.
     """
@@ -226,6 +228,7 @@ def find_critical_states(
     policies: Sequence[StrategyPolicy] | Any,
     threshold: float | None = None,
     quantile: float = 0.9,
+    discretize: Callable[[np.ndarray], np.ndarray] | Any | None = None,
 ) -> CriticalStates:
     """Score the states of every representative trajectory and mark the strategy-critical ones.
 
@@ -241,6 +244,13 @@ def find_critical_states(
         The criticality threshold ``t``. Defaults to the ``quantile`` of all scores.
     quantile : float
         Used when ``threshold`` is None.
+    discretize : callable or task, optional
+        With a discretisation, a state counts as strategy-critical only if it is also a *common*
+        state: its discretised form occurs in a trajectory of another strategy cluster. The
+        strategies part where the representative first leaves the common states; its initial
+        landmark is the last critical state before that (the last common state when none is
+        critical). Without it, every state may be critical and the initial landmark is the first
+        critical state (the state of highest criticality when none passes the threshold).
 
     Returns
     -------
@@ -260,10 +270,30 @@ def find_critical_states(
         )
     if not 0.0 < quantile < 1.0:
         raise ValueError(f"quantile: got {quantile}; expected a fraction in (0, 1)")
+    if discretize is not None and not callable(discretize):
+        method = getattr(discretize, "discretize", None)
+        if not callable(method):
+            raise ValueError(
+                f"discretize: got {type(discretize).__name__}, which has no discretize(states); "
+                "expected a task with a state discretisation or a function of the states"
+            )
+        discretize = method
+    visited = None
+    if discretize is not None:
+        visited = [
+            {tuple(row) for row in np.asarray(discretize(t)).tolist()} for t in dataset.trajectories
+        ]
     frames = []
     for strategy, j in enumerate(clusters.representatives):
         traj = dataset.trajectories[int(j)]
         score = strategy_criticality(traj, policies)
+        if visited is None:
+            common = np.ones(len(traj), dtype=bool)
+        else:
+            others = set().union(*(visited[i] for i in np.flatnonzero(clusters.labels != strategy)))
+            common = np.array(
+                [tuple(row) in others for row in np.asarray(discretize(traj)).tolist()]
+            )
         frames.append(
             pd.DataFrame(
                 {
@@ -272,6 +302,7 @@ def find_critical_states(
                     "step": np.arange(len(traj)),
                     "time": np.arange(len(traj)) / max(len(traj) - 1, 1),
                     "criticality": score,
+                    "common": common,
                 }
             )
         )
@@ -281,15 +312,24 @@ def find_critical_states(
         if threshold is None
         else float(threshold)
     )
-    scores["critical"] = scores["criticality"] > t
+    scores["critical"] = (scores["criticality"] > t) & scores["common"]
     initial_steps = np.empty(clusters.k, dtype=int)
     for strategy, group in scores.groupby("strategy"):
-        hits = group.loc[group["critical"], "step"]
-        initial_steps[strategy] = (
-            int(hits.iloc[0])
-            if len(hits)
-            else int(group.loc[group["criticality"].idxmax(), "step"])
-        )
+        steps = group["step"].to_numpy()
+        critical = group["critical"].to_numpy()
+        peak = int(steps[np.argmax(group["criticality"].to_numpy())])
+        if visited is None:
+            initial_steps[strategy] = int(steps[critical][0]) if critical.any() else peak
+            continue
+        common = group["common"].to_numpy()
+        # The leading run of common states: the strategies have not parted yet.
+        shared = len(common) if common.all() else int(np.argmin(common))
+        if shared == 0:
+            initial_steps[strategy] = peak
+        elif critical[:shared].any():
+            initial_steps[strategy] = int(steps[:shared][critical[:shared]][-1])
+        else:
+            initial_steps[strategy] = int(steps[shared - 1])
     initial_states = np.stack(
         [
             dataset.trajectories[int(j)][s]
@@ -297,3 +337,70 @@ def find_critical_states(
         ]
     )
     return CriticalStates(scores, t, initial_steps, initial_states)
+
+
+def with_initial_landmarks(
+    landmarks: StrategyLandmarks,
+    critical: CriticalStates,
+    dataset: TrajectoryDataset,
+    clusters: StrategyClusters,
+    discretize: Callable[[np.ndarray], np.ndarray] | Any | None = None,
+) -> StrategyLandmarks:
+    """Start every strategy's landmarks at its strategy-critical state (appendix A).
+
+    The landmarks that come before the branching point (in normalised time) are shared by the
+    strategies and explain nothing about the one at hand; they are replaced by the critical state,
+    which becomes landmark 1. Its coverage is the fraction of the strategy's trajectories that pass
+    through the same discretised state.
+
+    Parameters
+    ----------
+    landmarks : StrategyLandmarks
+        From :func:`stratexplain.landmarks.find_landmarks`.
+    critical : CriticalStates
+        From :func:`find_critical_states` on the same clusters.
+    dataset, clusters
+        The data both were computed from.
+    discretize : callable or task, optional
+        The discretisation for the coverage of the initial landmark (default: raw states).
+    """
+    if len(critical.initial_steps) != clusters.k:
+        raise ValueError(
+            f"critical: got initial states for {len(critical.initial_steps)} strategies; expected {clusters.k}"
+        )
+    if discretize is not None and not callable(discretize):
+        discretize = discretize.discretize
+    discretize = discretize or (lambda s: np.asarray(s, dtype=float))
+    kept: list[Landmark] = []
+    for strategy in landmarks.strategies:
+        j = int(clusters.representatives[strategy])
+        step = int(critical.initial_steps[strategy])
+        traj = dataset.trajectories[j]
+        time = step / max(len(traj) - 1, 1)
+        feature = np.asarray(discretize(traj[step : step + 1]), dtype=float)[0]
+        members = clusters.members(strategy)
+        visits = [
+            np.any(
+                np.all(
+                    np.asarray(discretize(dataset.trajectories[i]), dtype=float) == feature, axis=1
+                )
+            )
+            for i in members
+        ]
+        later = [lm for lm in landmarks.for_strategy(strategy) if lm.time > time]
+        initial = Landmark(
+            strategy,
+            1,
+            float(np.mean(visits)),
+            float(time),
+            np.array(traj[step]),
+            feature,
+            j,
+            step,
+            1,
+        )
+        kept.append(initial)
+        kept.extend(replace(lm, order=i) for i, lm in enumerate(later, start=2))
+    return StrategyLandmarks(
+        tuple(kept), landmarks.candidates, landmarks.min_coverage, landmarks.n_state_clusters
+    )

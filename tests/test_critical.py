@@ -131,3 +131,59 @@ def test_task_supplies_policies_and_default_threshold_is_a_quantile():
 
     result = find_critical_states(ds, clusters, Corridor(), quantile=0.5)
     assert result.threshold == pytest.approx(np.quantile(result.scores["criticality"], 0.5))
+
+
+def early_policy(direction):
+    """Prefers turning toward ``direction`` from x = 2 on, one step before the corridor ends."""
+
+    def policy(state, step):
+        if state[0] < 2:
+            return Categorical([0.9, 0.05, 0.05])
+        return Categorical([0.1, 0.8, 0.1]) if direction > 0 else Categorical([0.1, 0.1, 0.8])
+
+    return policy
+
+
+def test_common_states_decide_where_strategies_part():
+    ds = branching_dataset()
+    clusters = cluster_strategies(ds, k=2)
+    directions = [1.0 if ds.labels[clusters.members(c)[0]] == 0 else -1.0 for c in range(2)]
+    policies = [early_policy(d) for d in directions]
+    # Without a discretisation: the first critical state, x = 2.
+    plain = find_critical_states(ds, clusters, policies, threshold=0.5)
+    assert plain.initial_steps.tolist() == [2, 2]
+    # With one: states x = 0..3 on the corridor are common, the branches are not; the last
+    # critical common state is the end of the corridor.
+    shared = find_critical_states(ds, clusters, policies, threshold=0.5, discretize=lambda s: s)
+    assert shared.initial_steps.tolist() == [3, 3]
+    rows = shared.scores.query("strategy == 0")
+    assert rows["common"].tolist() == [True] * 4 + [False] * 5
+    assert rows["critical"].tolist() == [False, False, True, True] + [False] * 5
+    # Nothing critical: the last common state.
+    none = find_critical_states(ds, clusters, policies, threshold=100.0, discretize=lambda s: s)
+    assert none.initial_steps.tolist() == [3, 3]
+    with pytest.raises(ValueError, match="discretize: got object"):
+        find_critical_states(ds, clusters, policies, discretize=object())
+
+
+def test_initial_landmark_replaces_the_shared_ones():
+    from stratexplain.critical import with_initial_landmarks
+    from stratexplain.landmarks import find_landmarks
+
+    ds = branching_dataset()
+    clusters = cluster_strategies(ds, k=2)
+    directions = [1.0 if ds.labels[clusters.members(c)[0]] == 0 else -1.0 for c in range(2)]
+    critical = find_critical_states(
+        ds, clusters, [early_policy(d) for d in directions], threshold=0.5, discretize=lambda s: s
+    )
+    landmarks = find_landmarks(ds, clusters, n_state_clusters=3, min_coverage=1.0)
+    anchored = with_initial_landmarks(landmarks, critical, ds, clusters)
+    for strategy in (0, 1):
+        chosen = anchored.for_strategy(strategy)
+        assert [lm.order for lm in chosen] == list(range(1, len(chosen) + 1))
+        first = chosen[0]
+        np.testing.assert_array_equal(first.state, [3.0, 0.0])
+        assert first.coverage == 1.0 and first.time == pytest.approx(3 / 8)
+        assert all(lm.time > first.time for lm in chosen[1:])
+        before = landmarks.for_strategy(strategy)
+        assert len(chosen) - 1 == sum(lm.time > first.time for lm in before)

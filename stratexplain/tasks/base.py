@@ -14,7 +14,7 @@ from matplotlib.axes import Axes
 
 from stratexplain.data import TrajectoryDataset
 
-__all__ = ["Task"]
+__all__ = ["Task", "strategy_names"]
 
 
 @runtime_checkable
@@ -47,3 +47,18 @@ class Task(Protocol):
     def draw_trajectory(self, trajectory: np.ndarray, ax: Axes, **options: Any) -> Axes:
         """Draw a whole trajectory (the agents' paths) on ``ax``."""
         ...
+
+
+def strategy_names(task: Any, dataset: TrajectoryDataset, clusters: Any) -> list[str]:
+    """Readable names of the strategy clusters: the task's ``strategy_names`` or "Strategy i".
+
+    A task may offer ``strategy_names(dataset, clusters) -> list[str]`` (the maze names a cluster
+    after the strategy its representative game followed); otherwise clusters are numbered from 1.
+    """
+    namer = getattr(task, "strategy_names", None)
+    if callable(namer):
+        names = list(namer(dataset, clusters))
+        if len(names) != clusters.k:
+            raise ValueError(f"strategy_names: got {len(names)} names; expected {clusters.k}")
+        return names
+    return [f"Strategy {i + 1}" for i in range(clusters.k)]
