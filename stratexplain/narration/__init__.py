@@ -7,7 +7,14 @@
   any OpenAI-compatible chat endpoint;
 - :mod:`~stratexplain.narration.cache`: the on-disk response cache;
 - :mod:`~stratexplain.narration.explanation`: :class:`Explanation` per strategy and
-  :func:`explain`.
+  :func:`explain`;
+- :mod:`~stratexplain.narration.figures`: a strategy's landmarks in a row with their texts.
+
+Examples
+--------
+>>> from stratexplain.narration import explain_states
+>>> explain_states([[2, 3, 0, 7, 5, 0], [1, 4, 0, 3, 8, 1]], task="maze").texts[0]
+'H moves up to upper button; R moves up and right, collecting upper jewel.'
 """
 
 from stratexplain.narration.backends import (
@@ -33,6 +40,7 @@ from stratexplain.narration.explanation import (
     explain_states,
     explanations_frame,
 )
+from stratexplain.narration.figures import plot_explanation
 from stratexplain.narration.narrator import (
     MAX_WORDS,
     narrate,
@@ -77,6 +85,7 @@ __all__ = [
     "narrate",
     "narrate_maze",
     "narrate_socialnav",
+    "plot_explanation",
     "task_words",
     "word_count",
 ]

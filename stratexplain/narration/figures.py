@@ -1,0 +1,73 @@
+"""A strategy's landmarks in a row, each transition captioned with its text (paper Fig. 1)."""
+
+from __future__ import annotations
+
+import textwrap
+from collections.abc import Callable
+from typing import Any
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from stratexplain.narration.explanation import Explanation
+
+__all__ = ["plot_explanation"]
+
+DrawState = Callable[..., Axes]
+
+
+def plot_explanation(
+    explanation: Explanation,
+    draw_state: DrawState,
+    panel_size: float = 2.4,
+    wrap: int = 30,
+    title: str | None = None,
+    color: Any = None,
+) -> Figure:
+    """Draw the landmark states of one explanation in a row, with the text under each step.
+
+    Panel ``k + 1`` shows landmark ``k + 1``; under it is the text of the pair
+    ``(landmark k, landmark k + 1)``: what happened to get there.
+
+    Parameters
+    ----------
+    explanation : Explanation
+    draw_state : callable
+        The task's ``draw_state(state, ax=ax)``.
+    panel_size : float
+        Width of a panel (inches).
+    wrap : int
+        Characters per caption line.
+    title : str, optional
+        Figure title; default names the strategy, backend and model.
+    color : matplotlib colour, optional
+        Colour of the title.
+
+    Returns
+    -------
+    Figure
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from stratexplain.narration import explain_states
+    >>> from stratexplain.tasks import maze
+    >>> ex = explain_states([np.array([2, 3, 0, 7, 5, 0]), np.array([1, 4, 0, 3, 8, 1])])
+    >>> fig = plot_explanation(ex, maze.TASK.draw_state)
+    >>> len(fig.axes)
+    2
+    """
+    n = len(explanation.states)
+    fig, axes = plt.subplots(1, n, figsize=(panel_size * n, panel_size * 1.45), squeeze=False)
+    orders = explanation.orders
+    for k, (ax, state) in enumerate(zip(axes[0], explanation.states, strict=True)):
+        draw_state(np.asarray(state), ax=ax)
+        ax.set_title("start" if orders[k] == 0 else f"landmark {orders[k]}", fontsize=9)
+        caption = "" if k == 0 else textwrap.fill(explanation.texts[k - 1], wrap)
+        ax.text(0.5, -0.04, caption, transform=ax.transAxes, ha="center", va="top", fontsize=8, wrap=False)
+    model = f", {explanation.model}" if explanation.model else ""
+    fig.suptitle(title or f"Strategy {explanation.strategy} ({explanation.backend}{model})", color=color, fontsize=10)
+    fig.subplots_adjust(bottom=0.3, top=0.84, wspace=0.08)
+    return fig
