@@ -221,6 +221,17 @@ class MazeTask:
         """See :func:`~stratexplain.tasks.maze_draw.draw_trajectory`."""
         return draw_trajectory(trajectory, ax=ax, layout=self.layout, **options)
 
+    def strategy_names(self, dataset: TrajectoryDataset, clusters: StrategyClusters) -> list[str]:
+        """Each strategy cluster named after the strategy its representative game followed.
+
+        For example ``"H: J1, then R: J2"``; ``"Strategy i"`` (1-based) for a cluster whose
+        representative did not collect both jewels.
+        """
+        return [
+            s.label if s is not None else f"Strategy {i + 1}"
+            for i, s in enumerate(cluster_strategies_followed(clusters, dataset))
+        ]
+
     def make_env(self, max_steps: int = 100, render_mode: str | None = None) -> MazeEnv:
         """A fresh PettingZoo environment of this maze."""
         return MazeEnv(max_steps=max_steps, render_mode=render_mode, layout=self.layout)

@@ -134,6 +134,15 @@ def test_maze_task_satisfies_the_task_interface():
         task.discretize(np.zeros((3, 5)))
 
 
+def test_clusters_are_named_after_their_representatives_strategy(ds):
+    clusters = cluster_strategies(ds, k=4, seed=0)
+    names = maze.TASK.strategy_names(ds, clusters)
+    assert sorted(names) == sorted(s.label for s in Strategy)
+    for c, name in enumerate(names):
+        members = ds.labels[clusters.labels == c]
+        assert Strategy(int(np.bincount(members).argmax())).label == name
+
+
 def test_drawing_states_and_games():
     import matplotlib
 
