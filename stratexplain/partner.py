@@ -1,0 +1,353 @@
+"""The robot partner (paper Sec. VI-B): Bayesian strategy inference and landmark following.
+
+The robot plays one strategy's landmarks, :math:`a_R^t = \\mathcal{P}(l_i^j, l_i^{j+1}, t)`, and moves
+on to :math:`l_i^{j+2}` once both players have reached :math:`l_i^{j+1}`. Which strategy it plays
+follows its belief over the strategies' first landmarks, updated from every action of the human
+with eq. 3,
+
+.. math::
+
+    b_R^{t+1}(l^1) = \\frac{p(a_H^t \\mid s_H^t; l^1)\\, b_R^t(l^1)}
+                          {\\sum_{\\hat l^1} p(a_H^t \\mid s_H^t; \\hat l^1)\\, b_R^t(\\hat l^1)},
+
+with a Boltzmann-rational likelihood whose reward is the negative distance travelled
+(:func:`boltzmann_probabilities`). A floor keeps the belief a proper distribution whatever the
+evidence (:func:`update_belief`).
+
+This module holds what does not depend on a task: the belief, the landmark pointer, episode
+results and their summaries. The maze's planner, likelihood and simulated people are in
+:mod:`stratexplain.tasks.maze_partner`; social navigation's in
+:mod:`stratexplain.tasks.socialnav_partner`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+__all__ = [
+    "DEFAULT_FLOOR",
+    "PartnerEpisode",
+    "boltzmann_probabilities",
+    "check_beta",
+    "check_floor",
+    "advance_landmark",
+    "steps_until_identified",
+    "summarize_episodes",
+    "uniform_belief",
+    "update_belief",
+]
+
+DEFAULT_FLOOR = 1e-3
+"""Weight of the uniform distribution mixed into every updated belief (see :func:`update_belief`)."""
+
+
+def _fail(name: str, value: Any, expected: str) -> ValueError:
+    return ValueError(f"{name}: got {value}; expected {expected}")
+
+
+def check_beta(beta: Any, name: str = "beta") -> float:
+    """Return the rationality ``beta`` as a float, or raise a ValueError unless it is finite and > 0."""
+    if isinstance(beta, bool) or not isinstance(beta, int | float | np.integer | np.floating):
+        raise _fail(name, repr(beta), "a rationality (inverse temperature) > 0")
+    value = float(beta)
+    if not (math.isfinite(value) and value > 0):
+        raise _fail(name, repr(beta), "a finite rationality (inverse temperature) > 0")
+    return value
+
+
+def check_floor(floor: Any, name: str = "floor") -> float:
+    """Return ``floor`` as a float, or raise a ValueError unless it lies in (0, 1)."""
+    if isinstance(floor, bool) or not isinstance(floor, int | float | np.integer | np.floating):
+        raise _fail(name, repr(floor), "a weight in (0, 1)")
+    value = float(floor)
+    if not (0.0 < value < 1.0):
+        raise _fail(name, repr(floor), "a weight in (0, 1) (a belief needs a floor above 0)")
+    return value
+
+
+def uniform_belief(k: int) -> np.ndarray:
+    """The uniform belief over ``k`` strategies."""
+    if isinstance(k, bool) or not isinstance(k, int | np.integer) or k < 1:
+        raise _fail("k", repr(k), "a number of strategies >= 1")
+    return np.full(int(k), 1.0 / int(k))
+
+
+def boltzmann_probabilities(rewards: Any, beta: float) -> np.ndarray:
+    """Boltzmann-rational choice probabilities, :math:`p(a) \\propto \\exp(\\beta\\, r(a))`.
+
+    Parameters
+    ----------
+    rewards : array of shape (..., n_actions)
+        The reward of each action (for the paper's likelihood: minus the distance travelled);
+        ``-inf`` marks an action that cannot be taken.
+    beta : float
+        Rationality (inverse temperature), > 0.
+
+    Returns
+    -------
+    ndarray of the same shape
+        Probabilities along the last axis, computed stably (log-sum-exp); a row whose actions are
+        all ``-inf`` is all zeros.
+
+    Examples
+    --------
+    >>> boltzmann_probabilities([0.0, -1.0], beta=np.log(3.0)).round(3).tolist()
+    [0.75, 0.25]
+    """
+    beta = check_beta(beta)
+    r = np.asarray(rewards, dtype=float)
+    if r.ndim == 0 or r.shape[-1] == 0:
+        raise _fail("rewards", f"an array of shape {r.shape}", "shape (..., n_actions) with n_actions >= 1")
+    if np.any(np.isnan(r)) or np.any(r == np.inf):
+        raise _fail("rewards", "NaN or +inf values", "finite rewards (or -inf for impossible actions)")
+    top = r.max(axis=-1, keepdims=True)
+    safe_top = np.where(np.isfinite(top), top, 0.0)
+    w = np.exp(beta * (r - safe_top))
+    total = w.sum(axis=-1, keepdims=True)
+    return np.divide(w, total, out=np.zeros_like(w), where=total > 0)
+
+
+def update_belief(belief: Any, likelihood: Any, floor: float = DEFAULT_FLOOR) -> np.ndarray:
+    """One Bayesian update of the belief over strategies (paper eq. 3), with a floor.
+
+    Parameters
+    ----------
+    belief : array of shape (k,)
+        The prior :math:`b^t`, a distribution over the strategies (their first landmarks).
+    likelihood : array of shape (k,)
+        :math:`p(a_H^t \\mid s_H^t; l^1_i)` for each strategy ``i``: how likely the human's action
+        is under that strategy (any non-negative scale).
+    floor : float
+        Weight ``eps`` in (0, 1) of the uniform distribution mixed into the posterior:
+        :math:`b^{t+1} = (1 - \\epsilon)\\, \\mathrm{posterior} + \\epsilon / k`. Every strategy thus
+        keeps at least ``eps / k``, so later evidence can always revive it; and when the action is
+        impossible under every strategy (all likelihoods 0) the prior is kept.
+
+    Returns
+    -------
+    ndarray of shape (k,)
+        The posterior :math:`b^{t+1}`: finite, non-negative, summing to 1.
+
+    Raises
+    ------
+    ValueError
+        A belief that is not a distribution, likelihoods of another shape, negative or NaN
+        likelihoods, or a floor outside (0, 1).
+
+    Examples
+    --------
+    >>> update_belief([0.5, 0.5], [0.3, 0.1], floor=1e-9).round(6).tolist()
+    [0.75, 0.25]
+    >>> update_belief([0.5, 0.5], [0.0, 0.0]).tolist()
+    [0.5, 0.5]
+    """
+    floor = check_floor(floor)
+    b = np.asarray(belief, dtype=float)
+    if b.ndim != 1 or b.size == 0:
+        raise _fail("belief", f"an array of shape {b.shape}", "shape (k,) with k >= 1")
+    if not np.all(np.isfinite(b)) or np.any(b < 0) or not math.isclose(float(b.sum()), 1.0, rel_tol=0, abs_tol=1e-6):
+        raise _fail("belief", np.round(b, 6).tolist(), "a distribution (non-negative, summing to 1)")
+    lik = np.asarray(likelihood, dtype=float)
+    if lik.shape != b.shape:
+        raise _fail("likelihood", f"an array of shape {lik.shape}", f"shape {b.shape} (one per strategy)")
+    if np.any(np.isnan(lik)) or np.any(lik < 0) or np.any(np.isinf(lik)):
+        raise _fail("likelihood", lik.tolist(), "finite likelihoods >= 0")
+    unnormalised = lik * b
+    total = unnormalised.sum()
+    posterior = unnormalised / total if total > 0 and np.isfinite(total) else b / b.sum()
+    out = (1.0 - floor) * posterior + floor / b.size
+    return out / out.sum()
+
+
+def advance_landmark(pointer: int, n_landmarks: int, done: Callable[[int], bool]) -> int:
+    """Move a landmark pointer on past every landmark that is done.
+
+    The pointer ``j`` is the index of the last landmark the team has reached; the planner plans
+    from :math:`l^j` to :math:`l^{j+1}`. While :math:`l^{j+1}` is done (both players reached it, or
+    the game has moved beyond it), ``j`` moves on.
+
+    Parameters
+    ----------
+    pointer : int
+        Current index, ``-1`` before the first landmark.
+    n_landmarks : int
+    done : callable
+        ``done(i)``: whether landmark ``i`` has been reached (or passed).
+
+    Returns
+    -------
+    int
+        The new pointer (never smaller than ``pointer``, at most ``n_landmarks - 1``).
+
+    Examples
+    --------
+    >>> advance_landmark(-1, 4, lambda i: i < 2)
+    1
+    """
+    j = int(pointer)
+    while j + 1 < n_landmarks and done(j + 1):
+        j += 1
+    return j
+
+
+def steps_until_identified(beliefs: Any, truth: int) -> int | None:
+    """The first step from which the belief's top strategy is ``truth`` until the end, or None.
+
+    Parameters
+    ----------
+    beliefs : array of shape (T + 1, k)
+        The belief at every step (row ``t`` is the belief the robot acts on at step ``t``).
+    truth : int
+        The strategy the human played (for a partner who switched, the one it ended with).
+
+    Examples
+    --------
+    >>> steps_until_identified([[0.5, 0.5], [0.2, 0.8], [0.6, 0.4], [0.3, 0.7]], truth=1)
+    3
+    """
+    b = np.asarray(beliefs, dtype=float)
+    if b.ndim != 2 or len(b) == 0:
+        raise _fail("beliefs", f"an array of shape {b.shape}", "shape (T + 1, k)")
+    if not 0 <= int(truth) < b.shape[1]:
+        raise _fail("truth", truth, f"a strategy index in [0, {b.shape[1]})")
+    truth = int(truth)
+    if b.shape[1] == 1:
+        return 0
+    # The truth must be strictly on top: a tie says nothing about which strategy is played.
+    others = np.delete(b, truth, axis=1).max(axis=1)
+    right = b[:, truth] > others
+    wrong = np.flatnonzero(~right)
+    if wrong.size == 0:
+        return 0
+    if wrong[-1] == len(b) - 1:
+        return None
+    return int(wrong[-1] + 1)
+
+
+@dataclass(frozen=True, eq=False)
+class PartnerEpisode:
+    """One simulated game of the robot partner with a simulated human.
+
+    Attributes
+    ----------
+    partner : str
+        The kind of simulated human (e.g. ``"follower"``).
+    explained : int
+        The strategy the human was given (explained to it) at the start.
+    played : int
+        The strategy the human ended up playing (differs from ``explained`` for a partner that
+        plays a random strategy or switches).
+    realised : int or None
+        The strategy the game actually followed (read from the jewel pickups), None when the game
+        did not get that far.
+    success : bool
+        Whether the team finished within the step limit.
+    steps : int
+        Steps taken (the step limit when unsuccessful).
+    states : ndarray, shape (steps + 1, n)
+        The joint states.
+    actions : ndarray, shape (steps, n_agents)
+        Every player's action at every step (human first).
+    beliefs : ndarray, shape (steps + 1, k)
+        The robot's belief at every step.
+    followed : ndarray of int, shape (steps,)
+        The strategy the robot followed at every step.
+    identified_at : int or None
+        :func:`steps_until_identified` of the beliefs and ``played``.
+    seed : int
+        The seed the episode was played with.
+    info : dict
+        Task-specific counts (e.g. how often the robot fell back to its planner or yielded).
+    """
+
+    partner: str
+    explained: int
+    played: int
+    realised: int | None
+    success: bool
+    steps: int
+    states: np.ndarray
+    actions: np.ndarray
+    beliefs: np.ndarray
+    followed: np.ndarray
+    identified_at: int | None
+    seed: int
+    info: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def adhered(self) -> bool:
+        """Whether the game followed the explained strategy (the paper's strategy adherence)."""
+        return self.realised is not None and self.realised == self.explained
+
+    def to_record(self) -> dict[str, Any]:
+        """The episode as one flat row (no arrays), for :func:`summarize_episodes`."""
+        return {
+            "partner": self.partner,
+            "explained": self.explained,
+            "played": self.played,
+            "realised": self.realised,
+            "success": self.success,
+            "steps": self.steps,
+            "identified_at": self.identified_at,
+            "identified": self.identified_at is not None,
+            "adhered": self.adhered,
+            "seed": self.seed,
+            **{k: v for k, v in self.info.items() if np.isscalar(v)},
+        }
+
+
+def summarize_episodes(
+    episodes: Sequence[PartnerEpisode] | pd.DataFrame,
+    within: int | None = None,
+    by: Sequence[str] = ("explained", "partner"),
+) -> pd.DataFrame:
+    """Success rate, steps to finish, identification and adherence per group of episodes.
+
+    Parameters
+    ----------
+    episodes : sequence of PartnerEpisode, or the DataFrame of their records
+    within : int, optional
+        Also report ``identified_within``, the share of episodes whose belief was right from
+        step ``within`` on.
+    by : sequence of str
+        The record columns to group by.
+
+    Returns
+    -------
+    DataFrame
+        One row per group: ``n``, ``success_rate``, ``steps_mean``, ``steps_median``, ``steps_max``
+        (of successful games), ``identified_rate`` (belief right by the end),
+        ``identified_median`` and ``identified_q90`` (steps until it was right for good, over the
+        identified episodes), ``identified_within`` (with ``within``) and ``adherence`` (share of
+        games that followed the explained strategy).
+    """
+    frame = episodes if isinstance(episodes, pd.DataFrame) else pd.DataFrame([e.to_record() for e in episodes])
+    if frame.empty:
+        raise _fail("episodes", "no episodes", "at least one episode")
+    rows = []
+    for key, group in frame.groupby(list(by), sort=True):
+        key = key if isinstance(key, tuple) else (key,)
+        done = group[group["success"]]
+        ident = group["identified_at"].dropna().astype(float)
+        row = dict(zip(by, key, strict=True))
+        row.update({
+            "n": len(group),
+            "success_rate": float(group["success"].mean()),
+            "steps_mean": float(done["steps"].mean()) if len(done) else math.nan,
+            "steps_median": float(done["steps"].median()) if len(done) else math.nan,
+            "steps_max": int(done["steps"].max()) if len(done) else -1,
+            "identified_rate": float(group["identified"].mean()),
+            "identified_median": float(ident.median()) if len(ident) else math.nan,
+            "identified_q90": float(ident.quantile(0.9)) if len(ident) else math.nan,
+            "adherence": float(group["adhered"].mean()),
+        })  # fmt: skip
+        if within is not None:
+            row["identified_within"] = float(((group["identified_at"].notna()) & (group["identified_at"] <= within)).mean())
+        rows.append(row)
+    return pd.DataFrame(rows)
