@@ -26,3 +26,21 @@ runs:
       max_steps: 150
       n_points: 20
       k_max: 8
+  - name: explanation_text
+    notebook: explanation_text.ipynb
+    parameters:
+      task: maze
+      backend: template
+      n_trajectories: 200
+      k_max: 8
+      n_state_clusters: 8
+      min_coverage: 0.9
+  - name: explanation_text_socialnav
+    notebook: explanation_text.ipynb
+    parameters:
+      task: socialnav
+      backend: template
+      n_trajectories: 500
+      k_max: 8
+      n_state_clusters: 8
+      min_coverage: 0.9

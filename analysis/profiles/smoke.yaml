@@ -21,3 +21,12 @@ runs:
     parameters:
       n_demonstrations: 40
       k_max: 6
+  - name: explanation_text
+    notebook: explanation_text.ipynb
+    parameters:
+      task: maze
+      backend: template
+      n_trajectories: 24
+      k_max: 6
+      n_state_clusters: 8
+      min_coverage: 0.9

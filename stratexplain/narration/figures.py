@@ -56,18 +56,22 @@ def plot_explanation(
     >>> from stratexplain.tasks import maze
     >>> ex = explain_states([np.array([2, 3, 0, 7, 5, 0]), np.array([1, 4, 0, 3, 8, 1])])
     >>> fig = plot_explanation(ex, maze.TASK.draw_state)
-    >>> len(fig.axes)
-    2
+    >>> len(fig.axes)  # a panel per landmark, and a caption under each
+    4
     """
     n = len(explanation.states)
-    fig, axes = plt.subplots(1, n, figsize=(panel_size * n, panel_size * 1.45), squeeze=False)
+    fig, axes = plt.subplots(
+        2, n, figsize=(panel_size * n, panel_size * 1.5), squeeze=False,
+        height_ratios=[1.0, 0.32], layout="constrained",
+    )  # fmt: skip
     orders = explanation.orders
     for k, (ax, state) in enumerate(zip(axes[0], explanation.states, strict=True)):
         draw_state(np.asarray(state), ax=ax)
         ax.set_title("start" if orders[k] == 0 else f"landmark {orders[k]}", fontsize=9)
+        below = axes[1, k]
+        below.set_axis_off()
         caption = "" if k == 0 else textwrap.fill(explanation.texts[k - 1], wrap)
-        ax.text(0.5, -0.04, caption, transform=ax.transAxes, ha="center", va="top", fontsize=8, wrap=False)
+        below.text(0.5, 1.0, caption, transform=below.transAxes, ha="center", va="top", fontsize=8)
     model = f", {explanation.model}" if explanation.model else ""
     fig.suptitle(title or f"Strategy {explanation.strategy} ({explanation.backend}{model})", color=color, fontsize=10)
-    fig.subplots_adjust(bottom=0.3, top=0.84, wspace=0.08)
     return fig

@@ -169,6 +169,10 @@ def _maze_clause(words: MazeWords, b: MazeState, c: MazeState, agent: str) -> li
             doorway = place.replace("door", "doorway")
             return [*(f"{a} {w} into {doorway}" for w in ways), f"{a} enters {doorway}"]
         return [*(f"{a} {w} to {place}" for w in ways), f"{a} goes to {place}"]
+    left = _maze_place_name(words, b, start)
+    if left is not None and left.endswith("button") and abs(delta[0]) + abs(delta[1]) <= 2:
+        # A step or two off a button: that it left the button is the news.
+        return [*(f"{a} {w}, leaving {left}" for w in ways), f"{a} leaves {left}"]
     near = _near(words, c, end)
     if near is not None:
         return [*(f"{a} {w} next to {near}" for w in ways), *_ways_named(a, ways)]

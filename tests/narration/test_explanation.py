@@ -118,7 +118,7 @@ def test_the_figure_has_a_panel_per_landmark_and_the_texts(found):
     ex = explain(found)[0]
     fig = plot_explanation(ex, maze.TASK.draw_state)
     try:
-        assert len(fig.axes) == len(ex.states)
+        assert len(fig.axes) == 2 * len(ex.states)  # the states, and their captions below
         captions = [t.get_text().replace("\n", " ") for ax in fig.axes for t in ax.texts]
         for text in ex.texts:
             assert text in captions

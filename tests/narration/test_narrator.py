@@ -64,6 +64,9 @@ def check_maze_text(b_vec, c_vec, text: str) -> None:
         for where, kind in PLACE.findall(clause):
             if kind == "jewel" and collected and WHERE["jewel", collected][0] == where:
                 continue
+            if re.search(rf"\blea(ves|ving) {where} {kind}\b", clause):
+                assert start in place_cells(where, kind), (text, agent, where, kind)
+                continue
             near = {x for x in place_cells(where, kind) if abs(x[0] - end[0]) + abs(x[1] - end[1]) <= 1}
             assert near, (text, agent, where, kind)
         # What it must name.
@@ -153,6 +156,10 @@ def test_random_state_pairs_stay_short_and_true():
 def test_waiting_and_identical_states():
     assert narrate_maze([1, 4, 0, 4, 8, 0], [1, 4, 0, 3, 8, 1]) == "H stays on upper button; R moves up to collect upper jewel."
     assert narrate_maze([2, 3, 0, 7, 5, 0], [2, 3, 0, 7, 5, 0]) == "H and R stay where they are."
+
+
+def test_leaving_a_button_is_said():
+    assert narrate_maze([2, 3, 0, 8, 6, 0], [2, 3, 0, 7, 6, 0]) == "H stays; R moves up, leaving lower button."
 
 
 def test_collecting_and_coming_back_is_told_in_order():

@@ -1,0 +1,23 @@
+"""The explanation-text notebook in the smoke profile."""
+
+import pytest
+
+pytestmark = pytest.mark.notebook
+
+
+def test_explanation_notebook_writes_texts_for_every_strategy(smoke):
+    metrics = smoke.metrics("explanation_text")
+    assert (metrics["task"], metrics["backend"], metrics["model"]) == ("maze", "template", None)
+    assert metrics["k"] >= 2 and set(metrics["texts"]) == set(metrics["landmarks_per_strategy"])
+    for strategy, texts in metrics["texts"].items():
+        assert len(texts) == metrics["landmarks_per_strategy"][strategy] - 1
+    assert metrics["all_under_15_words"] and metrics["max_words"] < 15
+    assert metrics["n_pairs"] == sum(len(t) for t in metrics["texts"].values())
+    tables = smoke.output_dir / "tables"
+    for name in ("game_description", "landmarks", "explanations"):
+        assert (tables / f"explanation_text__{name}.csv").is_file()
+        assert (tables / f"explanation_text__{name}.md").is_file()
+    for strategy in metrics["texts"]:
+        assert (smoke.output_dir / "figures" / f"explanation_text__strategy_{strategy}.png").is_file()
+    frame = (tables / "explanation_text__explanations.csv").read_text()
+    assert "Describe succinctly (<15 words)" in frame
