@@ -9,6 +9,7 @@ def test_explanation_notebook_writes_texts_for_every_strategy(smoke):
     metrics = smoke.metrics("explanation_text")
     assert (metrics["task"], metrics["backend"], metrics["model"]) == ("maze", "template", None)
     assert metrics["k"] >= 2 and set(metrics["texts"]) == set(metrics["landmarks_per_strategy"])
+    assert len(metrics["strategy_names"]) == metrics["k"]
     for strategy, texts in metrics["texts"].items():
         assert len(texts) == metrics["landmarks_per_strategy"][strategy] - 1
     assert metrics["all_under_15_words"] and metrics["max_words"] < 15
