@@ -37,6 +37,7 @@ __all__ = [
     "check_beta",
     "check_floor",
     "advance_landmark",
+    "bayes_update",
     "steps_until_identified",
     "summarize_episodes",
     "uniform_belief",
@@ -158,10 +159,15 @@ def update_belief(belief: Any, likelihood: Any, floor: float = DEFAULT_FLOOR) ->
         raise _fail("likelihood", f"an array of shape {lik.shape}", f"shape {b.shape} (one per strategy)")
     if np.any(np.isnan(lik)) or np.any(lik < 0) or np.any(np.isinf(lik)):
         raise _fail("likelihood", lik.tolist(), "finite likelihoods >= 0")
-    unnormalised = lik * b
-    total = unnormalised.sum()
-    posterior = unnormalised / total if total > 0 and np.isfinite(total) else b / b.sum()
-    out = (1.0 - floor) * posterior + floor / b.size
+    return bayes_update(b, lik, floor)
+
+
+def bayes_update(belief: np.ndarray, likelihood: np.ndarray, floor: float) -> np.ndarray:
+    """:func:`update_belief` without the checks of its arguments, for inner loops."""
+    unnormalised = likelihood * belief
+    total = float(unnormalised.sum())
+    posterior = unnormalised / total if total > 0 and math.isfinite(total) else belief / belief.sum()
+    out = (1.0 - floor) * posterior + floor / belief.size
     return out / out.sum()
 
 

@@ -46,6 +46,7 @@ import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -58,12 +59,12 @@ from stratexplain.partner import (
     DEFAULT_FLOOR,
     PartnerEpisode,
     advance_landmark,
+    bayes_update,
     boltzmann_probabilities,
     check_beta,
     check_floor,
     steps_until_identified,
     uniform_belief,
-    update_belief,
 )
 from stratexplain.tasks.maze_demos import human_exits
 from stratexplain.tasks.maze_draw import trajectory_events
@@ -98,8 +99,10 @@ __all__ = [
     "SimulatedHuman",
     "consistent_strategies",
     "first_landmark_cells",
+    "landmarks_from_demonstrations",
     "human_action_likelihood",
     "make_partner",
+    "planner_landmarks",
     "play_episode",
     "robot_landmarks",
     "simulate",
@@ -237,6 +240,51 @@ def robot_landmarks(
     return RobotLandmarks(tuple(states), tuple(first), tuple(owners))
 
 
+def landmarks_from_demonstrations(
+    n_demonstrations: int = 200,
+    seed: int = 0,
+    k: int | None = None,
+    k_range: Sequence[int] = range(2, 9),
+    n_state_clusters: int = 8,
+    min_coverage: float = 0.95,
+    discretize: Any = None,
+    layout: MazeLayout = LAYOUT,
+) -> tuple[RobotLandmarks, TrajectoryDataset, StrategyClusters, StrategyLandmarks]:
+    """The whole pipeline up to the robot: demonstrations, strategy clusters, landmarks.
+
+    Parameters
+    ----------
+    n_demonstrations, seed : int
+        The demonstrations (:func:`~stratexplain.tasks.maze_demos.demonstrations`).
+    k, k_range
+        The strategy clustering (:func:`~stratexplain.clustering.cluster_strategies`; k by
+        silhouette over ``k_range`` unless given).
+    n_state_clusters, min_coverage
+        The landmarks (:func:`~stratexplain.landmarks.find_landmarks`).
+    discretize : callable, optional
+        The state discretisation for the landmarks (default the maze task's).
+    layout : MazeLayout
+
+    Returns
+    -------
+    (RobotLandmarks, TrajectoryDataset, StrategyClusters, StrategyLandmarks)
+    """
+    from stratexplain.clustering import cluster_strategies
+    from stratexplain.landmarks import find_landmarks
+    from stratexplain.tasks.maze import MazeTask
+    from stratexplain.tasks.maze_demos import demonstrations
+
+    n = _check_int("n_demonstrations", n_demonstrations, 8)
+    dataset = demonstrations(n=n, seed=seed, layout=layout)
+    ks = [v for v in k_range if 2 <= v <= n - 1]
+    clusters = cluster_strategies(dataset, k=k, k_range=ks, seed=seed)
+    found = find_landmarks(
+        dataset, clusters, discretize=discretize or MazeTask(layout), n_state_clusters=n_state_clusters,
+        min_coverage=min_coverage, seed=seed,
+    )  # fmt: skip
+    return robot_landmarks(dataset, clusters, found, layout), dataset, clusters, found
+
+
 def first_landmark_cells(landmarks: RobotLandmarks, layout: MazeLayout = LAYOUT) -> tuple[Cell, ...]:
     """The human's part of each strategy's first landmark, the targets of the belief's likelihood.
 
@@ -263,17 +311,35 @@ def consistent_strategies(state: MazeState) -> np.ndarray | None:
     strategies in which that player collects that jewel first (or, with both carried, in which
     each carries its own) are the consistent ones.
     """
-    held = {j: state.holder(j) for j in (1, 2)}
+    mask = _consistent(state.h_jewel, state.r_jewel)
+    return None if mask is None else np.array(mask, dtype=bool)
+
+
+@lru_cache(maxsize=16)
+def _consistent(h_jewel: int, r_jewel: int) -> tuple[bool, ...] | None:
+    held = {j: ("H" if h_jewel == j else "R" if r_jewel == j else None) for j in (1, 2)}
     if held[1] is None and held[2] is None:
         return None
-    mask = np.zeros(len(STRATEGIES), dtype=bool)
+    mask = []
     for s in STRATEGIES:
         (j_a, c_a, _), (j_b, c_b, _) = s.order
         ok = held[j_a] in (None, c_a) and held[j_b] in (None, c_b)
         # The second jewel cannot be carried while the first is still in its pocket.
-        ok = ok and not (held[j_a] is None and held[j_b] is not None)
-        mask[s] = ok
-    return mask
+        mask.append(ok and not (held[j_a] is None and held[j_b] is not None))
+    return tuple(mask)
+
+
+@lru_cache(maxsize=50_000)
+def _action_probabilities(here: Cell, open_doors: tuple[bool, bool], targets: tuple[Cell, ...], beta: float, layout: MazeLayout) -> np.ndarray:
+    """``p(a | here; target_i)`` for every target and action, shape (len(targets), 5) (read-only)."""
+    cells = [legal_move(here, a, open_doors, layout) for a in sorted(ACTIONS)]
+    reward = np.empty((len(targets), len(cells)))
+    for i, target in enumerate(targets):
+        field = distance_field(target, None, None, layout)
+        reward[i] = [-(1.0 + field.get(c, UNREACHABLE)) for c in cells]
+    probs = boltzmann_probabilities(reward, beta)
+    probs.setflags(write=False)
+    return probs
 
 
 def human_action_likelihood(
@@ -318,17 +384,23 @@ def human_action_likelihood(
     beta = check_beta(beta)
     if action not in ACTIONS:
         raise _fail("action", repr(action), "an action in 0..4 (0 stay, 1 up, 2 down, 3 left, 4 right)")
-    mask = consistent_strategies(state)
+    mask = _consistent(state.h_jewel, state.r_jewel)
     if mask is not None and len(targets) == len(STRATEGIES):
-        return mask.astype(float)
-    open_doors = doors_open(state, layout)
-    cells = [legal_move(state.h, a, open_doors, layout) for a in sorted(ACTIONS)]
-    out = np.empty(len(targets))
-    for i, target in enumerate(targets):
-        field = distance_field(tuple(target), None, None, layout)
-        reward = np.array([-(1.0 + field.get(c, UNREACHABLE)) for c in cells])
-        out[i] = boltzmann_probabilities(reward, beta)[action]
-    return out
+        return np.array(mask, dtype=float)
+    cells = tuple((int(r), int(c)) for r, c in targets)
+    return _action_probabilities(state.h, doors_open(state, layout), cells, beta, layout)[:, action].copy()
+
+
+# ---------------------------------------------------------------------------------------- planning
+@lru_cache(maxsize=200_000)
+def _plan_cached(strategy: Strategy, h: Cell, r: Cell, h_jewel: int, r_jewel: int, exit_h: int, layout: MazeLayout) -> Any:
+    exits = None if exit_h < 0 else {"H": exit_h, "R": 1 - exit_h}
+    return plan(strategy, MazeState(h=h, r=r, h_jewel=h_jewel, r_jewel=r_jewel), exits=exits, layout=layout)
+
+
+def _plan(strategy: Strategy, state: MazeState, exits: dict[str, int] | None, layout: MazeLayout) -> Any:
+    """:func:`~stratexplain.tasks.maze_planner.plan`, memoised on everything it depends on (not ``t``)."""
+    return _plan_cached(strategy, state.h, state.r, state.h_jewel, state.r_jewel, -1 if not exits else exits["H"], layout)
 
 
 # ---------------------------------------------------------------------------------------- moving
@@ -433,6 +505,7 @@ class MazeRobot:
         self.hysteresis = float(hysteresis)
         self.layout = layout
         self.targets = first_landmark_cells(landmarks, layout)
+        self._vectors = [[tuple(int(x) for x in vec) for vec in landmarks.states[s]] for s in STRATEGIES]
         if prior is None:
             self.prior = uniform_belief(len(STRATEGIES))
         else:
@@ -469,21 +542,14 @@ class MazeRobot:
     def observe(self, state: MazeState, human_action: int, next_state: MazeState) -> np.ndarray:
         """Update the beliefs from the human's action in ``state`` (eq. 3); return the belief."""
         lik = human_action_likelihood(state, human_action, self.targets, self.beta, self.layout)
-        self.belief = update_belief(self.belief, lik, self.floor)
+        self.belief = bayes_update(self.belief, lik, self.floor)
         self._follow()
         if stage_both_carried(next_state):
             if self.exit_belief is None:
                 self.exit_belief = self._exit_prior(next_state)
             else:
-                exit_cells = self.layout.exits
-                lik_e = np.array([
-                    boltzmann_probabilities(
-                        [-(1.0 + distance_field(e, None, None, self.layout).get(legal_move(state.h, a, doors_open(state, self.layout), self.layout), UNREACHABLE)) for a in sorted(ACTIONS)],
-                        self.beta,
-                    )[human_action]
-                    for e in exit_cells
-                ])  # fmt: skip
-                self.exit_belief = update_belief(self.exit_belief, lik_e, self.floor)
+                lik_e = _action_probabilities(state.h, doors_open(state, self.layout), self.layout.exits, self.beta, self.layout)[:, human_action]
+                self.exit_belief = bayes_update(self.exit_belief, lik_e, self.floor)
         moved = next_state.r != state.r
         self.blocked = self.blocked + 1 if (self.last_action != 0 and not moved) else 0
         self._advance_pointers(next_state)
@@ -501,22 +567,21 @@ class MazeRobot:
             self.human_on_button[i] = self.human_on_button[i] + 1 if state.h == b else 0
 
     # -- landmarks ------------------------------------------------------------------------
-    def _reached(self, vec: np.ndarray, state: MazeState) -> bool:
-        if (int(vec[2]), int(vec[5])) != (state.h_jewel, state.r_jewel):
+    def _reached(self, vec: tuple[int, ...], state: MazeState) -> bool:
+        if (vec[2], vec[5]) != (state.h_jewel, state.r_jewel):
             return False
-        for agent, cell in (("H", (int(vec[0]), int(vec[1]))), ("R", (int(vec[3]), int(vec[4])))):
-            here = state.position(agent)
+        for cell, here in (((vec[0], vec[1]), state.h), ((vec[3], vec[4]), state.r)):
             if distance_field(cell, None, None, self.layout).get(here, UNREACHABLE) > self.tolerance:
                 return False
         return True
 
-    def _passed(self, vec: np.ndarray, state: MazeState) -> bool:
+    def _passed(self, vec: tuple[int, ...], state: MazeState) -> bool:
         # The game has moved beyond a landmark once more jewels are carried than in it.
-        return (int(vec[2] > 0) + int(vec[5] > 0)) < (int(state.h_jewel > 0) + int(state.r_jewel > 0))
+        return (vec[2] > 0) + (vec[5] > 0) < (state.h_jewel > 0) + (state.r_jewel > 0)
 
     def _advance_pointers(self, state: MazeState) -> None:
         for s in STRATEGIES:
-            lms = self.landmarks.states[s]
+            lms = self._vectors[s]
             before = self.pointers[s]
             self.pointers[s] = advance_landmark(
                 before, len(lms), lambda i, lms=lms: self._reached(lms[i], state) or self._passed(lms[i], state)
@@ -541,14 +606,14 @@ class MazeRobot:
         strategy = Strategy(self.followed)
         open_doors = doors_open(state, layout)
         here, human = state.r, state.h
-        sub = plan(strategy, state, exits=self.exits(state), layout=layout)["R"].subgoal
+        sub = _plan(strategy, state, self.exits(state), layout)["R"].subgoal
         target, mode = sub.cell, "planner"
         holding = sub.kind == "button" and here == sub.cell
-        lms = self.landmarks.states[strategy]
+        lms = self._vectors[strategy]
         j = self.pointers[strategy]
         if not holding and j + 1 < len(lms) and self.waited[strategy] <= self.patience:
             vec = lms[j + 1]
-            cell = (int(vec[3]), int(vec[4]))
+            cell = (vec[3], vec[4])
             field_goal = distance_field(sub.cell, None, None, layout)
             field_lm = distance_field(cell, None, None, layout)
             on_the_way = field_lm.get(here, UNREACHABLE) + field_goal.get(cell, UNREACHABLE) <= field_goal.get(here, UNREACHABLE) + 2
@@ -676,7 +741,7 @@ class SimulatedHuman:
         current = stage(self.strategy, state)
         if current == 2 and not self.exits:
             self.exits = human_exits(state, rng, self.exit_temperature, layout)
-        p = plan(self.strategy, state, exits=self.exits or None, layout=layout)["H"]
+        p = _plan(self.strategy, state, self.exits, layout)["H"]
         open_doors = doors_open(state, layout)
         here, partner = state.h, state.r
         moves = _moves(here, partner, open_doors, layout)
@@ -701,9 +766,15 @@ class SimulatedHuman:
         if mem["detour"] is not None:
             mem["detour_steps"] += 1
         field = _distances(target, open_doors, partner, layout, here)
-        dist = np.array([field.get(c, UNREACHABLE) for _, c in moves], dtype=float)
-        prob = boltzmann_probabilities(-dist, self.rationality)
-        return moves[int(rng.choice(len(moves), p=prob))][0]
+        dist = [field.get(c, UNREACHABLE) for _, c in moves]
+        best = min(dist)
+        weights = [math.exp(-self.rationality * (d - best)) for d in dist]
+        u = rng.random() * sum(weights)
+        for (a, _), w in zip(moves, weights, strict=True):
+            u -= w
+            if u <= 0:
+                return a
+        return moves[-1][0]
 
     def _detour_cell(self, here: Cell, partner: Cell) -> Cell | None:
         avoid = set().union(*self.layout.pockets) | {partner, here}
