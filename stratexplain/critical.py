@@ -348,7 +348,8 @@ def with_initial_landmarks(
 ) -> StrategyLandmarks:
     """Start every strategy's landmarks at its strategy-critical state (appendix A).
 
-    The landmarks that come before the branching point (in normalised time) are shared by the
+    The landmarks that come before the branching point (in normalised time, or in the
+    representative trajectory, where a landmark is placed at its nearest state) are shared by the
     strategies and explain nothing about the one at hand; they are replaced by the critical state,
     which becomes landmark 1. Its coverage is the fraction of the strategy's trajectories that pass
     through the same discretised state.
@@ -387,7 +388,14 @@ def with_initial_landmarks(
             )
             for i in members
         ]
-        later = [lm for lm in landmarks.for_strategy(strategy) if lm.time > time]
+        # A landmark the representative has already passed when the strategies part is dropped.
+        rep_features = np.asarray(discretize(traj), dtype=float)
+        later = [
+            lm
+            for lm in landmarks.for_strategy(strategy)
+            if lm.time > time
+            and int(np.argmin(np.linalg.norm(rep_features - lm.feature, axis=1))) > step
+        ]
         initial = Landmark(
             strategy,
             1,

@@ -52,6 +52,8 @@ def _to_json(value: Any) -> Any:
         value = value.item()
     if isinstance(value, pd.DataFrame):
         return _to_json(value.to_dict(orient="records"))
+    if isinstance(value, pd.Series):
+        return _to_json(value.tolist())
     if isinstance(value, float) and not math.isfinite(value):
         return None
     if isinstance(value, str | int | float | bool) or value is None:

@@ -26,6 +26,13 @@ runs:
       max_steps: 150
       n_points: 20
       k_max: 8
+  - name: landmarks_maze
+    notebook: landmarks.ipynb
+    parameters:
+      task: maze
+      n_trajectories: 200
+      fps: 4
+      freeze_seconds: 10.0
   - name: explanation_text
     notebook: explanation_text.ipynb
     parameters:

@@ -21,6 +21,13 @@ runs:
     parameters:
       n_demonstrations: 40
       k_max: 6
+  - name: landmarks_maze
+    notebook: landmarks.ipynb
+    parameters:
+      task: maze
+      n_trajectories: 40
+      fps: 2
+      freeze_seconds: 1.0
   - name: explanation_text
     notebook: explanation_text.ipynb
     parameters:

@@ -22,6 +22,7 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -29,6 +30,7 @@ import pandas as pd
 from matplotlib.axes import Axes
 
 from stratexplain.clustering import StrategyClusters
+from stratexplain.critical import Categorical
 from stratexplain.data import TrajectoryDataset
 from stratexplain.tasks.maze_demos import (
     POSITION_COLUMNS,
@@ -62,6 +64,7 @@ from stratexplain.tasks.maze_game import (
     state_to_vector,
     step,
 )
+from stratexplain.tasks.maze_landmarks import landmark_features, strategy_policies
 from stratexplain.tasks.maze_planner import (
     PlayerPlan,
     Strategy,
@@ -154,7 +157,9 @@ def length_spread(dataset: TrajectoryDataset) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def cluster_strategies_followed(clusters: StrategyClusters, dataset: TrajectoryDataset) -> list[Strategy | None]:
+def cluster_strategies_followed(
+    clusters: StrategyClusters, dataset: TrajectoryDataset
+) -> list[Strategy | None]:
     """The strategy each cluster's representative game followed (read from its jewel pickups)."""
     return [strategy_of(dataset.trajectories[int(i)]) for i in clusters.representatives]
 
@@ -177,7 +182,9 @@ def discretize(states: np.ndarray, layout: MazeLayout = LAYOUT) -> np.ndarray:
     if arr.ndim == 1:
         arr = arr[None, :]
     if arr.ndim != 2 or arr.shape[1] != len(STATE_COLUMNS):
-        raise ValueError(f"states: got an array of shape {np.shape(states)}; expected shape (T, {len(STATE_COLUMNS)})")
+        raise ValueError(
+            f"states: got an array of shape {np.shape(states)}; expected shape (T, {len(STATE_COLUMNS)})"
+        )
     rows = []
     for vector in arr:
         s = state_from_vector(vector, layout=layout)
@@ -209,15 +216,34 @@ class MazeTask:
         """``n`` successful human-like games; see :func:`demonstrations` for the options."""
         return demonstrations(n=n, seed=seed, layout=self.layout, **options)
 
-    def discretize(self, states: np.ndarray) -> np.ndarray:
-        """See :func:`discretize`."""
-        return discretize(states, self.layout)
+    n_landmark_clusters: int = 10
+    """The default number of state clusters ``k_i`` per strategy for landmarks."""
 
-    def draw_state(self, state: np.ndarray | MazeState, ax: Axes | None = None, **options: Any) -> Axes:
+    def discretize(self, states: np.ndarray) -> np.ndarray:
+        """Event-weighted features for landmarks, see :func:`~stratexplain.tasks.maze_landmarks.landmark_features`.
+
+        The exact discretisation (state plus door flags) is the module function :func:`discretize`.
+        """
+        return landmark_features(states, self.layout)
+
+    def strategy_policies(
+        self, dataset: TrajectoryDataset, clusters: StrategyClusters, beta: float = 2.0
+    ) -> list[Callable[[np.ndarray, int], Categorical]]:
+        """The strategy planner's Boltzmann policies, one per cluster (for critical states).
+
+        See :func:`~stratexplain.tasks.maze_landmarks.strategy_policies`.
+        """
+        return strategy_policies(dataset, clusters, beta=beta, layout=self.layout)
+
+    def draw_state(
+        self, state: np.ndarray | MazeState, ax: Axes | None = None, **options: Any
+    ) -> Axes:
         """See :func:`~stratexplain.tasks.maze_draw.draw_state`."""
         return draw_state(state, ax=ax, layout=self.layout, **options)
 
-    def draw_trajectory(self, trajectory: np.ndarray, ax: Axes | None = None, **options: Any) -> Axes:
+    def draw_trajectory(
+        self, trajectory: np.ndarray, ax: Axes | None = None, **options: Any
+    ) -> Axes:
         """See :func:`~stratexplain.tasks.maze_draw.draw_trajectory`."""
         return draw_trajectory(trajectory, ax=ax, layout=self.layout, **options)
 

@@ -13,6 +13,8 @@ from typing import Any
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.collections import LineCollection
+from matplotlib.colors import to_rgb
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, FancyBboxPatch, Polygon, Rectangle
 
@@ -62,6 +64,17 @@ def _jewel_patch(center: tuple[float, float], radius: float, **kwargs: Any) -> P
     return Polygon(points, closed=True, facecolor=JEWEL, edgecolor=JEWEL_EDGE, lw=0.8, **kwargs)
 
 
+def _floor_edges(layout: MazeLayout) -> list[tuple[tuple[float, float], tuple[float, float]]]:
+    """The edges of the floor cells as (x, y) segments, each once."""
+    edges = set()
+    for r, c in layout.free_cells:
+        x0, x1, y0, y1 = c - 0.5, c + 0.5, r - 0.5, r + 0.5
+        edges.update(
+            {((x0, y0), (x1, y0)), ((x0, y1), (x1, y1)), ((x0, y0), (x0, y1)), ((x1, y0), (x1, y1))}
+        )
+    return sorted(edges)
+
+
 def draw_maze(
     ax: Axes | None = None,
     layout: MazeLayout = LAYOUT,
@@ -88,14 +101,19 @@ def draw_maze(
     """
     ax = _axes(ax, layout)
     rows, cols = layout.shape
-    for r in range(rows):
-        for c in range(cols):
-            face = WALL if layout.walls[r, c] else FLOOR
-            ax.add_patch(Rectangle((c - 0.5, r - 0.5), 1, 1, facecolor=face, edgecolor=GRID if face == FLOOR else WALL, lw=0.4, zorder=0))
+    # One image for the cells and one line collection for the floor's grid: far cheaper to draw
+    # (every frame of a video) than a patch per cell.
+    cells = np.where(layout.walls[..., None], to_rgb(WALL), to_rgb(FLOOR))
+    ax.imshow(cells, extent=(-0.5, cols - 0.5, rows - 0.5, -0.5), interpolation="nearest", zorder=0)
+    ax.add_collection(LineCollection(_floor_edges(layout), colors=GRID, linewidths=0.4, zorder=0.5))
     corner = {"fontsize": 5.5, "ha": "left", "va": "top", "zorder": 10}
     for i in range(2):
         er, ec = layout.exits[i]
-        ax.add_patch(Rectangle((ec - 0.5, er - 0.5), 1, 1, facecolor=EXIT, edgecolor="#6fae72", lw=0.8, zorder=1))
+        ax.add_patch(
+            Rectangle(
+                (ec - 0.5, er - 0.5), 1, 1, facecolor=EXIT, edgecolor="#6fae72", lw=0.8, zorder=1
+            )
+        )
         br, bc = layout.buttons[i]
         pressed = open_doors[i]
         ax.add_patch(
@@ -109,9 +127,24 @@ def draw_maze(
         across = (dr - 1, dc) in layout.free_cells and (dr + 1, dc) in layout.free_cells
         w, h = (1.0, 0.36) if across else (0.36, 1.0)
         if open_doors[i]:
-            ax.add_patch(Rectangle((dc - 0.45, dr - 0.45), 0.9, 0.9, facecolor="none", edgecolor=DOOR, lw=1.0, ls="--", zorder=2))
+            ax.add_patch(
+                Rectangle(
+                    (dc - 0.45, dr - 0.45),
+                    0.9,
+                    0.9,
+                    facecolor="none",
+                    edgecolor=DOOR,
+                    lw=1.0,
+                    ls="--",
+                    zorder=2,
+                )
+            )
         else:
-            ax.add_patch(Rectangle((dc - w / 2, dr - h / 2), w, h, facecolor=DOOR, edgecolor=DOOR, lw=0.5, zorder=2))
+            ax.add_patch(
+                Rectangle(
+                    (dc - w / 2, dr - h / 2), w, h, facecolor=DOOR, edgecolor=DOOR, lw=0.5, zorder=2
+                )
+            )
         if jewels_present[i]:
             jr, jc = layout.jewels[i]
             ax.add_patch(_jewel_patch((jc, jr), 0.32, zorder=3))
@@ -137,10 +170,38 @@ def draw_maze(
     return ax
 
 
-def _draw_player(ax: Axes, agent: str, cell: tuple[int, int], jewel: int, alpha: float = 1.0, radius: float = 0.36) -> None:
+def _draw_player(
+    ax: Axes,
+    agent: str,
+    cell: tuple[int, int],
+    jewel: int,
+    alpha: float = 1.0,
+    radius: float = 0.36,
+) -> None:
     r, c = cell
-    ax.add_patch(Circle((c, r), radius, facecolor=agent_color(agent), edgecolor="white", lw=1.0, alpha=alpha, zorder=7))
-    ax.text(c, r, agent, color="white", fontsize=8, fontweight="bold", ha="center", va="center", alpha=alpha, zorder=8)
+    ax.add_patch(
+        Circle(
+            (c, r),
+            radius,
+            facecolor=agent_color(agent),
+            edgecolor="white",
+            lw=1.0,
+            alpha=alpha,
+            zorder=7,
+        )
+    )
+    ax.text(
+        c,
+        r,
+        agent,
+        color="white",
+        fontsize=8,
+        fontweight="bold",
+        ha="center",
+        va="center",
+        alpha=alpha,
+        zorder=8,
+    )
     if jewel:
         ax.add_patch(_jewel_patch((c + 0.27, r - 0.27), 0.2, zorder=9, alpha=alpha))
 
@@ -172,7 +233,14 @@ def draw_state(
     """
     s = _as_state(state, layout)
     present = (s.holder(1) is None, s.holder(2) is None)
-    ax = draw_maze(ax, layout, open_doors=doors_open(s, layout), jewels_present=present, labels=labels, coordinates=coordinates)
+    ax = draw_maze(
+        ax,
+        layout,
+        open_doors=doors_open(s, layout),
+        jewels_present=present,
+        labels=labels,
+        coordinates=coordinates,
+    )
     for agent in AGENTS:
         _draw_player(ax, agent, s.position(agent), s.jewel(agent))
     if title:
@@ -180,7 +248,9 @@ def draw_state(
     return ax
 
 
-def trajectory_events(trajectory: np.ndarray, layout: MazeLayout = LAYOUT) -> list[tuple[int, str, str]]:
+def trajectory_events(
+    trajectory: np.ndarray, layout: MazeLayout = LAYOUT
+) -> list[tuple[int, str, str]]:
     """The game's milestones in order: ``(t, agent, landmark)`` for each jewel pickup, each arrival
     on a button and each final arrival on an exit.
 
@@ -244,7 +314,9 @@ def draw_trajectory(
     """
     traj = np.asarray(trajectory, dtype=float)
     if traj.ndim != 2 or traj.shape[1] != 6 or len(traj) < 1:
-        raise ValueError(f"trajectory: got an array of shape {traj.shape}; expected shape (T, 6) with T >= 1")
+        raise ValueError(
+            f"trajectory: got an array of shape {traj.shape}; expected shape (T, 6) with T >= 1"
+        )
     start = _as_state(traj[0], layout)
     end = _as_state(traj[-1], layout)
     ax = draw_maze(ax, layout, jewels_present=(True, True), labels=labels, coordinates=coordinates)
@@ -267,15 +339,38 @@ def draw_trajectory(
     pickups = [e for e in trajectory_events(traj, layout) if e[2].startswith("J")]
     for n, (t, agent, _) in enumerate(pickups, start=1):
         r, c = traj[t, 0:2] if agent == "H" else traj[t, 3:5]
-        ax.text(c + 0.33, r + 0.3, str(n), fontsize=6.5, fontweight="bold", color=agent_color(agent), ha="center", va="center", zorder=9)
+        ax.text(
+            c + 0.33,
+            r + 0.3,
+            str(n),
+            fontsize=6.5,
+            fontweight="bold",
+            color=agent_color(agent),
+            ha="center",
+            va="center",
+            zorder=9,
+        )
     for agent in AGENTS:
         _draw_player(ax, agent, end.position(agent), end.jewel(agent))
     if frame_color:
         rows_, cols_ = layout.shape
-        ax.add_patch(Rectangle((-0.5, -0.5), cols_, rows_, facecolor="none", edgecolor=frame_color, lw=3, zorder=10, clip_on=False))
+        ax.add_patch(
+            Rectangle(
+                (-0.5, -0.5),
+                cols_,
+                rows_,
+                facecolor="none",
+                edgecolor=frame_color,
+                lw=3,
+                zorder=10,
+                clip_on=False,
+            )
+        )
     if title:
         ax.set_title(title, color=title_color or "black", fontsize=9)
     if legend:
         handles = [Line2D([], [], color=agent_color(a), lw=2, marker="o", label=a) for a in AGENTS]
-        ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False, fontsize=8)
+        ax.legend(
+            handles=handles, loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False, fontsize=8
+        )
     return ax

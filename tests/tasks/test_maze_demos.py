@@ -79,11 +79,16 @@ def test_strategies_subset_and_unbalanced_draws():
 
 
 def test_same_seed_same_dataset_other_seed_other_dataset():
-    a, b, c = demonstrations(n=12, seed=4), demonstrations(n=12, seed=4), demonstrations(n=12, seed=5)
+    a, b, c = (
+        demonstrations(n=12, seed=4),
+        demonstrations(n=12, seed=4),
+        demonstrations(n=12, seed=5),
+    )
     assert all(np.array_equal(x, y) for x, y in zip(a.trajectories, b.trajectories, strict=True))
     assert np.array_equal(a.latents, b.latents) and np.array_equal(a.labels, b.labels)
     assert not all(
-        len(x) == len(y) and np.array_equal(x, y) for x, y in zip(a.trajectories, c.trajectories, strict=True)
+        len(x) == len(y) and np.array_equal(x, y)
+        for x, y in zip(a.trajectories, c.trajectories, strict=True)
     )
 
 
@@ -126,10 +131,15 @@ def test_maze_task_satisfies_the_task_interface():
     assert isinstance(task, Task)
     assert task.name == "maze" and task.agents == ("H", "R")
     small = task.dataset(4, seed=1)
-    features = task.discretize(small.trajectories[0])
-    assert features.shape == (len(small.trajectories[0]), 8) and features.dtype.kind == "i"
+    exact = maze.discretize(small.trajectories[0])
+    assert exact.shape == (len(small.trajectories[0]), 8) and exact.dtype.kind == "i"
     # Door-open features follow the buttons: at least once in every game someone holds B1 and B2.
-    assert features[:, 6].any() and features[:, 7].any()
+    assert exact[:, 6].any() and exact[:, 7].any()
+    with pytest.raises(ValueError, match=r"states: got an array of shape \(3, 5\)"):
+        maze.discretize(np.zeros((3, 5)))
+    # The task's discretisation, for landmarks, weighs events above positions.
+    features = task.discretize(small.trajectories[0])
+    assert features.shape == (len(small.trajectories[0]), 14)
     with pytest.raises(ValueError, match=r"states: got an array of shape \(3, 5\)"):
         task.discretize(np.zeros((3, 5)))
 
@@ -152,7 +162,9 @@ def test_drawing_states_and_games():
     small = demonstrations(n=4, seed=0)
     fig, axes = plt.subplots(1, 2)
     maze.TASK.draw_state(small.trajectories[0][10], ax=axes[0])
-    maze.TASK.draw_trajectory(small.trajectories[0], ax=axes[1], title="x", frame_color="#000000", legend=True)
+    maze.TASK.draw_trajectory(
+        small.trajectories[0], ax=axes[1], title="x", frame_color="#000000", legend=True
+    )
     assert len(axes[0].patches) > 60 and len(axes[1].lines) >= 2
     plt.close(fig)
     events = maze.trajectory_events(small.trajectories[0])
