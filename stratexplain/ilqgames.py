@@ -32,6 +32,7 @@ A two-player scalar game with linear dynamics and quadratic costs:
 
 from __future__ import annotations
 
+import contextlib
 import os
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
@@ -415,115 +416,145 @@ def player_costs(
 
 
 # ---------------------------------------------------------------------------------------- the loop
-def _ilqgames(
-    dynamics: Dynamics,
-    costs: tuple[RunningCost, ...],
-    terminal_costs: tuple[TerminalCost, ...] | None,
-    control_dims: tuple[int, ...],
-    horizon: int,
-    options: SolverOptions,
-    x0: Array,
-    us0: Array,
-) -> tuple[Array, ...]:
-    """One game, pure JAX: returns the fields of :class:`Solution` as arrays."""
-    n, m = x0.shape[0], us0.shape[1]
-    ks = jnp.arange(horizon)
-    owner = jnp.asarray(_owner_mask(control_dims), dtype=x0.dtype)
-    reg_x = options.state_regularization * jnp.eye(n, dtype=x0.dtype)
-    # Control regularisation on each player's own-control block R_ii only.
-    reg_u = options.control_regularization * jnp.einsum("im,ik->imk", owner, owner)
-    reg_u = reg_u * jnp.eye(m, dtype=x0.dtype)
+class _Game(NamedTuple):
+    """The ILQGames problem of one game, closed over by the jitted pieces."""
 
-    def lq_about(xs: Array, us: Array) -> tuple[Array, Array]:
-        A, B = linearize(dynamics, xs[:-1], us, ks)
-        quads = [quadratize(g, xs[:-1], us, ks) for g in costs]
-        Q, N, R, grad_x, grad_u = (jnp.stack(parts) for parts in zip(*quads, strict=True))
-        Q = Q + reg_x
-        R = R + reg_u[:, None]
-        if terminal_costs is None:
-            QT = jnp.zeros((len(costs), n, n), x0.dtype)
-            lT = jnp.zeros((len(costs), n), x0.dtype)
-        else:
-            QT = jnp.stack([jax.hessian(gT)(xs[-1]) for gT in terminal_costs])
-            lT = jnp.stack([jax.grad(gT)(xs[-1]) for gT in terminal_costs])
-        QT = QT + reg_x
-        return solve_lq_game(A, B, Q, N, R, grad_x, grad_u, QT, lT, control_dims)
+    dynamics: Dynamics
+    costs: tuple[RunningCost, ...]
+    terminal_costs: tuple[TerminalCost, ...] | None
+    control_dims: tuple[int, ...]
+    horizon: int
+    options: SolverOptions
 
-    def trial(xs: Array, us: Array, P: Array, alpha: Array, step: Array) -> tuple[Array, Array]:
+
+def _lq_about(game: _Game, xs: Array, us: Array) -> tuple[Array, Array]:
+    """The feedback Nash strategies of the (regularised) LQ game about ``(xs, us)``."""
+    opts, dims = game.options, game.control_dims
+    n, m = xs.shape[1], us.shape[1]
+    ks = jnp.arange(game.horizon)
+    owner = jnp.asarray(_owner_mask(dims), dtype=xs.dtype)
+    reg_x = opts.state_regularization * jnp.eye(n, dtype=xs.dtype)
+    # Control regularisation on each player's own-control block R_ii.
+    reg_u = opts.control_regularization * jnp.einsum("im,ik->imk", owner, owner) * jnp.eye(m, dtype=xs.dtype)
+    A, B = linearize(game.dynamics, xs[:-1], us, ks)
+    quads = [quadratize(g, xs[:-1], us, ks) for g in game.costs]
+    Q, N, R, grad_x, grad_u = (jnp.stack(parts) for parts in zip(*quads, strict=True))
+    if game.terminal_costs is None:
+        QT = jnp.zeros((len(game.costs), n, n), xs.dtype)
+        lT = jnp.zeros((len(game.costs), n), xs.dtype)
+    else:
+        QT = jnp.stack([jax.hessian(gT)(xs[-1]) for gT in game.terminal_costs])
+        lT = jnp.stack([jax.grad(gT)(xs[-1]) for gT in game.terminal_costs])
+    return solve_lq_game(A, B, Q + reg_x, N, R + reg_u[:, None], grad_x, grad_u, QT + reg_x, lT, dims)
+
+
+# A game's iteration state: (iterations, xs, us, P, alpha, status). A fresh game holds its initial
+# state in xs[0], its initial controls in us and zero strategies: its first pass rolls the initial
+# controls out (the first operating point) and solves the LQ game about it, counting no iteration.
+_FRESH, _EMPTY = -2, -3
+
+
+def _fresh_state(x0: Array, us0: Array, control_dims: Sequence[int], status: int = _FRESH) -> tuple[Array, ...]:
+    horizon, m = us0.shape
+    n = x0.shape[0]
+    xs = jnp.broadcast_to(x0, (horizon + 1, n))
+    return (
+        jnp.asarray(0, jnp.int32), xs, us0, jnp.zeros((horizon, m, n), x0.dtype),
+        jnp.zeros((horizon, m), x0.dtype), jnp.asarray(status, jnp.int32),
+    )  # fmt: skip
+
+
+def _iterate(game: _Game, state: tuple[Array, ...]) -> tuple[Array, ...]:
+    """One ILQGames iteration of one game: line search on the current strategies, then the LQ game
+    about the accepted operating point and the convergence test."""
+    it, xs, us, P, alpha, status = state
+    opts = game.options
+    fresh = status == _FRESH
+    dtype = xs.dtype
+
+    def trial(step: Array) -> tuple[Array, Array]:
         def policy(x: Array, k: Array) -> Array:
             return us[k] - P[k] @ (x - xs[k]) - step * alpha[k]
 
-        return rollout(dynamics, x0, policy, horizon)
+        return rollout(game.dynamics, xs[0], policy, game.horizon)
 
-    def acceptable(xs_new: Array, xs: Array) -> Array:
+    def acceptable(xs_new: Array) -> Array:
         finite = jnp.all(jnp.isfinite(xs_new))
-        return finite & (jnp.max(jnp.abs(xs_new - xs)) <= options.trust_region)
+        return finite & ((jnp.max(jnp.abs(xs_new - xs)) <= opts.trust_region) | fresh)
 
-    def line_search(xs: Array, us: Array, P: Array, alpha: Array) -> tuple[Array, Array, Array]:
-        step0 = jnp.asarray(options.initial_step, x0.dtype)
-        xs_new, us_new = trial(xs, us, P, alpha, step0)
+    step0 = jnp.asarray(opts.initial_step, dtype)
+    xs_new, us_new = trial(step0)
 
-        def cond(c):
-            j, _, xn, _ = c
-            return (j < options.max_backtracking) & ~acceptable(xn, xs)
+    def retry(c):
+        j, _, xn, _ = c
+        return (j < opts.max_backtracking) & ~acceptable(xn)
 
-        def body(c):
-            j, step, _, _ = c
-            step = step * options.step_decay
-            xn, un = trial(xs, us, P, alpha, step)
-            return j + 1, step, xn, un
+    def backtrack(c):
+        j, step, _, _ = c
+        step = step * opts.step_decay
+        xn, un = trial(step)
+        return j + 1, step, xn, un
 
-        _, _, xs_new, us_new = lax.while_loop(cond, body, (0, step0, xs_new, us_new))
-        return xs_new, us_new, acceptable(xs_new, xs)
-
-    xs, us = rollout(dynamics, x0, lambda x, k: us0[k], horizon)
-    P, alpha = lq_about(xs, us)
-    lq_finite = jnp.all(jnp.isfinite(P)) & jnp.all(jnp.isfinite(alpha))
-    status0 = jnp.where(
-        jnp.all(jnp.isfinite(xs)) & jnp.all(jnp.isfinite(us0)),
-        jnp.where(lq_finite, _RUNNING, _NONFINITE),
+    _, _, xs_new, us_new = lax.while_loop(retry, backtrack, (0, step0, xs_new, us_new))
+    ok = acceptable(xs_new)
+    change = jnp.max(jnp.abs(xs_new - xs))
+    xs_acc = jnp.where(ok, xs_new, xs)
+    us_acc = jnp.where(ok, us_new, us)
+    P_new, alpha_new = _lq_about(game, xs_acc, us_acc)
+    finite = jnp.all(jnp.isfinite(P_new)) & jnp.all(jnp.isfinite(alpha_new))
+    it_new = jnp.where(fresh, it, it + 1)
+    outcome = jnp.where(
+        ~ok,
         _LINESEARCH_FAILED,
-    ).astype(jnp.int32)
-
-    def cond(c):
-        return c[-1] == _RUNNING
-
-    def body(c):
-        it, xs, us, P, alpha, _ = c
-        xs_new, us_new, ok = line_search(xs, us, P, alpha)
-        change = jnp.max(jnp.abs(xs_new - xs))
-        xs_acc = jnp.where(ok, xs_new, xs)
-        us_acc = jnp.where(ok, us_new, us)
-        P_new, alpha_new = lq_about(xs_acc, us_acc)
-        finite = jnp.all(jnp.isfinite(P_new)) & jnp.all(jnp.isfinite(alpha_new))
-        it = it + 1
-        status = jnp.where(
-            ~ok,
-            _LINESEARCH_FAILED,
+        jnp.where(
+            ~finite,
+            _NONFINITE,
             jnp.where(
-                ~finite,
-                _NONFINITE,
+                fresh,
+                _RUNNING,
                 jnp.where(
-                    change < options.tolerance,
+                    change < opts.tolerance,
                     _CONVERGED,
-                    jnp.where(it >= options.max_iterations, _MAX_ITERATIONS, _RUNNING),
+                    jnp.where(it_new >= opts.max_iterations, _MAX_ITERATIONS, _RUNNING),
                 ),
             ),
-        ).astype(jnp.int32)
-        keep = ok & finite
-        P_out = jnp.where(keep, P_new, P)
-        alpha_out = jnp.where(keep, alpha_new, alpha)
-        return it, xs_acc, us_acc, P_out, alpha_out, status
+        ),
+    ).astype(jnp.int32)
+    keep = ok & finite
+    new = (it_new, xs_acc, us_acc, jnp.where(keep, P_new, P), jnp.where(keep, alpha_new, alpha), outcome)
+    # Finished (or empty) games stay as they are.
+    active = (status == _RUNNING) | fresh
+    return tuple(jnp.where(active, a, b) for a, b in zip(new, state, strict=True))
 
+
+def _is_active(status: Array) -> Array:
+    return (status == _RUNNING) | (status == _FRESH)
+
+
+def _solve_one(game: _Game, x0: Array, us0: Array) -> tuple[Array, ...]:
+    """One game, pure JAX, the whole iteration a ``lax.while_loop``."""
+    state = _fresh_state(x0, us0, game.control_dims)
     it, xs, us, P, alpha, status = lax.while_loop(
-        cond, body, (jnp.asarray(0, jnp.int32), xs, us, P, alpha, status0)
+        lambda c: _is_active(c[-1]), lambda c: _iterate(game, c), state
     )
-    totals = player_costs(costs, terminal_costs, xs, us)
+    totals = player_costs(game.costs, game.terminal_costs, xs, us)
     return xs, us, P, alpha, status == _CONVERGED, it, totals, status
 
 
+def _advance_slots(game: _Game, state: tuple[Array, ...], passes: int) -> tuple[Array, ...]:
+    """Up to ``passes`` iterations of every active game in a batch of slots (vmapped)."""
+    body = jax.vmap(lambda s: _iterate(game, s))
+
+    def cond(c):
+        j, st = c
+        return (j < passes) & jnp.any(_is_active(st[-1]))
+
+    _, state = lax.while_loop(cond, lambda c: (c[0] + 1, body(c[1])), (0, state))
+    return state
+
+
 # ---------------------------------------------------------------------------------------- caching
-_COMPILED: dict[tuple, Callable[[Array, Array], tuple[Array, ...]]] = {}
+_COMPILED: dict[Any, Any] = {}
 _CACHE_STATE: dict[str, str | None] = {}
 
 
@@ -647,6 +678,50 @@ def _check_problem(
     return costs, terminal_costs, dims, int(horizon)
 
 
+class _Compiled(NamedTuple):
+    one: Callable[..., tuple[Array, ...]]
+    many: Callable[..., tuple[Array, ...]]
+    advance: Callable[..., tuple[tuple[Array, ...], Array]]
+
+
+def _compiled(game: _Game) -> _Compiled:
+    """The jitted functions of one problem, built once and kept (jax.jit caches per shape)."""
+    found = _COMPILED.get(game)
+    if found is None:
+
+        def one(x0: Array, us0: Array) -> tuple[Array, ...]:
+            return _solve_one(game, x0, us0)
+
+        def advance(state: tuple[Array, ...], passes: int) -> tuple[tuple[Array, ...], Array]:
+            state = _advance_slots(game, state, passes)
+            totals = jax.vmap(lambda xs, us: player_costs(game.costs, game.terminal_costs, xs, us))(
+                state[1], state[2]
+            )
+            return state, totals
+
+        found = _Compiled(jax.jit(one), jax.jit(jax.vmap(one)), jax.jit(advance, static_argnums=1))
+        _COMPILED[game] = found
+    return found
+
+
+def _game(
+    dynamics: Dynamics,
+    costs: Sequence[RunningCost],
+    terminal_costs: Sequence[TerminalCost] | None,
+    control_dims: Sequence[int],
+    horizon: int,
+    state_dim: int,
+    options: dict[str, Any],
+) -> _Game:
+    _ensure_cache()
+    opts = SolverOptions(**options)
+    dtype = jnp.result_type(float)
+    costs_t, terminal_t, dims, horizon = _check_problem(
+        dynamics, costs, terminal_costs, control_dims, horizon, int(state_dim), dtype
+    )
+    return _Game(dynamics, costs_t, terminal_t, dims, horizon, opts)
+
+
 def make_solver(
     dynamics: Dynamics,
     costs: Sequence[RunningCost],
@@ -658,28 +733,84 @@ def make_solver(
     batched: bool = False,
     **options: Any,
 ) -> Callable[[Array, Array], tuple[Array, ...]]:
-    """The jitted solver of one problem: ``fn(x0, us0) -> (xs, us, P, alpha, converged, iterations, player_costs, status)``.
+    """The jitted solver of one problem, for use inside other JAX code.
 
-    ``batched=True`` maps it over a leading axis of ``x0`` and ``us0``. Solvers are cached per
-    problem (the functions' identities, dimensions and options); pass the same function objects to
-    reuse a compiled solver. See :func:`solve` for the arguments.
+    Returns ``fn(x0, us0) -> (xs, us, P, alpha, converged, iterations, player_costs, status)``
+    (the fields of :class:`Solution`, as JAX arrays); ``batched=True`` maps it over a leading axis
+    of ``x0`` and ``us0`` with ``jax.vmap`` (the whole batch then iterates until its slowest game
+    is done; :func:`solve` instead refills finished games' places). Solvers are cached per problem
+    (the functions' identities, dimensions and options): pass the same function objects to reuse a
+    compiled solver. See :func:`solve` for the arguments.
     """
-    _ensure_cache()
-    opts = SolverOptions(**options)
-    dtype = jnp.result_type(float)
-    costs_t, terminal_t, dims, horizon = _check_problem(
-        dynamics, costs, terminal_costs, control_dims, horizon, int(state_dim), dtype
-    )
-    key = (dynamics, costs_t, terminal_t, dims, horizon, opts, bool(batched), int(state_dim))
-    fn = _COMPILED.get(key)
-    if fn is None:
+    game = _game(dynamics, costs, terminal_costs, control_dims, horizon, state_dim, options)
+    fns = _compiled(game)
+    return fns.many if batched else fns.one
 
-        def single(x0: Array, us0: Array) -> tuple[Array, ...]:
-            return _ilqgames(dynamics, costs_t, terminal_t, dims, horizon, opts, x0, us0)
 
-        fn = jax.jit(jax.vmap(single) if batched else single)
-        _COMPILED[key] = fn
-    return fn
+def _solve_slots(
+    fns: _Compiled,
+    x0: np.ndarray,
+    us0: np.ndarray,
+    slots: int,
+    passes: int,
+    progress: bool,
+) -> tuple[np.ndarray, ...]:
+    """Solve a batch with ``slots`` games in flight; a finished game's place takes the next one.
+
+    Every game runs exactly the iterations it would alone; the compiled function sees one shape.
+    """
+    from tqdm.auto import tqdm
+
+    n_games, n = x0.shape
+    horizon, m = us0.shape[1:]
+    dtype = np.dtype(jnp.result_type(float))
+    c = min(slots, n_games)
+    it = np.zeros(c, np.int32)
+    xs = np.zeros((c, horizon + 1, n), dtype)
+    us = np.zeros((c, horizon, m), dtype)
+    P = np.zeros((c, horizon, m, n), dtype)
+    alpha = np.zeros((c, horizon, m), dtype)
+    status = np.full(c, _EMPTY, np.int32)
+    owner = np.full(c, -1)
+    out = {
+        "xs": np.zeros((n_games, horizon + 1, n), dtype), "us": np.zeros((n_games, horizon, m), dtype),
+        "P": np.zeros((n_games, horizon, m, n), dtype), "alpha": np.zeros((n_games, horizon, m), dtype),
+        "iterations": np.zeros(n_games, np.int32), "status": np.zeros(n_games, np.int32),
+        "player_costs": None,
+    }  # fmt: skip
+    queue = 0
+
+    def load(slot: int, g: int) -> None:
+        it[slot], xs[slot], us[slot], P[slot], alpha[slot] = 0, x0[g], us0[g], 0.0, 0.0
+        status[slot], owner[slot] = _FRESH, g
+
+    for slot in range(c):
+        load(slot, slot)
+    queue = c
+    with tqdm(total=n_games, desc="ILQGames", unit="game", disable=not progress) as bar:
+        while (owner >= 0).any():
+            state, totals = fns.advance((it, xs, us, P, alpha, status), passes)
+            it, xs, us, P, alpha, status = (np.array(a) for a in state)
+            totals = np.asarray(totals)
+            if out["player_costs"] is None:
+                out["player_costs"] = np.zeros((n_games, totals.shape[1]), totals.dtype)
+            done = np.flatnonzero((owner >= 0) & (status >= 0))
+            for slot in done:
+                g = owner[slot]
+                out["xs"][g], out["us"][g], out["P"][g], out["alpha"][g] = xs[slot], us[slot], P[slot], alpha[slot]
+                out["iterations"][g], out["status"][g] = it[slot], status[slot]
+                out["player_costs"][g] = totals[slot]
+                owner[slot] = -1
+                if queue < n_games:
+                    load(slot, queue)
+                    queue += 1
+                else:
+                    status[slot] = _EMPTY
+            bar.update(len(done))
+    return (
+        out["xs"], out["us"], out["P"], out["alpha"], out["status"] == _CONVERGED,
+        out["iterations"], out["player_costs"], out["status"],
+    )  # fmt: skip
 
 
 def solve(
@@ -691,6 +822,10 @@ def solve(
     *,
     terminal_costs: Sequence[TerminalCost] | None = None,
     initial_controls: Any = None,
+    slots: int = 16,
+    passes: int = 1,
+    progress: bool = False,
+    x64: bool = False,
     **options: Any,
 ) -> Solution:
     """Find a local feedback Nash equilibrium of an N-player dynamic game by ILQGames.
@@ -713,6 +848,19 @@ def solve(
         Player i's terminal cost ``g_i^T(x) -> scalar`` at ``k = horizon``.
     initial_controls : array_like, shape (horizon, m) or (B, horizon, m), optional
         Controls of the first operating point (default zeros).
+    slots : int
+        For a batch: games in flight at once (one vmapped, jitted iteration advances them all);
+        when a game finishes, the next one of the batch takes its place, so no game waits for the
+        slowest of its batch.
+    passes : int
+        For a batch: iterations per call of the compiled function between refills.
+    progress : bool
+        For a batch: show a tqdm bar of finished games.
+    x64 : bool
+        Compute in float64 (``jax.enable_x64`` for this call) instead of JAX's default float32:
+        about twice the time, and results that no longer depend on rounding (in games near a
+        strategy branch, float32 rounding, which differs between batch sizes, can steer the
+        iteration to a different local equilibrium).
     **options
         :class:`SolverOptions`: ``max_iterations`` (100), ``tolerance`` (0.1),
         ``state_regularization`` (0), ``control_regularization`` (0), ``initial_step`` (0.75),
@@ -747,6 +895,26 @@ def solve(
     iterative linear-quadratic approximations for nonlinear multi-player general-sum differential
     games", ICRA 2020).
     """
+    with jax.enable_x64(True) if x64 else contextlib.nullcontext():
+        return _solve(
+            dynamics, costs, x0, control_dims, horizon, terminal_costs, initial_controls,
+            slots, passes, progress, options,
+        )  # fmt: skip
+
+
+def _solve(
+    dynamics: Dynamics,
+    costs: Sequence[RunningCost],
+    x0: Any,
+    control_dims: Sequence[int],
+    horizon: int,
+    terminal_costs: Sequence[TerminalCost] | None,
+    initial_controls: Any,
+    slots: int,
+    passes: int,
+    progress: bool,
+    options: dict[str, Any],
+) -> Solution:
     dtype = jnp.result_type(float)
     x0_arr = np.asarray(x0, dtype=float)
     if x0_arr.ndim not in (1, 2) or x0_arr.shape[-1] < 1 or (x0_arr.ndim == 2 and x0_arr.shape[0] < 1):
@@ -780,12 +948,17 @@ def solve(
             raise _fail("initial_controls", f"an array of shape {us0.shape}", f"shape {expected}")
         if not np.all(np.isfinite(us0)):
             raise _fail("initial_controls", "non-finite values", "finite controls")
-    fn = make_solver(
-        dynamics, costs, control_dims, horizon, state_dim=n, terminal_costs=terminal_costs,
-        batched=batched, **options,
-    )  # fmt: skip
-    out = fn(jnp.asarray(x0_arr, dtype), jnp.asarray(us0, dtype))
-    return Solution(*(np.asarray(a) for a in jax.device_get(out)))
+    for name, value, low in (("slots", slots, 1), ("passes", passes, 1)):
+        if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < low:
+            raise _fail(name, repr(value), f"an integer >= {low}")
+    game = _game(dynamics, costs, terminal_costs, control_dims, horizon, n, options)
+    fns = _compiled(game)
+    if not batched:
+        out = fns.one(jnp.asarray(x0_arr, dtype), jnp.asarray(us0, dtype))
+        return Solution(*(np.asarray(a) for a in jax.device_get(out)))
+    np_dtype = np.dtype(dtype)
+    out = _solve_slots(fns, x0_arr.astype(np_dtype), us0.astype(np_dtype), int(slots), int(passes), progress)
+    return Solution(*out)
 
 
 def options_dict(**options: Any) -> dict[str, Any]:

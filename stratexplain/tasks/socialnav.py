@@ -260,36 +260,22 @@ def perturbed_initial_states(
 def solve_games(
     x0: np.ndarray,
     scenario: Scenario = NOMINAL,
-    chunk_size: int | None = None,
+    slots: int = 16,
     progress: bool = False,
     **options: Any,
 ) -> ilqgames.Solution:
-    """Solve the game from each initial state of ``x0`` (shape (n,) or (B, n)), in chunks.
+    """Solve the game from each initial state of ``x0`` (shape (12,) or (B, 12)).
 
-    ``options`` override :data:`SOLVER_OPTIONS`. With ``chunk_size``, the batch is solved in
-    chunks of that size (the last one padded so one compiled solver serves all), with a tqdm bar
-    when ``progress``.
+    ``options`` override :data:`SOLVER_OPTIONS`; a batch keeps ``slots`` games in flight (see
+    :func:`stratexplain.ilqgames.solve`), with a tqdm bar of finished games when ``progress``.
     """
     dynamics, costs, terminal = game_functions(scenario)
     opts = {**SOLVER_OPTIONS, **options}
     x0 = np.asarray(x0, dtype=float)
-    kwargs = dict(terminal_costs=terminal, **opts)
-    if x0.ndim == 1 or chunk_size is None or len(x0) <= chunk_size:
-        return ilqgames.solve(dynamics, costs, x0, CONTROL_DIMS, scenario.horizon, **kwargs)
-    if isinstance(chunk_size, bool) or not isinstance(chunk_size, int | np.integer) or chunk_size < 1:
-        raise _fail("chunk_size", repr(chunk_size), "None or an integer >= 1")
-    from tqdm.auto import tqdm
-
-    parts = []
-    starts = range(0, len(x0), int(chunk_size))
-    for start in tqdm(starts, desc="ILQGames", unit="chunk", disable=not progress):
-        chunk = x0[start : start + chunk_size]
-        pad = chunk_size - len(chunk)
-        if pad:
-            chunk = np.concatenate([chunk, np.repeat(chunk[-1:], pad, axis=0)])
-        sol = ilqgames.solve(dynamics, costs, chunk, CONTROL_DIMS, scenario.horizon, **kwargs)
-        parts.append([np.asarray(f)[: chunk_size - pad] for f in sol])
-    return ilqgames.Solution(*(np.concatenate(fields) for fields in zip(*parts, strict=True)))
+    extra = {} if x0.ndim == 1 else {"slots": slots, "progress": progress}
+    return ilqgames.solve(
+        dynamics, costs, x0, CONTROL_DIMS, scenario.horizon, terminal_costs=terminal, **extra, **opts
+    )
 
 
 LATENTS = ("positions", "states", "strategy")
@@ -316,7 +302,7 @@ def solve_dataset(
     scale: float = 1.0,
     latent: str = "positions",
     scenario: Scenario = NOMINAL,
-    chunk_size: int | None = 100,
+    slots: int = 16,
     progress: bool = True,
     drop_failed: bool = False,
     **options: Any,
@@ -332,10 +318,10 @@ def solve_dataset(
         footnote), its flattened joint states, or its feedback strategy (``P`` and ``alpha``
         flattened).
     scenario : Scenario
-    chunk_size : int, optional
-        Games per batched solve (progress is shown per chunk).
+    slots : int
+        Games in flight at once in the batched solver.
     progress : bool
-        Show a tqdm bar.
+        Show a tqdm bar of finished games.
     drop_failed : bool
         Keep only the games that converged (``extras["game"]`` keeps their original indices).
     **options
@@ -352,7 +338,7 @@ def solve_dataset(
         raise _fail("latent", repr(latent), f"one of {list(LATENTS)}")
     x0 = perturbed_initial_states(n, seed=seed, scale=scale, scenario=scenario)
     start = time.perf_counter()
-    sol = solve_games(x0, scenario=scenario, chunk_size=chunk_size, progress=progress, **options)
+    sol = solve_games(x0, scenario=scenario, slots=slots, progress=progress, **options)
     seconds = time.perf_counter() - start
     converged = np.asarray(sol.converged, dtype=bool)
     keep = converged if drop_failed else np.ones(len(x0), dtype=bool)

@@ -115,7 +115,7 @@ def test_no_player_gains_by_deviating_alone(tight, player):
 
 @pytest.fixture(scope="module")
 def small_dataset():
-    return sn.solve_dataset(n=4, seed=1, scale=1.0, chunk_size=None, progress=False)
+    return sn.solve_dataset(n=4, seed=1, scale=1.0, progress=False)
 
 
 def test_dataset_holds_trajectories_strategies_and_flags(small_dataset):
@@ -132,16 +132,20 @@ def test_dataset_holds_trajectories_strategies_and_flags(small_dataset):
     np.testing.assert_allclose(ds.latents[0].reshape(101, 3, 2)[:, 1], pos)
 
 
-def test_dataset_batch_equals_one_by_one(small_dataset):
-    task = sn.SocialNavigation()
-    for b in (0, 3):
-        one = task.solve(small_dataset.extras["x0"][b])
-        assert int(one.iterations) == int(small_dataset.extras["iterations"][b])
-        np.testing.assert_allclose(one.xs, small_dataset.trajectories[b], atol=2e-3)
-        np.testing.assert_allclose(one.P, small_dataset.extras["P"][b], atol=2e-2, rtol=1e-3)
+def test_dataset_batch_equals_one_by_one():
+    # In float64 the batched solve and one-by-one solves agree; in float32 a game near a strategy
+    # branch can take a different path (rounding differs between batch sizes), see solve(x64=...).
+    x0 = sn.perturbed_initial_states(3, seed=1)
+    batch = sn.solve_games(x0, x64=True)
+    assert batch.xs.dtype == np.float64
+    for b in range(3):
+        one = sn.solve_games(x0[b], x64=True)
+        assert int(one.iterations) == int(batch.iterations[b])
+        np.testing.assert_allclose(one.xs, batch.xs[b], atol=1e-4)
+        np.testing.assert_allclose(one.P, batch.P[b], atol=1e-3, rtol=1e-4)
 
 
-def test_strategy_latents_and_chunking_agree(small_dataset):
+def test_strategy_latents(small_dataset):
     strat = sn._latents(ilqgames.Solution(*(small_dataset.extras[k] for k in ("xs", "us", "P", "alpha", "converged", "iterations", "player_costs", "status"))), "strategy")
     assert strat.shape == (4, 100 * 6 * 12 + 100 * 6)
     with pytest.raises(ValueError, match="latent"):
