@@ -22,26 +22,27 @@ __all__ = [
     "strategy_colors",
 ]
 
-# Okabe-Ito, a palette that stays distinguishable with colour-vision deficiencies.
+# Okabe-Ito, a palette that stays distinguishable with colour-vision deficiencies; its blue and
+# vermillion come last, since the agents (dark blue and dark red) are drawn beside strategies.
 _STRATEGY_PALETTE = (
-    "#0072B2",  # blue
-    "#D55E00",  # vermillion
+    "#E69F00",  # orange
     "#009E73",  # bluish green
     "#CC79A7",  # reddish purple
-    "#E69F00",  # orange
     "#56B4E9",  # sky blue
     "#F0E442",  # yellow
+    "#0072B2",  # blue
+    "#D55E00",  # vermillion
     "#000000",  # black
 )
 
 AGENT_COLORS: dict[str, str] = {
-    "H": "#1f77b4",
-    "A": "#1f77b4",
-    "B": "#d62728",
-    "R": "#d62728",
-    "1": "#1f77b4",
-    "2": "#d62728",
-    "3": "#2ca02c",
+    "H": "#1F3A93",
+    "R": "#B2182B",
+    "A": "#1F3A93",
+    "B": "#B2182B",
+    "1": "#1F3A93",
+    "2": "#B2182B",
+    "3": "#4D4D4D",
 }
 
 CONDITION_ORDER: tuple[str, ...] = (
