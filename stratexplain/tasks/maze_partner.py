@@ -67,7 +67,6 @@ from stratexplain.partner import (
     uniform_belief,
 )
 from stratexplain.tasks.maze_demos import human_exits
-from stratexplain.tasks.maze_draw import trajectory_events
 from stratexplain.tasks.maze_game import (
     ACTIONS,
     LAYOUT,
@@ -257,8 +256,9 @@ def landmarks_from_demonstrations(
     n_demonstrations, seed : int
         The demonstrations (:func:`~stratexplain.tasks.maze_demos.demonstrations`).
     k, k_range
-        The strategy clustering (:func:`~stratexplain.clustering.cluster_strategies`; k by
-        silhouette over ``k_range`` unless given).
+        The strategy clustering (:func:`~stratexplain.clustering.cluster_strategies`; unless
+        given, the k of ``k_range`` with the best silhouette among those that leave at least two
+        games in every cluster, as landmarks need).
     n_state_clusters, min_coverage
         The landmarks (:func:`~stratexplain.landmarks.find_landmarks`).
     discretize : callable, optional
@@ -278,6 +278,12 @@ def landmarks_from_demonstrations(
     dataset = demonstrations(n=n, seed=seed, layout=layout)
     ks = [v for v in k_range if 2 <= v <= n - 1]
     clusters = cluster_strategies(dataset, k=k, k_range=ks, seed=seed)
+    if k is None and np.any(clusters.sizes < 2):
+        # Landmarks need two games per cluster: take the best-scoring k that gives that.
+        for k_next in clusters.silhouette.sort_values("silhouette", ascending=False)["k"]:
+            clusters = cluster_strategies(dataset, k=int(k_next), k_range=ks, seed=seed)
+            if np.all(clusters.sizes >= 2):
+                break
     found = find_landmarks(
         dataset, clusters, discretize=discretize or MazeTask(layout), n_state_clusters=n_state_clusters,
         min_coverage=min_coverage, seed=seed,
@@ -931,8 +937,7 @@ def planner_landmarks(layout: MazeLayout = LAYOUT) -> RobotLandmarks:
 
     For examples and quick checks; the paper's robot uses the demonstrations' landmarks
     (:func:`robot_landmarks`). The states kept are the start and every state at which a player
-    picks up a jewel, steps on a button or arrives on its exit
-    (:func:`~stratexplain.tasks.maze_draw.trajectory_events`).
+    picks up a jewel, steps on a button or arrives on an exit.
     """
     states, first = [], []
     for s in STRATEGIES:
@@ -946,9 +951,22 @@ def planner_landmarks(layout: MazeLayout = LAYOUT) -> RobotLandmarks:
             if result.success:
                 break
         traj = np.array(kept, dtype=np.int64)
-        times = sorted({0, *(t for t, _, _ in trajectory_events(traj, layout))})
-        arr = traj[times]
+        arr = traj[_milestones(traj, layout)]
         shows = [j for j, v in enumerate(arr) if _shows_strategy(v, layout)]
         states.append(arr)
         first.append(shows[0] if shows else -1)
     return RobotLandmarks(tuple(states), tuple(first), (None,) * len(STRATEGIES))
+
+
+def _milestones(trajectory: np.ndarray, layout: MazeLayout) -> list[int]:
+    """Step 0 and every step at which a player picks up a jewel or steps onto a button or an exit."""
+    places = set(layout.buttons) | set(layout.exits)
+    times = [0]
+    for t in range(1, len(trajectory)):
+        prev, now = trajectory[t - 1], trajectory[t]
+        for rc, cc, jc in ((0, 1, 2), (3, 4, 5)):
+            cell, before = (int(now[rc]), int(now[cc])), (int(prev[rc]), int(prev[cc]))
+            if (now[jc] and not prev[jc]) or (cell in places and cell != before):
+                times.append(t)
+                break
+    return times

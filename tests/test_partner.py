@@ -1,0 +1,143 @@
+"""The generic robot partner: eq. 3 with its floor, Boltzmann probabilities, identification, summaries."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from stratexplain.partner import (
+    PartnerEpisode,
+    advance_landmark,
+    boltzmann_probabilities,
+    check_beta,
+    steps_until_identified,
+    summarize_episodes,
+    uniform_belief,
+    update_belief,
+)
+
+
+def test_update_belief_matches_a_posterior_computed_by_hand():
+    prior = [0.5, 0.3, 0.2]
+    likelihood = [0.2, 0.5, 0.1]
+    # Unnormalised 0.10, 0.15, 0.02; evidence 0.27.
+    by_hand = np.array([0.10, 0.15, 0.02]) / 0.27
+    eps = 0.03
+    got = update_belief(prior, likelihood, floor=eps)
+    np.testing.assert_allclose(got, (1 - eps) * by_hand + eps / 3, rtol=1e-12)
+    # With a negligible floor it is Bayes' rule itself.
+    np.testing.assert_allclose(update_belief(prior, likelihood, floor=1e-12), by_hand, rtol=1e-9)
+
+
+def test_update_belief_ignores_the_scale_of_the_likelihood():
+    prior = [0.1, 0.6, 0.3]
+    a = update_belief(prior, [0.2, 0.4, 0.8])
+    b = update_belief(prior, [2.0, 4.0, 8.0])
+    np.testing.assert_allclose(a, b, rtol=1e-12)
+
+
+@pytest.mark.parametrize("likelihood", [[0.0, 0.0, 0.0, 0.0], [1e-320, 0.0, 1e-320, 0.0]])
+def test_floor_an_action_impossible_under_every_strategy_keeps_a_proper_belief(likelihood):
+    prior = np.array([0.7, 0.1, 0.1, 0.1])
+    got = update_belief(prior, likelihood, floor=0.01)
+    assert np.all(np.isfinite(got)) and np.all(got > 0)
+    assert got.sum() == pytest.approx(1.0, abs=1e-12)
+    if not any(likelihood):
+        np.testing.assert_allclose(got, 0.99 * prior + 0.01 / 4)
+
+
+def test_floor_no_strategy_ever_drops_below_eps_over_k_and_can_come_back():
+    eps, b = 0.01, uniform_belief(4)
+    for _ in range(500):
+        b = update_belief(b, [1.0, 1e-12, 1e-12, 1e-12], floor=eps)
+    assert b.min() >= eps / 4 * (1 - 1e-9)
+    assert np.argmax(b) == 0
+    steps = 0
+    while np.argmax(b) != 3:
+        b = update_belief(b, [0.05, 0.05, 0.05, 1.0], floor=eps)
+        steps += 1
+    assert steps <= 5  # a bounded number of steps: the floor kept strategy 3 alive
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"belief": [0.5, 0.6], "likelihood": [1, 1]}, "belief"),
+        ({"belief": [0.5, 0.5], "likelihood": [1, 1, 1]}, "likelihood"),
+        ({"belief": [0.5, 0.5], "likelihood": [1, -1]}, "likelihood"),
+        ({"belief": [0.5, 0.5], "likelihood": [1, math.nan]}, "likelihood"),
+        ({"belief": [0.5, 0.5], "likelihood": [1, 1], "floor": 0.0}, "floor"),
+        ({"belief": [0.5, 0.5], "likelihood": [1, 1], "floor": 1.0}, "floor"),
+    ],
+)
+def test_update_belief_rejects_bad_input_by_name(kwargs, name):
+    with pytest.raises(ValueError, match=rf"^{name}: got .*; expected"):
+        update_belief(**kwargs)
+
+
+def test_boltzmann_probabilities_by_hand_and_at_extremes():
+    p = boltzmann_probabilities([-1.0, -2.0, -2.0], beta=1.0)
+    e = math.exp(-1.0)
+    np.testing.assert_allclose(p, [1 / (1 + 2 * e), e / (1 + 2 * e), e / (1 + 2 * e)])
+    huge = boltzmann_probabilities([-1.0, -2.0, -1.0], beta=1e6)
+    np.testing.assert_allclose(huge, [0.5, 0.0, 0.5])
+    with_impossible = boltzmann_probabilities([0.0, -np.inf], beta=2.0)
+    np.testing.assert_allclose(with_impossible, [1.0, 0.0])
+    np.testing.assert_allclose(boltzmann_probabilities([[-np.inf, -np.inf]], beta=1.0), [[0.0, 0.0]])
+
+
+@pytest.mark.parametrize("beta", [0, -1.0, math.nan, math.inf, "2", True, None])
+def test_beta_must_be_a_positive_number(beta):
+    with pytest.raises(ValueError, match=r"^beta: got .*; expected .*> 0"):
+        check_beta(beta)
+    with pytest.raises(ValueError, match=r"^beta: got"):
+        boltzmann_probabilities([0.0, 1.0], beta)
+
+
+def test_steps_until_identified():
+    beliefs = np.array([[0.25, 0.25, 0.5], [0.4, 0.4, 0.2], [0.1, 0.8, 0.1], [0.1, 0.8, 0.1]])
+    assert steps_until_identified(beliefs, 1) == 2
+    assert steps_until_identified(beliefs, 2) is None  # wrong at the end
+    assert steps_until_identified(beliefs[:2], 0) is None  # a tie is not an identification
+    assert steps_until_identified(beliefs[2:], 1) == 0
+    with pytest.raises(ValueError, match="^truth: got 3"):
+        steps_until_identified(beliefs, 3)
+
+
+def test_advance_landmark_moves_past_done_landmarks_only_in_order():
+    assert advance_landmark(-1, 5, lambda i: i in (0, 1, 3)) == 1
+    assert advance_landmark(2, 5, lambda i: True) == 4
+    assert advance_landmark(4, 5, lambda i: True) == 4
+
+
+def _episode(partner, explained, played, success, steps, identified_at):
+    return PartnerEpisode(
+        partner=partner, explained=explained, played=played, realised=played if success else None,
+        success=success, steps=steps, states=np.zeros((steps + 1, 6)), actions=np.zeros((steps, 2)),
+        beliefs=np.full((steps + 1, 2), 0.5), followed=np.zeros(steps, dtype=int),
+        identified_at=identified_at, seed=0,
+    )  # fmt: skip
+
+
+def test_summarize_episodes():
+    episodes = [
+        _episode("follower", 0, 0, True, 30, 4),
+        _episode("follower", 0, 0, True, 40, 12),
+        _episode("follower", 0, 1, False, 150, None),
+        _episode("random", 0, 1, True, 35, 6),
+    ]
+    table = summarize_episodes(episodes, within=10)
+    follower = table[table["partner"] == "follower"].iloc[0]
+    assert follower["n"] == 3
+    assert follower["success_rate"] == pytest.approx(2 / 3)
+    assert follower["steps_mean"] == pytest.approx(35.0)
+    assert follower["identified_within"] == pytest.approx(1 / 3)
+    assert follower["adherence"] == pytest.approx(2 / 3)
+    random_row = table[table["partner"] == "random"].iloc[0]
+    assert random_row["adherence"] == 0.0 and random_row["success_rate"] == 1.0
+    assert isinstance(summarize_episodes(pd.DataFrame([e.to_record() for e in episodes])), pd.DataFrame)
+    with pytest.raises(ValueError, match="^episodes: got no episodes"):
+        summarize_episodes([])
