@@ -1,16 +1,18 @@
 """The template narrator: a deterministic answer to a landmark description prompt.
 
 It reads the two landmark states themselves (not the prompt's text) and says, in the style of the
-paper's example answer, what each agent did between them, in fewer than
-:data:`MAX_WORDS` + 1 words:
+paper's example answer, what each agent did between them, in at most :data:`MAX_WORDS` (14)
+words, as the prompt asks for fewer than 15:
 
 - maze: per player, the direction of its displacement (up/down, left/right), the place it ends
   on, named upper/lower, and the event: it collects a jewel, reaches a button or an exit, waits;
 - social navigation: who crosses the middle first, who yields (slows down or waits), and on
   which side the agents pass (swerve left/right; pass each other on the left/right).
 
-Every clause comes in a long form and shorter ones (all true); the combination that fits the word
-limit with the least shortening is chosen, so the text is deterministic and always short enough.
+Every clause comes in a long form and shorter ones that drop detail (the smaller component of a
+diagonal move, then the direction, keeping the event); the combination that fits the word limit
+with the least shortening is chosen, so the text is deterministic and always short enough. When
+even the shortest forms are too long, the last clauses are left out.
 
 Examples
 --------
@@ -59,7 +61,7 @@ def word_count(text: str) -> int:
 
 
 def _pick(clauses: Sequence[Sequence[str]], join: Callable[[Sequence[str]], str], max_words: int) -> str:
-    """The combination of clause forms (each list: longest first) with most words that fits."""
+    """The combination of clause forms (each list: longest first) that fits with least shortening."""
     best, best_key = None, None
     for choice in itertools.product(*(range(len(c)) for c in clauses)):
         text = join([c[i] for c, i in zip(clauses, choice, strict=True)])
@@ -134,7 +136,7 @@ def _main_direction(delta_row: int, delta_col: int) -> list[str]:
 
 
 def _maze_clause(words: MazeWords, b: MazeState, c: MazeState, agent: str) -> list[str]:
-    """The forms of one player's clause, longest first (all of them true)."""
+    """The forms of one player's clause, longest first."""
     start, end = b.position(agent), c.position(agent)
     delta = (end[0] - start[0], end[1] - start[1])
     ways = []  # "moves up and right", then "moves up" when that is shorter
@@ -298,24 +300,27 @@ def narrate_socialnav(
 
     clauses: list[list[str]] = []
     mentioned: set[int] = set()
-    # Who goes first: one agent (and its swerve), agents travelling towards each other together
-    # (and how they pass), or a sequence.
-    if len(now) == 1:
-        i = now[0]
-        side = lateral(c, i)
-        first = f"agent {names[i]} goes first"
-        clauses.append([f"{first}, swerving {'left' if side > 0 else 'right'}", first] if abs(side) > swerve else [first])
-    elif now and all(head_on(i, j) for i, j in itertools.combinations(now, 2)):
-        group = _agent_list([names[i] for i in sorted(now)])
-        pair = tuple(sorted(now))
-        if len(now) == 2 and pair in passes:
-            side = passes.pop(pair)
-            clauses.append([f"{group} go first, passing each other on the {side}", f"{group} go first, passing on the {side}"])
+    # Who goes first: the agents that cross between B and C, in groups (agents travelling towards
+    # each other cross together, and pass each other on a side), furthest past the middle first.
+    groups: list[list[int]] = []
+    for i in now:
+        if groups and all(head_on(i, j) for j in groups[-1]):
+            groups[-1].append(i)
         else:
-            clauses.append([f"{group} go first"])
-    elif now:
-        rest = ", then ".join(f"agent {names[i]}" for i in now[1:])
-        clauses.append([f"agent {names[now[0]]} goes first, then {rest}", f"agent {names[now[0]]} goes first"])
+            groups.append([i])
+    for rank, group in enumerate(groups):
+        who = _agent_list([names[i] for i in sorted(group)])
+        single = len(group) == 1
+        verb = ("goes first" if single else "go first") if rank == 0 else ("follows" if single else "follow")
+        pair = tuple(sorted(group))
+        if len(group) == 2 and pair in passes:
+            side = passes.pop(pair)
+            clauses.append([f"{who} {verb}, passing each other on the {side}", f"{who} {verb}, passing on the {side}"])
+        elif single and rank == 0 and abs(lateral(c, group[0])) > swerve:
+            side = "left" if lateral(c, group[0]) > 0 else "right"
+            clauses.append([f"{who} {verb}, swerving {side}", f"{who} {verb}"])
+        else:
+            clauses.append([f"{who} {verb}"])
     mentioned.update(now)
     for (i, j), side in passes.items():
         pair = f"agents {names[i]} and {names[j]}"

@@ -208,7 +208,12 @@ def nav_state(*agents: tuple[float, float, float, float]) -> np.ndarray:
         (  # 1 then 2 cross; 3 slows down
             nav_state((-1.0, 0, 0.6, E), (-0.1, 1.0, 0.6, S), (0.1, -2.5, 0.6, N)),
             nav_state((1.5, 0, 0.6, E), (-0.1, -0.5, 0.6, S), (0.1, -2.3, 0.2, N)),
-            "Agent 1 goes first, then agent 2; agent 3 slows down and yields.",
+            "Agent 1 goes first; agent 2 follows; agent 3 slows down and yields.",
+        ),
+        (  # 2 and 3 cross first, passing each other on the right; 1 crosses after them
+            nav_state((-1.2, 0, 0.6, E), (-0.1, 0.5, 0.6, S), (0.1, -0.5, 0.6, N)),
+            nav_state((0.5, 0, 0.6, E), (0.3, -1.8, 0.6, S), (-0.3, 1.8, 0.6, N)),
+            "Agents 2 and 3 go first, passing on the right; agent 1 follows.",
         ),
         (  # nobody crosses yet: 1 swerves right (south), 2 and 3 speed up
             nav_state((-3, 0, 0.05, E), (-0.1, 3, 0.1, S), (0.1, -3, 0.1, N)),
