@@ -51,3 +51,10 @@ runs:
       k_max: 8
       n_state_clusters: 8
       min_coverage: 0.9
+  - name: socialnav_strategies
+    notebook: socialnav_strategies.ipynb
+    parameters:
+      n_games: 500
+      scale: 0.3
+      latent: positions
+      k_max: 8

@@ -38,6 +38,7 @@ __all__ = [
     "SOLVER_OPTIONS",
     "Scenario",
     "SocialNavigation",
+    "passing_sides",
     "perturbed_initial_states",
     "solve_dataset",
     "solve_games",
@@ -490,6 +491,36 @@ def min_pairwise_distance(xs: np.ndarray) -> np.ndarray:
     pos = xs.reshape(*xs.shape[:-1], len(AGENTS), 4)[..., :2]
     dists = [np.linalg.norm(pos[..., i, :] - pos[..., j, :], axis=-1) for i in range(3) for j in range(i + 1, 3)]
     return np.min(np.stack(dists, axis=-1), axis=(-1, -2))
+
+
+PAIRS: tuple[tuple[int, int], ...] = ((0, 1), (0, 2), (1, 2))
+
+
+def passing_sides(xs: np.ndarray) -> np.ndarray:
+    """On which side each pair of agents passes: +1 when, at their closest approach, the second
+    agent of the pair is on the first one's left, -1 on its right.
+
+    Parameters
+    ----------
+    xs : array, shape (..., T, 12)
+
+    Returns
+    -------
+    ndarray of int, shape (..., 3)
+        For the pairs (1, 2), (1, 3), (2, 3). The 2^3 combinations are the game's discrete
+        interaction modes.
+    """
+    xs = np.asarray(xs, dtype=float)
+    s = xs.reshape(*xs.shape[:-1], len(AGENTS), 4)
+    sides = []
+    for i, j in PAIRS:
+        rel = s[..., j, :2] - s[..., i, :2]
+        closest = np.argmin(np.linalg.norm(rel, axis=-1), axis=-1)[..., None, None]
+        rel_c = np.take_along_axis(rel, closest, axis=-2)[..., 0, :]
+        psi = np.take_along_axis(s[..., i, 3], closest[..., 0], axis=-1)[..., 0]
+        cross = np.cos(psi) * rel_c[..., 1] - np.sin(psi) * rel_c[..., 0]
+        sides.append(np.where(cross >= 0, 1, -1))
+    return np.stack(sides, axis=-1)
 
 
 def speeds(xs: np.ndarray) -> np.ndarray:

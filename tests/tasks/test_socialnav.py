@@ -177,3 +177,24 @@ def test_task_interface_and_drawing(nominal):
     plt.close(fig)
     with pytest.raises(ValueError, match="trajectory"):
         task.draw_trajectory(np.zeros((5, 4)))
+
+
+def test_passing_sides():
+    # Agent 1 moves along +x; agent 2 passes above it (on its left), agent 3 far below.
+    t = np.linspace(-2, 2, 21)
+    xs = np.zeros((21, 12))
+    xs[:, 0] = t  # agent 1: x = t, y = 0, heading 0
+    xs[:, 4], xs[:, 5], xs[:, 7] = -t, 1.0, math.pi  # agent 2 at y = 1 moving along -x
+    xs[:, 8], xs[:, 9], xs[:, 11] = 0.0, -2.0 - t, -math.pi / 2  # agent 3 below, moving down
+    sides = sn.passing_sides(xs)
+    assert sides.tolist() == [1, -1, 1]
+    assert sn.passing_sides(np.stack([xs, xs])).shape == (2, 3)
+
+
+@pytest.mark.notebook
+def test_smoke_notebook_records_solver_and_cluster_metrics(smoke):
+    metrics = smoke.metrics("socialnav_strategies")
+    assert metrics["nominal_converged"] and 5 <= metrics["nominal_iterations"] <= 20
+    assert metrics["convergence_rate"] >= 0.9
+    assert 2 <= metrics["k"] <= 6 and str(metrics["k"]) in metrics["silhouette"]
+    assert metrics["solve_seconds_total"] > 0 and metrics["n_games"] == 12
