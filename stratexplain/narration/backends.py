@@ -206,7 +206,8 @@ class OpenAIBackend:
     max_retries : int
         Retries of the ``openai`` client after a failed request (0: one request per prompt).
     max_tokens : int, optional
-        Upper bound of the answer's length in tokens.
+        Upper bound of the answer's length in tokens (part of the cache key); None sends no
+        limit (for endpoints that reject ``max_tokens``).
 
     Examples
     --------
@@ -241,6 +242,8 @@ class OpenAIBackend:
             raise ValueError(f"timeout: got {timeout!r}; expected seconds > 0")
         if isinstance(max_retries, bool) or not isinstance(max_retries, int) or max_retries < 0:
             raise ValueError(f"max_retries: got {max_retries!r}; expected an integer >= 0")
+        if max_tokens is not None and (isinstance(max_tokens, bool) or not isinstance(max_tokens, int) or max_tokens < 1):
+            raise ValueError(f"max_tokens: got {max_tokens!r}; expected an integer >= 1 or None")
         self.model = model.strip()
         self.base_url = base_url or os.environ.get("OPENAI_BASE_URL") or None
         self._api_key = api_key or os.environ.get("OPENAI_API_KEY") or "not-needed"
@@ -287,7 +290,7 @@ class OpenAIBackend:
             The request failed; nothing is cached.
         """
         messages = self.messages(words.game_description(), history, turn.prompt)
-        key = ResponseCache.key(self.name, self.model, messages, self.temperature)
+        key = ResponseCache.key(self.name, self.model, messages, self.temperature, max_tokens=self.max_tokens)
         cached = self.cache.get(key)
         if cached is not None:
             return cached

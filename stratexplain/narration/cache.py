@@ -1,7 +1,7 @@
 """An on-disk cache of chat responses, so that generated text can be reproduced offline.
 
 The cache is one JSON file. Each entry is keyed by the SHA-256 of the request: the backend, the
-model, the temperature and every message of the conversation up to and including the new prompt
+model, the temperature (and other settings such as the token limit) and every message of the conversation up to and including the new prompt
 (the system prompt, earlier prompts and answers). An entry keeps the model, the prompt and the
 response text. The file is rewritten atomically on every new entry (a failed write leaves the
 previous file untouched), and entries are only added after a successful, non-empty answer.
@@ -74,14 +74,22 @@ class ResponseCache:
         model: str,
         messages: Sequence[Mapping[str, str]],
         temperature: float | None = None,
+        **options: Any,
     ) -> str:
-        """The cache key of a request: SHA-256 of its canonical JSON."""
+        """The cache key of a request: SHA-256 of its canonical JSON.
+
+        ``options`` are further request settings that change the answer (e.g. ``max_tokens``);
+        None values are left out, so adding an unset option keeps old keys valid.
+        """
         request = {
             "backend": str(backend),
             "model": str(model),
             "temperature": None if temperature is None else float(temperature),
             "messages": [{"role": str(m["role"]), "content": str(m["content"])} for m in messages],
         }
+        extra = {str(k): v for k, v in options.items() if v is not None}
+        if extra:
+            request["options"] = extra
         canonical = json.dumps(request, sort_keys=True, ensure_ascii=False, separators=(",", ":"))
         return hashlib.sha256(canonical.encode("utf-8")).hexdigest()
 

@@ -17,11 +17,13 @@ MESSAGES = [{"role": "system", "content": "game"}, {"role": "user", "content": "
 def test_key_depends_on_backend_model_temperature_and_every_message():
     key = ResponseCache.key("openai", "m", MESSAGES, 0.0)
     assert key == ResponseCache.key("openai", "m", [dict(m) for m in MESSAGES], 0.0)
+    assert key == ResponseCache.key("openai", "m", MESSAGES, 0.0, max_tokens=None)
     assert len(key) == 64 and int(key, 16) >= 0
     others = [
         ResponseCache.key("other", "m", MESSAGES, 0.0),
         ResponseCache.key("openai", "m2", MESSAGES, 0.0),
         ResponseCache.key("openai", "m", MESSAGES, 0.7),
+        ResponseCache.key("openai", "m", MESSAGES, 0.0, max_tokens=50),
         ResponseCache.key("openai", "m", [MESSAGES[0], {"role": "user", "content": "pair 2"}], 0.0),
         ResponseCache.key("openai", "m", [{"role": "system", "content": "other game"}, MESSAGES[1]], 0.0),
         # The same last prompt after a different conversation.

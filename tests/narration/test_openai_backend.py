@@ -44,6 +44,7 @@ def test_requests_continue_one_conversation_and_answers_are_cached(chat_server, 
     assert first["path"] == second["path"] == "/ok/v1/chat/completions"
     assert first["authorization"] == "Bearer secret"
     assert first["body"]["model"] == "fake-model" and first["body"]["temperature"] == 0.0
+    assert first["body"]["max_tokens"] == 100
     system = {"role": "system", "content": words.game_description()}
     assert first["body"]["messages"] == [system, {"role": "user", "content": prompts[0]}]
     assert second["body"]["messages"] == [
@@ -100,6 +101,15 @@ def test_the_environment_configures_endpoint_key_model_and_offline(chat_server, 
     monkeypatch.setenv("STRATEXPLAIN_OFFLINE", "perhaps")
     with pytest.raises(ValueError, match="STRATEXPLAIN_OFFLINE: got 'perhaps'"):
         OpenAIBackend(cache=tmp_path / "other.json")
+
+
+def test_the_token_limit_is_part_of_the_request_and_the_key(chat_server, tmp_path):
+    path = tmp_path / "c.json"
+    explain_states(STATES[:2], backend=backend(path, base_url=chat_server.url("ok"), offline=False, max_tokens=None))
+    assert "max_tokens" not in chat_server.requests[0]["body"]
+    with pytest.raises(OfflineCacheMiss):  # another limit: another request
+        explain_states(STATES[:2], backend=backend(path, max_tokens=50))
+    assert explain_states(STATES[:2], backend=backend(path, max_tokens=None)).texts[0].startswith("Turn 1")
 
 
 def test_a_local_server_needs_no_key(chat_server, tmp_path):
@@ -173,6 +183,7 @@ def test_after_a_failure_a_working_server_fills_the_cache(chat_server, tmp_path)
         ({"temperature": 3.0}, r"temperature: got 3.0; expected a number in \[0, 2\]"),
         ({"timeout": 0}, "timeout: got 0; expected seconds > 0"),
         ({"max_retries": -1}, "max_retries: got -1"),
+        ({"max_tokens": 0}, "max_tokens: got 0; expected an integer >= 1 or None"),
     ],
 )
 def test_invalid_options_name_the_parameter(tmp_path, options, match):
