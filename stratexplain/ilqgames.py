@@ -12,8 +12,11 @@ Each iteration linearises the dynamics and quadraticises every player's cost abo
 operating point (:func:`linearize`, :func:`quadratize`: ``jax.jacfwd``/``jax.hessian`` vmapped over
 time), solves the feedback Nash LQ game by the coupled Riccati recursion (:func:`solve_lq_game`)
 and rolls the new affine strategies out with a backtracking line search on the feedforward term
-and a trust region. The iteration is a ``lax.while_loop``, so a whole solve jits, and
-``jax.vmap`` solves a batch of games at once (:func:`solve` with ``x0`` of shape ``(B, n)``).
+and a trust region. The iteration is a ``lax.while_loop``, so a whole solve jits
+(:func:`make_solver`). A batch (:func:`solve` with ``x0`` of shape ``(B, n)``) advances a fixed
+number of games at once with one vmapped, jitted iteration, and a finished game's place is taken by
+the next game of the batch, so no game waits for the slowest one, and one compiled function serves
+every batch of at least ``slots`` games.
 Compiled solvers are kept per problem and shape, and JAX's persistent compilation cache (see
 :func:`enable_compilation_cache`) lets a second process skip compilation.
 
@@ -52,6 +55,7 @@ __all__ = [
     "feedback_policy",
     "linearize",
     "make_solver",
+    "options_dict",
     "player_costs",
     "quadratize",
     "rollout",
