@@ -141,3 +141,18 @@ def test_summarize_episodes():
     assert isinstance(summarize_episodes(pd.DataFrame([e.to_record() for e in episodes])), pd.DataFrame)
     with pytest.raises(ValueError, match="^episodes: got no episodes"):
         summarize_episodes([])
+
+
+@pytest.mark.notebook
+def test_robot_partner_notebook_records_its_results(smoke):
+    metrics = smoke.metrics("robot_partner")
+    assert metrics["success_rate"] == 1.0
+    assert metrics["n_games"] == metrics["n_episodes"] * 4 * len(metrics["partner_types"])
+    for by_partner in metrics["success_rate_by_strategy_partner"].values():
+        assert set(by_partner) == set(metrics["partner_types"])
+        assert all(rate == 1.0 for rate in by_partner.values())
+    assert metrics["steps_max"] < metrics["max_steps"]
+    assert metrics["adherence_by_partner"]["follower"] == 1.0
+    assert set(metrics["socialnav_adherence_by_partner"]) == {"follower", "random", "switcher"}
+    for name in ("success_steps_identification", "belief_over_time", "frames", "socialnav_games"):
+        assert (smoke.output_dir / "figures" / f"robot_partner__{name}.png").is_file()

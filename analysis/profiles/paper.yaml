@@ -58,3 +58,18 @@ runs:
       scale: 0.3
       latent: positions
       k_max: 8
+  - name: robot_partner
+    notebook: robot_partner.ipynb
+    parameters:
+      n_episodes: 200
+      beta: 2.0
+      partner_types: [follower, random, switcher, pauser]
+      max_steps: 150
+      n_demonstrations: 200
+      n_state_clusters: 8
+      min_coverage: 0.95
+      identify_within: 10
+      socialnav_solved_games: 100
+      socialnav_scale: 0.3
+      socialnav_games: 20
+      figure_formats: [png, pdf]

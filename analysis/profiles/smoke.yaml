@@ -44,3 +44,11 @@ runs:
       scale: 0.3
       latent: positions
       k_max: 6
+  - name: robot_partner
+    notebook: robot_partner.ipynb
+    parameters:
+      n_episodes: 5
+      n_demonstrations: 40
+      socialnav_solved_games: 12
+      socialnav_games: 2
+      figure_formats: [png]
