@@ -398,7 +398,7 @@ def _jsonable(value: Any) -> Any:
 def _triangle(ax: Axes, x: float, y: float, heading: float, color: str, size: float, **kw: Any) -> None:
     ax.plot(
         x, y, marker=(3, 0, math.degrees(heading) - 90.0), ms=size, color=color, mec="black",
-        mew=0.6, ls="", zorder=4, **kw,
+        mew=0.6, ls="", zorder=5, **kw,
     )  # fmt: skip
 
 
