@@ -106,15 +106,18 @@ def render_frame(
     size: tuple[float, float] = (4.0, 4.4),
     dpi: int = 100,
     caption_width: int = 44,
+    reserve_caption: bool = True,
 ) -> np.ndarray:
     """Draw one state (with an on-screen caption) and return the picture as an RGB array.
 
-    Every frame of one size has the same pixel dimensions (even numbers, as H.264 wants).
+    Every frame of one size has the same pixel dimensions (even numbers, as H.264 wants). With
+    ``reserve_caption`` the state is drawn at the same place whether a caption is shown or not,
+    so a video does not jump when it stops on a landmark.
     """
     draw = _draw_fn(task)
     fig = Figure(figsize=size, dpi=dpi)
     canvas = FigureCanvasAgg(fig)
-    bottom = 0.2 if caption else 0.08
+    bottom = 0.2 if caption or reserve_caption else 0.08
     ax = fig.add_axes((0.1, bottom, 0.85, 0.9 - bottom - (0.05 if title else 0.0)))
     draw(np.asarray(state), ax)
     if title:

@@ -40,8 +40,6 @@ runs:
       backend: template
       n_trajectories: 200
       k_max: 8
-      n_state_clusters: 8
-      min_coverage: 0.9
   - name: explanation_text_socialnav
     notebook: explanation_text.ipynb
     parameters:
@@ -49,8 +47,6 @@ runs:
       backend: template
       n_trajectories: 500
       k_max: 8
-      n_state_clusters: 8
-      min_coverage: 0.9
   - name: socialnav_strategies
     notebook: socialnav_strategies.ipynb
     parameters:

@@ -35,8 +35,6 @@ runs:
       backend: template
       n_trajectories: 24
       k_max: 6
-      n_state_clusters: 8
-      min_coverage: 0.9
   - name: socialnav_strategies
     notebook: socialnav_strategies.ipynb
     parameters:

@@ -39,6 +39,7 @@ from stratexplain.narration.explanation import (
     explain,
     explain_states,
     explanations_frame,
+    landmark_captions,
 )
 from stratexplain.narration.figures import plot_explanation
 from stratexplain.narration.narrator import (
@@ -81,6 +82,7 @@ __all__ = [
     "explain",
     "explain_states",
     "explanations_frame",
+    "landmark_captions",
     "make_backend",
     "narrate",
     "narrate_maze",

@@ -28,7 +28,7 @@ from stratexplain.narration.backends import Backend, Turn, make_backend
 from stratexplain.narration.narrator import word_count
 from stratexplain.narration.prompts import TaskWords, task_words
 
-__all__ = ["Explanation", "explain", "explain_states", "explanations_frame"]
+__all__ = ["Explanation", "explain", "explain_states", "explanations_frame", "landmark_captions"]
 
 FRAME_COLUMNS = [
     "strategy",
@@ -103,7 +103,9 @@ class Explanation:
         return [word_count(t) for t in self.texts]
 
     def __str__(self) -> str:
-        lines = [f"Strategy {self.strategy} ({self.backend}{'' if self.model is None else ', ' + self.model}):"]
+        lines = [
+            f"Strategy {self.strategy} ({self.backend}{'' if self.model is None else ', ' + self.model}):"
+        ]
         orders = self.orders
         for k, text in enumerate(self.texts):
             lines.append(f"  {orders[k]} -> {orders[k + 1]}: {text}")
@@ -186,7 +188,9 @@ def explain_states(
     engine = make_backend(backend, **backend_options)
     arrays = tuple(np.asarray(s) for s in states)
     if len(arrays) < 2:
-        raise ValueError(f"states: got {len(arrays)} state(s); expected at least two landmarks to describe")
+        raise ValueError(
+            f"states: got {len(arrays)} state(s); expected at least two landmarks to describe"
+        )
     if landmarks is not None and len(landmarks) != len(arrays):
         raise ValueError(f"landmarks: got {len(landmarks)}; expected one per state ({len(arrays)})")
     prompts, texts = _conversation(arrays, words, engine)
@@ -285,3 +289,53 @@ def explanations_frame(explanations: Sequence[Explanation]) -> pd.DataFrame:
     if not frames:
         return pd.DataFrame(columns=FRAME_COLUMNS)
     return pd.concat(frames, ignore_index=True)
+
+
+def landmark_captions(
+    landmarks: StrategyLandmarks,
+    task: Any,
+    backend: str | Backend = "template",
+    first: str = "Where the strategies part",
+    **backend_options: Any,
+) -> dict[int, list[str]]:
+    """A caption per landmark of every strategy: the text of the step that led to it.
+
+    The first landmark gets ``first``; every later one the narration of the pair
+    (previous landmark, this landmark). For a task without words (prompts) the captions are
+    numbered ("Landmark 2", ...).
+
+    Parameters
+    ----------
+    landmarks : StrategyLandmarks
+    task : Task, str or TaskWords
+        A task object (its ``name`` picks the words), a task name, or a words object.
+    backend : str or Backend
+        As for :func:`explain`; the template narrator by default.
+    first : str
+        The caption of each strategy's first landmark.
+
+    Returns
+    -------
+    dict of int to list of str
+        One caption per landmark, in order.
+    """
+    name = getattr(task, "name", task)
+    try:
+        words = task_words(name if isinstance(name, str) else task)
+    except ValueError:
+        words = None
+    captions: dict[int, list[str]] = {}
+    texts: dict[int, tuple[str, ...]] = {}
+    if words is not None:
+        texts = {
+            ex.strategy: ex.texts
+            for ex in explain(landmarks, task=words, backend=backend, **backend_options)
+        }
+    for strategy in landmarks.strategies:
+        n = len(landmarks.for_strategy(strategy))
+        said = texts.get(strategy)
+        if said is None:
+            captions[strategy] = [f"Landmark {i + 1}" for i in range(n)]
+        else:
+            captions[strategy] = [first, *said]
+    return captions

@@ -1,0 +1,43 @@
+"""The one-call landmark pipeline of a task."""
+
+from __future__ import annotations
+
+import pytest
+
+from stratexplain.clustering import cluster_strategies
+from stratexplain.narration import landmark_captions
+from stratexplain.pipeline import DEFAULT_STATE_CLUSTERS, task_landmarks
+from stratexplain.tasks import get_task
+
+
+def test_maze_pipeline_puts_the_critical_state_first():
+    maze = get_task("maze")
+    games = maze.dataset(40, seed=1)
+    clusters = cluster_strategies(games)
+    result = task_landmarks(maze, games, clusters)
+    assert result.n_state_clusters == maze.n_landmark_clusters
+    assert result.critical is not None
+    for strategy in range(clusters.k):
+        chosen = result.landmarks.for_strategy(strategy)
+        step = result.critical.initial_steps[strategy]
+        rep = games.trajectories[clusters.representatives[strategy]]
+        assert (chosen[0].state == rep[step]).all()
+        assert [lm.order for lm in chosen] == list(range(1, len(chosen) + 1))
+    captions = landmark_captions(result.landmarks, maze)
+    for strategy, texts in captions.items():
+        assert len(texts) == len(result.landmarks.for_strategy(strategy))
+        assert texts[0] == "Where the strategies part"
+        assert all(("H" in t and "R" in t) for t in texts[1:])
+
+
+def test_task_without_policies_or_words_still_gets_landmarks():
+    task = get_task("synthetic", n_strategies=2)
+    games = task.dataset(20, seed=0)
+    clusters = cluster_strategies(games, k=2)
+    result = task_landmarks(task, games, clusters)
+    assert result.critical is None and result.landmarks is result.found
+    assert result.n_state_clusters == DEFAULT_STATE_CLUSTERS
+    captions = landmark_captions(result.landmarks, task)
+    assert captions[0][:2] == ["Landmark 1", "Landmark 2"]
+    with pytest.raises(ValueError, match="n_state_clusters"):
+        task_landmarks(task, games, clusters, n_state_clusters=0)
