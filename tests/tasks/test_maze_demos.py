@@ -165,7 +165,9 @@ def test_drawing_states_and_games():
     maze.TASK.draw_trajectory(
         small.trajectories[0], ax=axes[1], title="x", frame_color="#000000", legend=True
     )
-    assert len(axes[0].patches) > 60 and len(axes[1].lines) >= 2
+    # The cells are one image, the floor grid one line collection, the objects and players patches.
+    assert len(axes[0].images) == 1 and len(axes[0].collections) == 1
+    assert len(axes[0].patches) >= 8 and len(axes[1].lines) >= 2
     plt.close(fig)
     events = maze.trajectory_events(small.trajectories[0])
     assert [e[2] for e in events if e[2].startswith("J")] and events[-1][2].startswith("E")
