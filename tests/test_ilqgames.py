@@ -322,3 +322,11 @@ def test_solution_accessors():
         sol.game(5)
     with pytest.raises(ValueError, match="solution"):
         feedback_policy(sol)
+
+
+def test_a_diverging_game_reports_failure_without_nans():
+    # The initial rollout overflows: the solver says so instead of returning non-finite arrays.
+    sol = solve(lambda x, u, k: 10.0 * x**3 + u, [lambda x, u, k: x @ x + u @ u], np.array([3.0]), (1,), 30)
+    assert not bool(sol.converged) and int(sol.status) == 2
+    for field in (sol.xs, sol.us, sol.P, sol.alpha):
+        assert np.all(np.isfinite(field))
