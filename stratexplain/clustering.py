@@ -40,8 +40,8 @@ class StrategyClusters:
     representatives : ndarray of int, shape (k,)
         For each cluster, the index of the member trajectory nearest to its centre.
     silhouette : DataFrame
-        One row per k tried: ``k``, ``silhouette`` (mean silhouette score), ``inertia``, and
-        ``selected`` (the chosen k).
+        One row per k tried: ``k``, ``silhouette`` (mean silhouette score), ``inertia``,
+        ``min_size`` (the smallest cluster) and ``selected`` (the chosen k).
     sample_silhouette : ndarray, shape (l,)
         The silhouette value of every trajectory at the chosen k.
     features : ndarray, shape (l, d)
@@ -175,6 +175,7 @@ def cluster_strategies(
     standardize: bool = False,
     pca: int | float | None = None,
     n_init: int = 10,
+    min_cluster_size: int = 1,
 ) -> StrategyClusters:
     """Cluster latent strategy vectors with k-means, choosing k by silhouette analysis.
 
@@ -194,6 +195,10 @@ def cluster_strategies(
         Optional standardisation and PCA of the latents first (see :func:`prepare_latents`).
     n_init : int
         k-means restarts per k; the run of lowest inertia is kept.
+    min_cluster_size : int
+        With ``k=None``, only a k whose every cluster has at least this many trajectories may be
+        chosen (landmarks need 2 per strategy); the table's ``min_size`` column shows each k's
+        smallest cluster.
 
     Returns
     -------
@@ -227,6 +232,14 @@ def cluster_strategies(
         )
     if isinstance(n_init, bool) or not isinstance(n_init, int | np.integer) or n_init < 1:
         raise ValueError(f"n_init: got {n_init!r}; expected an integer >= 1")
+    if (
+        isinstance(min_cluster_size, bool)
+        or not isinstance(min_cluster_size, int | np.integer)
+        or not 1 <= min_cluster_size <= n // 2
+    ):
+        raise ValueError(
+            f"min_cluster_size: got {min_cluster_size!r}; expected an integer in [1, {n // 2}]"
+        )
     ks = list(k_range)
     if k is not None:
         k = _check_k(k, n, "k")
@@ -249,14 +262,21 @@ def cluster_strategies(
         samples = silhouette_samples(x, model.labels_)
         fits[value] = (model, samples)
         rows.append(
-            {"k": value, "silhouette": float(samples.mean()), "inertia": float(model.inertia_)}
+            {
+                "k": value,
+                "silhouette": float(samples.mean()),
+                "inertia": float(model.inertia_),
+                "min_size": int(np.bincount(model.labels_).min()),
+            }
         )
-    table = pd.DataFrame(rows)
+    table = pd.DataFrame(rows, columns=["k", "silhouette", "inertia", "min_size"])
     if k is None:
         valid = table.dropna(subset=["silhouette"])
+        valid = valid[valid["min_size"] >= min_cluster_size]
         if valid.empty:
             raise ValueError(
-                "latents: every k tried left empty clusters; expected distinct latent vectors"
+                f"latents: no k in {ks} gives distinct clusters of at least min_cluster_size = "
+                f"{min_cluster_size} trajectories; expected more (or more distinct) latent vectors"
             )
         k = int(valid.loc[valid["silhouette"].idxmax(), "k"])
     if k not in fits:

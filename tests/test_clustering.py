@@ -148,3 +148,20 @@ def test_tsne_small_dataset_and_plots(blobs):
     with pytest.raises(ValueError, match="embedding"):
         plot_strategy_scatter(emb, result)
     plt.close(fig)
+
+
+def test_min_cluster_size_skips_k_with_tiny_clusters():
+    x, _ = make_blobs(n_samples=40, centers=3, n_features=2, cluster_std=0.3, random_state=0)
+    x = np.r_[x, [[8.0, 8.0]]]  # a lone outlier: its own cluster gives the best silhouette, k = 4
+    free = cluster_strategies(x, k_range=range(2, 6))
+    assert free.k == 4 and free.sizes.min() == 1
+    guarded = cluster_strategies(x, k_range=range(2, 6), min_cluster_size=2)
+    assert guarded.sizes.min() >= 2
+    table = guarded.silhouette.set_index("k")
+    assert (
+        table.loc[guarded.k, "silhouette"] == table.loc[table["min_size"] >= 2, "silhouette"].max()
+    )
+    with pytest.raises(ValueError, match="min_cluster_size: got 0"):
+        cluster_strategies(x, min_cluster_size=0)
+    with pytest.raises(ValueError, match="no k in"):
+        cluster_strategies(x[:7], k_range=range(3, 5), min_cluster_size=3)

@@ -62,10 +62,16 @@ runs:
       partner_types: [follower, random, switcher, pauser]
       max_steps: 150
       n_demonstrations: 200
-      n_state_clusters: 8
       min_coverage: 0.95
       identify_within: 10
       socialnav_solved_games: 100
       socialnav_scale: 0.3
       socialnav_games: 20
       figure_formats: [png, pdf]
+  - name: landmarks_socialnav
+    notebook: landmarks.ipynb
+    parameters:
+      task: socialnav
+      n_trajectories: 500
+      fps: 10
+      freeze_seconds: 10.0

@@ -50,3 +50,11 @@ runs:
       socialnav_solved_games: 12
       socialnav_games: 2
       figure_formats: [png]
+  - name: landmarks_socialnav
+    notebook: landmarks.ipynb
+    parameters:
+      task: socialnav
+      n_trajectories: 16
+      fps: 2
+      frame_stride: 5
+      freeze_seconds: 1.0

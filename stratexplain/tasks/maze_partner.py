@@ -131,7 +131,9 @@ def _check_strategy(value: Any, name: str = "strategy") -> Strategy:
     try:
         return Strategy.parse(value)
     except ValueError:
-        raise _fail(name, repr(value), f"a maze strategy: one of {[s.short_name for s in Strategy]} or 0..3") from None
+        raise _fail(
+            name, repr(value), f"a maze strategy: one of {[s.short_name for s in Strategy]} or 0..3"
+        ) from None
 
 
 def _check_partner(kind: Any) -> str:
@@ -214,7 +216,11 @@ def robot_landmarks(
     RobotLandmarks
     """
     if len(clusters.labels) != len(dataset):
-        raise _fail("clusters", f"labels for {len(clusters.labels)} trajectories", f"one per game of the dataset ({len(dataset)})")
+        raise _fail(
+            "clusters",
+            f"labels for {len(clusters.labels)} trajectories",
+            f"one per game of the dataset ({len(dataset)})",
+        )
     named: dict[Strategy, int] = {}
     sizes = clusters.sizes
     for c, i in enumerate(clusters.representatives):
@@ -229,7 +235,9 @@ def robot_landmarks(
         if c is None:
             arr = np.empty((0, 6), dtype=np.int64)
         else:
-            arr = np.array([np.round(lm.state) for lm in landmarks.for_strategy(c)], dtype=np.int64).reshape(-1, 6)
+            arr = np.array(
+                [np.round(lm.state) for lm in landmarks.for_strategy(c)], dtype=np.int64
+            ).reshape(-1, 6)
         for vec in arr:
             state_from_vector(vec, layout=layout)  # a real state of the maze, or a ValueError
         shows = [j for j, vec in enumerate(arr) if _shows_strategy(vec, layout)]
@@ -244,9 +252,8 @@ def landmarks_from_demonstrations(
     seed: int = 0,
     k: int | None = None,
     k_range: Sequence[int] = range(2, 9),
-    n_state_clusters: int = 8,
+    n_state_clusters: int | None = None,
     min_coverage: float = 0.95,
-    discretize: Any = None,
     layout: MazeLayout = LAYOUT,
 ) -> tuple[RobotLandmarks, TrajectoryDataset, StrategyClusters, StrategyLandmarks]:
     """The whole pipeline up to the robot: demonstrations, strategy clusters, landmarks.
@@ -260,9 +267,8 @@ def landmarks_from_demonstrations(
         given, the k of ``k_range`` with the best silhouette among those that leave at least two
         games in every cluster, as landmarks need).
     n_state_clusters, min_coverage
-        The landmarks (:func:`~stratexplain.landmarks.find_landmarks`).
-    discretize : callable, optional
-        The state discretisation for the landmarks (default the maze task's).
+        The landmarks (:func:`~stratexplain.pipeline.task_landmarks`: the strategy-critical state
+        first, then Definition 1's landmarks; ``n_state_clusters`` defaults to the task's).
     layout : MazeLayout
 
     Returns
@@ -270,28 +276,29 @@ def landmarks_from_demonstrations(
     (RobotLandmarks, TrajectoryDataset, StrategyClusters, StrategyLandmarks)
     """
     from stratexplain.clustering import cluster_strategies
-    from stratexplain.landmarks import find_landmarks
+    from stratexplain.pipeline import task_landmarks
     from stratexplain.tasks.maze import MazeTask
     from stratexplain.tasks.maze_demos import demonstrations
 
     n = _check_int("n_demonstrations", n_demonstrations, 8)
     dataset = demonstrations(n=n, seed=seed, layout=layout)
     ks = [v for v in k_range if 2 <= v <= n - 1]
-    clusters = cluster_strategies(dataset, k=k, k_range=ks, seed=seed)
-    if k is None and np.any(clusters.sizes < 2):
-        # Landmarks need two games per cluster: take the best-scoring k that gives that.
-        for k_next in clusters.silhouette.sort_values("silhouette", ascending=False)["k"]:
-            clusters = cluster_strategies(dataset, k=int(k_next), k_range=ks, seed=seed)
-            if np.all(clusters.sizes >= 2):
-                break
-    found = find_landmarks(
-        dataset, clusters, discretize=discretize or MazeTask(layout), n_state_clusters=n_state_clusters,
-        min_coverage=min_coverage, seed=seed,
-    )  # fmt: skip
+    # Landmarks need two games per strategy cluster.
+    clusters = cluster_strategies(dataset, k=k, k_range=ks, seed=seed, min_cluster_size=2)
+    found = task_landmarks(
+        MazeTask(layout),
+        dataset,
+        clusters,
+        n_state_clusters=n_state_clusters,
+        min_coverage=min_coverage,
+        seed=seed,
+    ).landmarks
     return robot_landmarks(dataset, clusters, found, layout), dataset, clusters, found
 
 
-def first_landmark_cells(landmarks: RobotLandmarks, layout: MazeLayout = LAYOUT) -> tuple[Cell, ...]:
+def first_landmark_cells(
+    landmarks: RobotLandmarks, layout: MazeLayout = LAYOUT
+) -> tuple[Cell, ...]:
     """The human's part of each strategy's first landmark, the targets of the belief's likelihood.
 
     For a strategy without such a landmark, and for strategies whose first landmarks would put the
@@ -336,7 +343,13 @@ def _consistent(h_jewel: int, r_jewel: int) -> tuple[bool, ...] | None:
 
 
 @lru_cache(maxsize=50_000)
-def _action_probabilities(here: Cell, open_doors: tuple[bool, bool], targets: tuple[Cell, ...], beta: float, layout: MazeLayout) -> np.ndarray:
+def _action_probabilities(
+    here: Cell,
+    open_doors: tuple[bool, bool],
+    targets: tuple[Cell, ...],
+    beta: float,
+    layout: MazeLayout,
+) -> np.ndarray:
     """``p(a | here; target_i)`` for every target and action, shape (len(targets), 5) (read-only)."""
     cells = [legal_move(here, a, open_doors, layout) for a in sorted(ACTIONS)]
     reward = np.empty((len(targets), len(cells)))
@@ -389,28 +402,54 @@ def human_action_likelihood(
     """
     beta = check_beta(beta)
     if action not in ACTIONS:
-        raise _fail("action", repr(action), "an action in 0..4 (0 stay, 1 up, 2 down, 3 left, 4 right)")
+        raise _fail(
+            "action", repr(action), "an action in 0..4 (0 stay, 1 up, 2 down, 3 left, 4 right)"
+        )
     mask = _consistent(state.h_jewel, state.r_jewel)
     if mask is not None and len(targets) == len(STRATEGIES):
         return np.array(mask, dtype=float)
     cells = tuple((int(r), int(c)) for r, c in targets)
-    return _action_probabilities(state.h, doors_open(state, layout), cells, beta, layout)[:, action].copy()
+    return _action_probabilities(state.h, doors_open(state, layout), cells, beta, layout)[
+        :, action
+    ].copy()
 
 
 # ---------------------------------------------------------------------------------------- planning
 @lru_cache(maxsize=200_000)
-def _plan_cached(strategy: Strategy, h: Cell, r: Cell, h_jewel: int, r_jewel: int, exit_h: int, layout: MazeLayout) -> Any:
+def _plan_cached(
+    strategy: Strategy,
+    h: Cell,
+    r: Cell,
+    h_jewel: int,
+    r_jewel: int,
+    exit_h: int,
+    layout: MazeLayout,
+) -> Any:
     exits = None if exit_h < 0 else {"H": exit_h, "R": 1 - exit_h}
-    return plan(strategy, MazeState(h=h, r=r, h_jewel=h_jewel, r_jewel=r_jewel), exits=exits, layout=layout)
+    return plan(
+        strategy, MazeState(h=h, r=r, h_jewel=h_jewel, r_jewel=r_jewel), exits=exits, layout=layout
+    )
 
 
-def _plan(strategy: Strategy, state: MazeState, exits: dict[str, int] | None, layout: MazeLayout) -> Any:
+def _plan(
+    strategy: Strategy, state: MazeState, exits: dict[str, int] | None, layout: MazeLayout
+) -> Any:
     """:func:`~stratexplain.tasks.maze_planner.plan`, memoised on everything it depends on (not ``t``)."""
-    return _plan_cached(strategy, state.h, state.r, state.h_jewel, state.r_jewel, -1 if not exits else exits["H"], layout)
+    return _plan_cached(
+        strategy,
+        state.h,
+        state.r,
+        state.h_jewel,
+        state.r_jewel,
+        -1 if not exits else exits["H"],
+        layout,
+    )
 
 
 # ---------------------------------------------------------------------------------------- moving
-def _moves(here: Cell, partner: Cell, open_doors: tuple[bool, bool], layout: MazeLayout) -> list[tuple[int, Cell]]:
+def _moves(
+    here: Cell, partner: Cell, open_doors: tuple[bool, bool], layout: MazeLayout
+) -> list[tuple[int, Cell]]:
     """Stay, and the actions that really move (not into a wall, a closed door or the partner)."""
     moves = [(0, here)]
     for a in (1, 2, 3, 4):
@@ -420,7 +459,9 @@ def _moves(here: Cell, partner: Cell, open_doors: tuple[bool, bool], layout: Maz
     return moves
 
 
-def _distances(target: Cell, open_doors: tuple[bool, bool], partner: Cell, layout: MazeLayout, here: Cell) -> Any:
+def _distances(
+    target: Cell, open_doors: tuple[bool, bool], partner: Cell, layout: MazeLayout, here: Cell
+) -> Any:
     """A distance field to ``target`` around the partner, or through it (or with every door open)
     when ``here`` is not in it (the partner or a closed door bars the way)."""
     field = distance_field(target, open_doors, partner, layout)
@@ -431,7 +472,9 @@ def _distances(target: Cell, open_doors: tuple[bool, bool], partner: Cell, layou
     return field
 
 
-def _greedy_action(here: Cell, target: Cell, partner: Cell, open_doors: tuple[bool, bool], layout: MazeLayout) -> int:
+def _greedy_action(
+    here: Cell, target: Cell, partner: Cell, open_doors: tuple[bool, bool], layout: MazeLayout
+) -> int:
     """A step along a shortest path to ``target`` (stay when none gets closer)."""
     if here == target:
         return 0
@@ -444,7 +487,9 @@ def _greedy_action(here: Cell, target: Cell, partner: Cell, open_doors: tuple[bo
     if best == 0:
         # Only the partner is in the way: try to walk into it (blocked), which marks the robot as blocked.
         for a in (1, 2, 3, 4):
-            if legal_move(here, a, open_doors, layout) == partner and field.get(partner, UNREACHABLE) < field.get(here, UNREACHABLE):
+            if legal_move(here, a, open_doors, layout) == partner and field.get(
+                partner, UNREACHABLE
+            ) < field.get(here, UNREACHABLE):
                 return a
     return best
 
@@ -500,24 +545,32 @@ class MazeRobot:
         layout: MazeLayout = LAYOUT,
     ) -> None:
         if not isinstance(landmarks, RobotLandmarks):
-            raise _fail("landmarks", type(landmarks).__name__, "RobotLandmarks (see robot_landmarks)")
+            raise _fail(
+                "landmarks", type(landmarks).__name__, "RobotLandmarks (see robot_landmarks)"
+            )
         self.landmarks = landmarks
         self.beta = check_beta(beta)
         self.floor = check_floor(floor)
         self.tolerance = _check_int("tolerance", tolerance, 0)
         self.patience = _check_int("patience", patience, 0)
-        if not (isinstance(hysteresis, int | float) and math.isfinite(hysteresis) and hysteresis >= 1.0):
+        if not (
+            isinstance(hysteresis, int | float) and math.isfinite(hysteresis) and hysteresis >= 1.0
+        ):
             raise _fail("hysteresis", repr(hysteresis), "a factor >= 1")
         self.hysteresis = float(hysteresis)
         self.layout = layout
         self.targets = first_landmark_cells(landmarks, layout)
-        self._vectors = [[tuple(int(x) for x in vec) for vec in landmarks.states[s]] for s in STRATEGIES]
+        self._vectors = [
+            [tuple(int(x) for x in vec) for vec in landmarks.states[s]] for s in STRATEGIES
+        ]
         if prior is None:
             self.prior = uniform_belief(len(STRATEGIES))
         else:
             p = np.asarray(prior, dtype=float)
             if p.shape != (len(STRATEGIES),) or np.any(p < 0) or not np.isclose(p.sum(), 1.0):
-                raise _fail("prior", np.round(p, 4).tolist(), "a distribution over the 4 strategies")
+                raise _fail(
+                    "prior", np.round(p, 4).tolist(), "a distribution over the 4 strategies"
+                )
             self.prior = p
         self.seed = int(seed)
         self.reset()
@@ -534,14 +587,23 @@ class MazeRobot:
         self.human_on_button = [0, 0]
         self.blocked = 0
         self.last_action = 0
-        self.counts = {"planner_steps": 0, "landmark_steps": 0, "yields": 0, "pocket_waits": 0, "switches": 0}
+        self.counts = {
+            "planner_steps": 0,
+            "landmark_steps": 0,
+            "yields": 0,
+            "pocket_waits": 0,
+            "switches": 0,
+        }
         self._advance_pointers(state)
         self._track_buttons(state)
 
     # -- belief ---------------------------------------------------------------------------
     def _follow(self) -> None:
         best = int(np.argmax(self.belief))
-        if best != self.followed and self.belief[best] > self.hysteresis * self.belief[self.followed]:
+        if (
+            best != self.followed
+            and self.belief[best] > self.hysteresis * self.belief[self.followed]
+        ):
             self.followed = best
             self.counts["switches"] += 1
 
@@ -554,7 +616,13 @@ class MazeRobot:
             if self.exit_belief is None:
                 self.exit_belief = self._exit_prior(next_state)
             else:
-                lik_e = _action_probabilities(state.h, doors_open(state, self.layout), self.layout.exits, self.beta, self.layout)[:, human_action]
+                lik_e = _action_probabilities(
+                    state.h,
+                    doors_open(state, self.layout),
+                    self.layout.exits,
+                    self.beta,
+                    self.layout,
+                )[:, human_action]
                 self.exit_belief = bayes_update(self.exit_belief, lik_e, self.floor)
         moved = next_state.r != state.r
         self.blocked = self.blocked + 1 if (self.last_action != 0 and not moved) else 0
@@ -577,7 +645,10 @@ class MazeRobot:
         if (vec[2], vec[5]) != (state.h_jewel, state.r_jewel):
             return False
         for cell, here in (((vec[0], vec[1]), state.h), ((vec[3], vec[4]), state.r)):
-            if distance_field(cell, None, None, self.layout).get(here, UNREACHABLE) > self.tolerance:
+            if (
+                distance_field(cell, None, None, self.layout).get(here, UNREACHABLE)
+                > self.tolerance
+            ):
                 return False
         return True
 
@@ -590,7 +661,9 @@ class MazeRobot:
             lms = self._vectors[s]
             before = self.pointers[s]
             self.pointers[s] = advance_landmark(
-                before, len(lms), lambda i, lms=lms: self._reached(lms[i], state) or self._passed(lms[i], state)
+                before,
+                len(lms),
+                lambda i, lms=lms: self._reached(lms[i], state) or self._passed(lms[i], state),
             )
             if self.pointers[s] != before:
                 self.waited[s] = 0
@@ -622,7 +695,10 @@ class MazeRobot:
             cell = (vec[3], vec[4])
             field_goal = distance_field(sub.cell, None, None, layout)
             field_lm = distance_field(cell, None, None, layout)
-            on_the_way = field_lm.get(here, UNREACHABLE) + field_goal.get(cell, UNREACHABLE) <= field_goal.get(here, UNREACHABLE) + 2
+            on_the_way = (
+                field_lm.get(here, UNREACHABLE) + field_goal.get(cell, UNREACHABLE)
+                <= field_goal.get(here, UNREACHABLE) + 2
+            )
             if on_the_way:
                 target, mode = cell, "landmark"
                 if field_lm.get(here, UNREACHABLE) <= self.tolerance:
@@ -634,11 +710,19 @@ class MazeRobot:
         nxt = legal_move(here, action, open_doors, layout)
         # Enter a pocket only while the human has held its button for two steps in a row.
         pocket = _pocket_of(nxt, layout)
-        if pocket is not None and _pocket_of(here, layout) is None and self.human_on_button[pocket] < 2:
+        if (
+            pocket is not None
+            and _pocket_of(here, layout) is None
+            and self.human_on_button[pocket] < 2
+        ):
             action = 0
             self.counts["pocket_waits"] += 1
         if self.blocked >= 2:
-            options = [a for a, c in _moves(here, human, open_doors, layout)[1:] if _pocket_of(c, layout) is None]
+            options = [
+                a
+                for a, c in _moves(here, human, open_doors, layout)[1:]
+                if _pocket_of(c, layout) is None
+            ]
             if options:
                 action = options[int(self.rng.integers(len(options)))]
                 self.counts["yields"] += 1
@@ -702,7 +786,11 @@ class SimulatedHuman:
         self.explained = _check_strategy(strategy)
         self.rng = rng
         self.rationality = check_beta(rationality, "rationality")
-        for name, value in (("pause_prob", pause_prob), ("detour_prob", detour_prob), ("slip_prob", slip_prob)):
+        for name, value in (
+            ("pause_prob", pause_prob),
+            ("detour_prob", detour_prob),
+            ("slip_prob", slip_prob),
+        ):
             if not 0.0 <= value < 1.0:
                 raise _fail(name, value, "a probability in [0, 1)")
         self.pause_prob, self.detour_prob, self.slip_prob = pause_prob, detour_prob, slip_prob
@@ -756,7 +844,9 @@ class SimulatedHuman:
             mem["key"], mem["detour"] = key, None
             if not p.reached and rng.random() < self.detour_prob:
                 mem["detour"], mem["detour_steps"] = self._detour_cell(here, partner), 0
-        if mem["detour"] is not None and (mem["detour"] == here or mem["detour_steps"] > 3 * self.detour_radius):
+        if mem["detour"] is not None and (
+            mem["detour"] == here or mem["detour_steps"] > 3 * self.detour_radius
+        ):
             mem["detour"] = None
         if mem["pause"] > 0:
             mem["pause"] -= 1
@@ -789,9 +879,13 @@ class SimulatedHuman:
         return options[int(self.rng.integers(len(options)))] if options else None
 
 
-def make_partner(kind: str, strategy: Strategy | int | str, seed: int = 0, **options: Any) -> SimulatedHuman:
+def make_partner(
+    kind: str, strategy: Strategy | int | str, seed: int = 0, **options: Any
+) -> SimulatedHuman:
     """A :class:`SimulatedHuman` of ``kind`` (one of :data:`PARTNER_TYPES`) with its own seeded generator."""
-    return SimulatedHuman(_check_partner(kind), _check_strategy(strategy), np.random.default_rng(seed), **options)
+    return SimulatedHuman(
+        _check_partner(kind), _check_strategy(strategy), np.random.default_rng(seed), **options
+    )
 
 
 # ---------------------------------------------------------------------------------------- games
@@ -847,7 +941,13 @@ def play_episode(
     seed = _check_int("seed", seed, 0)
     seq = np.random.SeedSequence(seed)
     human_seed, robot_seed = (int(s.generate_state(1)[0]) for s in seq.spawn(2))
-    human = SimulatedHuman(partner, strategy, np.random.default_rng(human_seed), layout=layout, **(partner_options or {}))
+    human = SimulatedHuman(
+        partner,
+        strategy,
+        np.random.default_rng(human_seed),
+        layout=layout,
+        **(partner_options or {}),
+    )
     robot = MazeRobot(landmarks, beta=beta, seed=robot_seed, layout=layout, **(robot_options or {}))
     state = initial_state(layout)
     robot.reset(state)
@@ -915,7 +1015,11 @@ def simulate(
     if n_episodes > 10_000:
         raise _fail("n_episodes", n_episodes, "at most 10000 per strategy and partner kind")
     seed = _check_int("seed", seed, 0)
-    chosen = list(STRATEGIES) if strategies is None else [_check_strategy(s, "strategies") for s in strategies]
+    chosen = (
+        list(STRATEGIES)
+        if strategies is None
+        else [_check_strategy(s, "strategies") for s in strategies]
+    )
     kinds = [_check_partner(p) for p in partners]
     if not kinds:
         raise _fail("partners", "an empty list", f"some of {list(PARTNER_TYPES)}")
@@ -923,9 +1027,13 @@ def simulate(
     for s in chosen:
         for p in kinds:
             for i in range(n_episodes):
-                episode_seed = seed * 1_000_000 + 100_000 * int(s) + 10_000 * PARTNER_TYPES.index(p) + i
+                episode_seed = (
+                    seed * 1_000_000 + 100_000 * int(s) + 10_000 * PARTNER_TYPES.index(p) + i
+                )
                 start = time.perf_counter()
-                ep = play_episode(landmarks, s, p, seed=episode_seed, beta=beta, max_steps=max_steps, **options)
+                ep = play_episode(
+                    landmarks, s, p, seed=episode_seed, beta=beta, max_steps=max_steps, **options
+                )
                 rows.append({**ep.to_record(), "seconds": time.perf_counter() - start})
                 if keep:
                     kept.append(ep)
@@ -945,7 +1053,9 @@ def planner_landmarks(layout: MazeLayout = LAYOUT) -> RobotLandmarks:
         kept = [state_to_vector(state)]
         for _ in range(200):
             plans = plan(s, state, layout=layout)
-            result = step(state, (plans["H"].action, plans["R"].action), max_steps=1000, layout=layout)
+            result = step(
+                state, (plans["H"].action, plans["R"].action), max_steps=1000, layout=layout
+            )
             state = result.state
             kept.append(state_to_vector(state))
             if result.success:

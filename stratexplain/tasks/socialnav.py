@@ -185,7 +185,11 @@ def _state_cost(scenario: Scenario, i: int, x: jax.Array, k: jax.Array) -> jax.A
     v = s[i, 2]
     lo, hi = scenario.speed_bounds
     cost = 0.5 * scenario.w_speed * v**2
-    cost += 0.5 * scenario.w_speed_bounds * (jnp.minimum(v - lo, 0.0) ** 2 + jnp.maximum(v - hi, 0.0) ** 2)
+    cost += (
+        0.5
+        * scenario.w_speed_bounds
+        * (jnp.minimum(v - lo, 0.0) ** 2 + jnp.maximum(v - hi, 0.0) ** 2)
+    )
     for j in range(len(AGENTS)):
         if j != i:
             gap = jnp.maximum(scenario.proximity - _safe_norm(s[i, :2] - s[j, :2]), 0.0)
@@ -197,7 +201,9 @@ def _state_cost(scenario: Scenario, i: int, x: jax.Array, k: jax.Array) -> jax.A
 
 
 @functools.lru_cache(maxsize=32)
-def game_functions(scenario: Scenario = NOMINAL) -> tuple[Callable, tuple[Callable, ...], tuple[Callable, ...]]:
+def game_functions(
+    scenario: Scenario = NOMINAL,
+) -> tuple[Callable, tuple[Callable, ...], tuple[Callable, ...]]:
     """The game of a scenario: ``(dynamics, running costs, terminal costs)``.
 
     The same scenario returns the same function objects, so the compiled solver is reused.
@@ -251,7 +257,8 @@ def perturbed_initial_states(
         raise _fail("scale", scale, "a finite perturbation scale >= 0")
     rng = np.random.default_rng(seed)
     std = np.tile(
-        [PERTURBATION_STD["position"]] * 2 + [PERTURBATION_STD["speed"], PERTURBATION_STD["heading"]],
+        [PERTURBATION_STD["position"]] * 2
+        + [PERTURBATION_STD["speed"], PERTURBATION_STD["heading"]],
         len(AGENTS),
     )
     noise = rng.standard_normal((int(n), 4 * len(AGENTS))) * std * scale
@@ -275,7 +282,14 @@ def solve_games(
     x0 = np.asarray(x0, dtype=float)
     extra = {} if x0.ndim == 1 else {"slots": slots, "progress": progress}
     return ilqgames.solve(
-        dynamics, costs, x0, CONTROL_DIMS, scenario.horizon, terminal_costs=terminal, **extra, **opts
+        dynamics,
+        costs,
+        x0,
+        CONTROL_DIMS,
+        scenario.horizon,
+        terminal_costs=terminal,
+        **extra,
+        **opts,
     )
 
 
@@ -292,7 +306,8 @@ def _latents(solution: ilqgames.Solution, latent: str) -> np.ndarray:
         return xs.reshape(b, -1)
     if latent == "strategy":
         return np.concatenate(
-            [np.asarray(solution.P).reshape(b, -1), np.asarray(solution.alpha).reshape(b, -1)], axis=1
+            [np.asarray(solution.P).reshape(b, -1), np.asarray(solution.alpha).reshape(b, -1)],
+            axis=1,
         )
     raise _fail("latent", repr(latent), f"one of {list(LATENTS)}")
 
@@ -395,7 +410,9 @@ def _jsonable(value: Any) -> Any:
 
 
 # ---------------------------------------------------------------------------------------- drawing
-def _triangle(ax: Axes, x: float, y: float, heading: float, color: str, size: float, **kw: Any) -> None:
+def _triangle(
+    ax: Axes, x: float, y: float, heading: float, color: str, size: float, **kw: Any
+) -> None:
     ax.plot(
         x, y, marker=(3, 0, math.degrees(heading) - 90.0), ms=size, color=color, mec="black",
         mew=0.6, ls="", zorder=5, **kw,
@@ -404,7 +421,16 @@ def _triangle(ax: Axes, x: float, y: float, heading: float, color: str, size: fl
 
 def _goals(ax: Axes, goals: np.ndarray, size: float) -> None:
     for i, agent in enumerate(AGENTS):
-        ax.plot(*goals[i], marker="D", ms=size * 0.8, color=agent_color(agent), mec="black", mew=0.6, ls="", zorder=4)
+        ax.plot(
+            *goals[i],
+            marker="D",
+            ms=size * 0.8,
+            color=agent_color(agent),
+            mec="black",
+            mew=0.6,
+            ls="",
+            zorder=4,
+        )
 
 
 def _frame(ax: Axes, points: np.ndarray) -> None:
@@ -429,17 +455,38 @@ class SocialNavigation:
         Grid cell size (m) of :meth:`discretize`.
     solver_options : dict
         Overrides of :data:`SOLVER_OPTIONS`.
+    perturbation_scale : float
+        The ``scale`` of the initial-state perturbations of :meth:`dataset` (the paper profile's
+        0.3, where the games fall into clear passing modes).
+    n_landmark_clusters : int
+        The default number of state clusters ``k_i`` per strategy for landmarks.
     """
 
     scenario: Scenario = NOMINAL
     resolution: float = 0.5
     solver_options: dict[str, Any] = field(default_factory=dict)
+    perturbation_scale: float = 0.3
+    n_landmark_clusters: int = 8
     name: str = "socialnav"
     agents: tuple[str, ...] = AGENTS
 
     def dataset(self, n: int, seed: int = 0, **options: Any) -> TrajectoryDataset:
         """``n`` solved perturbed games, see :func:`solve_dataset` (``options`` go there)."""
-        return solve_dataset(n=n, seed=seed, scenario=self.scenario, **{**self.solver_options, **options})
+        options.setdefault("scale", self.perturbation_scale)
+        return solve_dataset(
+            n=n, seed=seed, scenario=self.scenario, **{**self.solver_options, **options}
+        )
+
+    def strategy_policies(
+        self, dataset: TrajectoryDataset, clusters: Any, action_std: float = 0.5
+    ) -> list[Callable[[np.ndarray, int], Any]]:
+        """Each cluster's feedback strategy with Gaussian action noise (for critical states).
+
+        See :func:`~stratexplain.tasks.socialnav_landmarks.strategy_policies`.
+        """
+        from stratexplain.tasks.socialnav_landmarks import strategy_policies
+
+        return strategy_policies(dataset, clusters, action_std=action_std)
 
     def solve(self, x0: np.ndarray | None = None, **options: Any) -> ilqgames.Solution:
         """Solve the game from ``x0`` (default the nominal initial state; (B, 12) for a batch)."""
@@ -450,7 +497,9 @@ class SocialNavigation:
         """Agents' positions on a grid of ``resolution`` metres: (T, 12) -> (T, 6) integer cells."""
         states = np.asarray(states, dtype=float)
         if states.ndim != 2 or states.shape[1] != len(STATE_COLUMNS):
-            raise _fail("states", f"an array of shape {states.shape}", f"shape (T, {len(STATE_COLUMNS)})")
+            raise _fail(
+                "states", f"an array of shape {states.shape}", f"shape (T, {len(STATE_COLUMNS)})"
+            )
         pos = states.reshape(len(states), len(AGENTS), 4)[..., :2].reshape(len(states), -1)
         return np.floor(pos / self.resolution).astype(int)
 
@@ -465,18 +514,29 @@ class SocialNavigation:
         _frame(ax, np.concatenate([s[:, :2], self.scenario.goal_array]))
         return ax
 
-    def draw_trajectory(self, trajectory: np.ndarray, ax: Axes | None = None, **options: Any) -> Axes:
+    def draw_trajectory(
+        self, trajectory: np.ndarray, ax: Axes | None = None, **options: Any
+    ) -> Axes:
         """Paths of the agents, triangles at their starts, diamonds at their goals (Fig. 7, right)."""
         ax = ax or plt.subplots(figsize=(4, 4))[1]
         traj = np.asarray(trajectory, dtype=float)
         if traj.ndim != 2 or traj.shape[1] != len(STATE_COLUMNS):
-            raise _fail("trajectory", f"an array of shape {traj.shape}", f"shape (T, {len(STATE_COLUMNS)})")
+            raise _fail(
+                "trajectory", f"an array of shape {traj.shape}", f"shape (T, {len(STATE_COLUMNS)})"
+            )
         s = traj.reshape(len(traj), len(AGENTS), 4)
         size = float(options.get("marker_size", 11))
         alpha = float(options.get("alpha", 1.0))
         lw = float(options.get("linewidth", 1.8))
         for i, agent in enumerate(AGENTS):
-            ax.plot(s[:, i, 0], s[:, i, 1], color=agent_color(agent), lw=lw, alpha=alpha, label=f"agent {agent}")
+            ax.plot(
+                s[:, i, 0],
+                s[:, i, 1],
+                color=agent_color(agent),
+                lw=lw,
+                alpha=alpha,
+                label=f"agent {agent}",
+            )
             if options.get("starts", True):
                 _triangle(ax, s[0, i, 0], s[0, i, 1], s[0, i, 3], agent_color(agent), size)
         if options.get("goals", True):
@@ -489,7 +549,11 @@ def min_pairwise_distance(xs: np.ndarray) -> np.ndarray:
     """Smallest distance between any two agents over each trajectory; xs (..., T, 12) -> (...)."""
     xs = np.asarray(xs, dtype=float)
     pos = xs.reshape(*xs.shape[:-1], len(AGENTS), 4)[..., :2]
-    dists = [np.linalg.norm(pos[..., i, :] - pos[..., j, :], axis=-1) for i in range(3) for j in range(i + 1, 3)]
+    dists = [
+        np.linalg.norm(pos[..., i, :] - pos[..., j, :], axis=-1)
+        for i in range(3)
+        for j in range(i + 1, 3)
+    ]
     return np.min(np.stack(dists, axis=-1), axis=(-1, -2))
 
 
