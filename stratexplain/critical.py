@@ -24,7 +24,7 @@ import pandas as pd
 
 from stratexplain.clustering import StrategyClusters
 from stratexplain.data import TrajectoryDataset
-from stratexplain.landmarks import Landmark, StrategyLandmarks
+from stratexplain.landmarks import Landmark, StrategyLandmarks, as_discretization
 
 __all__ = [
     "Categorical",
@@ -270,14 +270,8 @@ def find_critical_states(
         )
     if not 0.0 < quantile < 1.0:
         raise ValueError(f"quantile: got {quantile}; expected a fraction in (0, 1)")
-    if discretize is not None and not callable(discretize):
-        method = getattr(discretize, "discretize", None)
-        if not callable(method):
-            raise ValueError(
-                f"discretize: got {type(discretize).__name__}, which has no discretize(states); "
-                "expected a task with a state discretisation or a function of the states"
-            )
-        discretize = method
+    if discretize is not None:
+        discretize = as_discretization(discretize)
     visited = None
     if discretize is not None:
         visited = [
@@ -369,9 +363,7 @@ def with_initial_landmarks(
         raise ValueError(
             f"critical: got initial states for {len(critical.initial_steps)} strategies; expected {clusters.k}"
         )
-    if discretize is not None and not callable(discretize):
-        discretize = discretize.discretize
-    discretize = discretize or (lambda s: np.asarray(s, dtype=float))
+    discretize = as_discretization(discretize)
     kept: list[Landmark] = []
     for strategy in landmarks.strategies:
         j = int(clusters.representatives[strategy])

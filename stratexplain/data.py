@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 
 from stratexplain._io import atomic_path
+from stratexplain._validation import fail as _fail
 
 __all__ = [
     "TrajectoryDataset",
@@ -29,10 +30,6 @@ __all__ = [
 ]
 
 _FORMAT_VERSION = 1
-
-
-def _fail(field_name: str, value: Any, expected: str) -> ValueError:
-    return ValueError(f"{field_name}: got {value}; expected {expected}")
 
 
 @dataclass(frozen=True, eq=False)

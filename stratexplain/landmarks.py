@@ -20,7 +20,13 @@ from sklearn.cluster import KMeans
 from stratexplain.clustering import StrategyClusters
 from stratexplain.data import TrajectoryDataset
 
-__all__ = ["Landmark", "StrategyLandmarks", "align_landmarks", "find_landmarks"]
+__all__ = [
+    "Landmark",
+    "StrategyLandmarks",
+    "align_landmarks",
+    "as_discretization",
+    "find_landmarks",
+]
 
 Discretize = Callable[[np.ndarray], np.ndarray]
 
@@ -134,6 +140,27 @@ def _identity(states: np.ndarray) -> np.ndarray:
     return np.asarray(states, dtype=float)
 
 
+def as_discretization(discretize: Discretize | Any | None) -> Discretize:
+    """The discretisation function meant by ``discretize``: itself, a task's method, or identity.
+
+    Raises
+    ------
+    ValueError
+        For an object that is neither callable nor has a ``discretize`` method.
+    """
+    if discretize is None:
+        return _identity
+    if callable(discretize):
+        return discretize
+    method = getattr(discretize, "discretize", None)
+    if not callable(method):
+        raise ValueError(
+            f"discretize: got {type(discretize).__name__}, which has no discretize(states); "
+            "expected a task with a state discretisation or a function of the states"
+        )
+    return method
+
+
 def _medoid(points: np.ndarray) -> int:
     """Index of the point with the least total distance to the others (a subsample when large)."""
     if len(points) > 2000:
@@ -213,16 +240,7 @@ def find_landmarks(
         raise ValueError(f"n_state_clusters: got {n_state_clusters!r}; expected an integer >= 1")
     if not 0.0 < min_coverage <= 1.0:
         raise ValueError(f"min_coverage: got {min_coverage!r}; expected a fraction in (0, 1]")
-    if discretize is None:
-        discretize = _identity
-    elif not callable(discretize):
-        method = getattr(discretize, "discretize", None)
-        if not callable(method):
-            raise ValueError(
-                f"discretize: got {type(discretize).__name__}, which has no discretize(states); "
-                "expected a task with a state discretisation or a function of the states"
-            )
-        discretize = method
+    discretize = as_discretization(discretize)
     sizes = clusters.sizes
     if np.any(sizes < 2):
         lonely = np.flatnonzero(sizes < 2).tolist()
@@ -327,7 +345,7 @@ def align_landmarks(
     traj = np.asarray(trajectory, dtype=float)
     if traj.ndim != 2 or len(traj) == 0:
         raise ValueError(f"trajectory: got shape {traj.shape}; expected (T, n) with T >= 1")
-    feat = np.asarray((discretize or _identity)(traj), dtype=float)
+    feat = np.asarray(as_discretization(discretize)(traj), dtype=float)
     steps = np.empty(len(landmarks), dtype=int)
     start = 0
     for i, lm in enumerate(landmarks):

@@ -30,6 +30,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from stratexplain._validation import fail as _fail
+
 __all__ = [
     "DEFAULT_FLOOR",
     "PartnerEpisode",
@@ -46,10 +48,6 @@ __all__ = [
 
 DEFAULT_FLOOR = 1e-3
 """Weight of the uniform distribution mixed into every updated belief (see :func:`update_belief`)."""
-
-
-def _fail(name: str, value: Any, expected: str) -> ValueError:
-    return ValueError(f"{name}: got {value}; expected {expected}")
 
 
 def check_beta(beta: Any, name: str = "beta") -> float:
@@ -104,9 +102,13 @@ def boltzmann_probabilities(rewards: Any, beta: float) -> np.ndarray:
     beta = check_beta(beta)
     r = np.asarray(rewards, dtype=float)
     if r.ndim == 0 or r.shape[-1] == 0:
-        raise _fail("rewards", f"an array of shape {r.shape}", "shape (..., n_actions) with n_actions >= 1")
+        raise _fail(
+            "rewards", f"an array of shape {r.shape}", "shape (..., n_actions) with n_actions >= 1"
+        )
     if np.any(np.isnan(r)) or np.any(r == np.inf):
-        raise _fail("rewards", "NaN or +inf values", "finite rewards (or -inf for impossible actions)")
+        raise _fail(
+            "rewards", "NaN or +inf values", "finite rewards (or -inf for impossible actions)"
+        )
     top = r.max(axis=-1, keepdims=True)
     safe_top = np.where(np.isfinite(top), top, 0.0)
     w = np.exp(beta * (r - safe_top))
@@ -152,11 +154,19 @@ def update_belief(belief: Any, likelihood: Any, floor: float = DEFAULT_FLOOR) ->
     b = np.asarray(belief, dtype=float)
     if b.ndim != 1 or b.size == 0:
         raise _fail("belief", f"an array of shape {b.shape}", "shape (k,) with k >= 1")
-    if not np.all(np.isfinite(b)) or np.any(b < 0) or not math.isclose(float(b.sum()), 1.0, rel_tol=0, abs_tol=1e-6):
-        raise _fail("belief", np.round(b, 6).tolist(), "a distribution (non-negative, summing to 1)")
+    if (
+        not np.all(np.isfinite(b))
+        or np.any(b < 0)
+        or not math.isclose(float(b.sum()), 1.0, rel_tol=0, abs_tol=1e-6)
+    ):
+        raise _fail(
+            "belief", np.round(b, 6).tolist(), "a distribution (non-negative, summing to 1)"
+        )
     lik = np.asarray(likelihood, dtype=float)
     if lik.shape != b.shape:
-        raise _fail("likelihood", f"an array of shape {lik.shape}", f"shape {b.shape} (one per strategy)")
+        raise _fail(
+            "likelihood", f"an array of shape {lik.shape}", f"shape {b.shape} (one per strategy)"
+        )
     if np.any(np.isnan(lik)) or np.any(lik < 0) or np.any(np.isinf(lik)):
         raise _fail("likelihood", lik.tolist(), "finite likelihoods >= 0")
     return bayes_update(b, lik, floor)
@@ -166,7 +176,9 @@ def bayes_update(belief: np.ndarray, likelihood: np.ndarray, floor: float) -> np
     """:func:`update_belief` without the checks of its arguments, for inner loops."""
     unnormalised = likelihood * belief
     total = float(unnormalised.sum())
-    posterior = unnormalised / total if total > 0 and math.isfinite(total) else belief / belief.sum()
+    posterior = (
+        unnormalised / total if total > 0 and math.isfinite(total) else belief / belief.sum()
+    )
     out = (1.0 - floor) * posterior + floor / belief.size
     return out / out.sum()
 
@@ -333,7 +345,11 @@ def summarize_episodes(
         identified episodes), ``identified_within`` (with ``within``) and ``adherence`` (share of
         games that followed the explained strategy).
     """
-    frame = episodes if isinstance(episodes, pd.DataFrame) else pd.DataFrame([e.to_record() for e in episodes])
+    frame = (
+        episodes
+        if isinstance(episodes, pd.DataFrame)
+        else pd.DataFrame([e.to_record() for e in episodes])
+    )
     if frame.empty:
         raise _fail("episodes", "no episodes", "at least one episode")
     rows = []
@@ -354,6 +370,8 @@ def summarize_episodes(
             "adherence": float(group["adhered"].mean()),
         })  # fmt: skip
         if within is not None:
-            row["identified_within"] = float(((group["identified_at"].notna()) & (group["identified_at"] <= within)).mean())
+            row["identified_within"] = float(
+                ((group["identified_at"].notna()) & (group["identified_at"] <= within)).mean()
+            )
         rows.append(row)
     return pd.DataFrame(rows)

@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from stratexplain._validation import fail as _fail
 from stratexplain.data import TrajectoryDataset, resampled_latents
 from stratexplain.tasks.maze_game import (
     AGENTS,
@@ -38,13 +39,13 @@ from stratexplain.tasks.maze_game import (
     MazeState,
     doors_open,
     initial_state,
-    legal_move,
     state_to_vector,
     step,
 )
 from stratexplain.tasks.maze_planner import (
     UNREACHABLE,
     Strategy,
+    available_moves,
     distance_field,
     plan,
     stage,
@@ -54,10 +55,6 @@ __all__ = ["POSITION_COLUMNS", "Demonstrator", "Game", "demonstrations", "human_
 
 POSITION_COLUMNS: tuple[int, ...] = (0, 1, 3, 4)
 """The state columns of the joint positions (H.row, H.col, R.row, R.col)."""
-
-
-def _fail(name: str, value: Any, expected: str) -> ValueError:
-    return ValueError(f"{name}: got {value}; expected {expected}")
 
 
 @dataclass(frozen=True)
@@ -133,7 +130,10 @@ class Game:
 
 
 def human_exits(
-    state: MazeState, rng: np.random.Generator, temperature: float = 1.5, layout: MazeLayout = LAYOUT
+    state: MazeState,
+    rng: np.random.Generator,
+    temperature: float = 1.5,
+    layout: MazeLayout = LAYOUT,
 ) -> dict[str, int]:
     """Each player's exit (0: E1, 1: E2), chosen as people would.
 
@@ -141,7 +141,10 @@ def human_exits(
     ``1 / (1 + exp(-(d_far - d_near) / temperature))``; its partner takes the other exit.
     """
     dist = {
-        a: [distance_field(layout.exits[e], None, None, layout).get(state.position(a), UNREACHABLE) for e in (0, 1)]
+        a: [
+            distance_field(layout.exits[e], None, None, layout).get(state.position(a), UNREACHABLE)
+            for e in (0, 1)
+        ]
         for a in AGENTS
     }
     first = min(AGENTS, key=lambda a: min(dist[a]))
@@ -150,16 +153,6 @@ def human_exits(
     choice = 0 if rng.random() < p_e1 else 1
     other = "R" if first == "H" else "H"
     return {first: choice, other: 1 - choice}
-
-
-def _moves(here: Cell, partner: Cell, open_doors: tuple[bool, bool], layout: MazeLayout) -> list[tuple[int, Cell]]:
-    """The actions that change nothing or really move (no bumping into walls, doors, the partner)."""
-    moves = [(0, here)]
-    for action in (1, 2, 3, 4):
-        target = legal_move(here, action, open_doors, layout)
-        if target != here and target != partner:
-            moves.append((action, target))
-    return moves
 
 
 def _boltzmann(
@@ -181,7 +174,9 @@ def _boltzmann(
     return moves[int(rng.choice(len(moves), p=p))][0]
 
 
-def _detour_cell(here: Cell, partner: Cell, radius: int, rng: np.random.Generator, layout: MazeLayout) -> Cell | None:
+def _detour_cell(
+    here: Cell, partner: Cell, radius: int, rng: np.random.Generator, layout: MazeLayout
+) -> Cell | None:
     avoid = set().union(*layout.pockets) | {partner, here}
     reach = distance_field(here, None, None, layout)
     options = sorted(c for c, d in reach.items() if d <= radius and c not in avoid)
@@ -231,14 +226,16 @@ def play_game(
             p, mem = plans[agent], memory[agent]
             here = state.position(agent)
             partner = state.position("R" if agent == "H" else "H")
-            moves = _moves(here, partner, open_doors, layout)
+            moves = available_moves(here, partner, open_doors, layout)
             key = (current, p.subgoal.name)
             if mem["key"] != key:
                 mem["key"], mem["detour"] = key, None
                 if not p.reached and rng.random() < person.detour_prob:
                     mem["detour"] = _detour_cell(here, partner, person.detour_radius, rng, layout)
                     mem["detour_steps"] = 0
-            if mem["detour"] is not None and (mem["detour"] == here or mem["detour_steps"] > 3 * person.detour_radius):
+            if mem["detour"] is not None and (
+                mem["detour"] == here or mem["detour_steps"] > 3 * person.detour_radius
+            ):
                 mem["detour"] = None
             if mem["pause"] > 0:
                 mem["pause"] -= 1
@@ -256,7 +253,9 @@ def play_game(
                 target = mem["detour"] if mem["detour"] is not None else p.path[-1]
                 if mem["detour"] is not None:
                     mem["detour_steps"] += 1
-                actions[agent] = _boltzmann(moves, target, open_doors, partner, person.rationality, rng, layout)
+                actions[agent] = _boltzmann(
+                    moves, target, open_doors, partner, person.rationality, rng, layout
+                )
         result = step(state, actions, max_steps=max_steps, layout=layout)
         state = result.state
         states.append(state_to_vector(state))
@@ -338,14 +337,20 @@ def demonstrations(
     """
     if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
         raise _fail("n", repr(n), "an integer number of games >= 1")
-    if isinstance(max_attempts, bool) or not isinstance(max_attempts, int | np.integer) or max_attempts < 1:
+    if (
+        isinstance(max_attempts, bool)
+        or not isinstance(max_attempts, int | np.integer)
+        or max_attempts < 1
+    ):
         raise _fail("max_attempts", repr(max_attempts), "an integer >= 1")
     if isinstance(max_steps, bool) or not isinstance(max_steps, int | np.integer) or max_steps < 1:
         raise _fail("max_steps", repr(max_steps), "an integer >= 1")
     if isinstance(n_points, bool) or not isinstance(n_points, int | np.integer) or n_points < 2:
         raise _fail("n_points", repr(n_points), "an integer >= 2")
     chosen = _strategy_list(strategies)
-    person = demonstrator or Demonstrator(rationality=rationality, pause_prob=pause_prob, detour_prob=detour_prob)
+    person = demonstrator or Demonstrator(
+        rationality=rationality, pause_prob=pause_prob, detour_prob=detour_prob
+    )
     rng = np.random.default_rng(seed)
     if balanced:
         plan_ = [chosen[i % len(chosen)] for i in range(n)]

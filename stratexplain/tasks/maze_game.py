@@ -43,6 +43,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from stratexplain._validation import fail as _fail
+
 __all__ = [
     "ACTIONS",
     "ACTION_NAMES",
@@ -95,10 +97,6 @@ MAZE_MAP = """\
 **********"""
 
 
-def _fail(name: str, value: Any, expected: str) -> ValueError:
-    return ValueError(f"{name}: got {value}; expected {expected}")
-
-
 @dataclass(frozen=True, eq=False)
 class MazeLayout:
     """Where everything is in the maze.
@@ -143,7 +141,9 @@ class MazeLayout:
         object.__setattr__(self, "free_cells", free)
         # The pocket of a jewel: the cells a player can only leave through that jewel's door.
         object.__setattr__(
-            self, "pockets", tuple(frozenset({j, d}) for j, d in zip(self.jewels, self.doors, strict=True))
+            self,
+            "pockets",
+            tuple(frozenset({j, d}) for j, d in zip(self.jewels, self.doors, strict=True)),
         )
 
     free_cells: frozenset[Cell] = field(init=False, default=frozenset())
@@ -166,7 +166,12 @@ class MazeLayout:
     def landmarks(self) -> dict[str, Cell]:
         """Every named place: ``J1, J2, D1, D2, B1, B2, E1, E2`` and the starts ``H0, R0``."""
         names: dict[str, Cell] = {}
-        for prefix, cells in (("J", self.jewels), ("D", self.doors), ("B", self.buttons), ("E", self.exits)):
+        for prefix, cells in (
+            ("J", self.jewels),
+            ("D", self.doors),
+            ("B", self.buttons),
+            ("E", self.exits),
+        ):
             for i, cell in enumerate(cells, start=1):
                 names[f"{prefix}{i}"] = cell
         names["H0"], names["R0"] = self.starts
@@ -189,7 +194,11 @@ class MazeLayout:
         """
         lines = text.splitlines()
         if not lines or len({len(line) for line in lines}) != 1:
-            raise _fail("text", f"{len(lines)} lines of lengths {sorted({len(x) for x in lines})}", "a rectangular map")
+            raise _fail(
+                "text",
+                f"{len(lines)} lines of lengths {sorted({len(x) for x in lines})}",
+                "a rectangular map",
+            )
         grid = np.array([list(line) for line in lines])
         known = set("*pP#dof ")
         unknown = sorted(set(grid.ravel()) - known)
@@ -199,11 +208,23 @@ class MazeLayout:
         def cells_of(char: str) -> set[Cell]:
             return {(int(r), int(c)) for r, c in np.argwhere(grid == char)}
 
-        for char, name, given in (("#", "jewels", jewels), ("d", "doors", doors), ("o", "buttons", buttons), ("f", "exits", exits)):
+        for char, name, given in (
+            ("#", "jewels", jewels),
+            ("d", "doors", doors),
+            ("o", "buttons", buttons),
+            ("f", "exits", exits),
+        ):
             if cells_of(char) != set(given):
                 raise _fail(name, list(given), f"the map's {char!r} cells {sorted(cells_of(char))}")
         (h,), (r,) = cells_of("p"), cells_of("P")
-        return cls(walls=grid == "*", jewels=jewels, doors=doors, buttons=buttons, exits=exits, starts=(h, r))
+        return cls(
+            walls=grid == "*",
+            jewels=jewels,
+            doors=doors,
+            buttons=buttons,
+            exits=exits,
+            starts=(h, r),
+        )
 
 
 LAYOUT = MazeLayout.from_map(
@@ -281,7 +302,11 @@ def check_state(state: MazeState, layout: MazeLayout = LAYOUT) -> MazeState:
         if not (isinstance(cell, tuple) and len(cell) == 2):
             raise _fail(f"state.{agent.lower()}", cell, "a (row, col) tuple")
         if not layout.in_grid(cell):
-            raise _fail(f"state.{agent.lower()}", cell, f"a cell inside the {layout.shape[0]}x{layout.shape[1]} grid")
+            raise _fail(
+                f"state.{agent.lower()}",
+                cell,
+                f"a cell inside the {layout.shape[0]}x{layout.shape[1]} grid",
+            )
         if cell not in layout.free_cells:
             raise _fail(f"state.{agent.lower()}", cell, "a cell that is not a wall")
     if state.h == state.r:
@@ -290,7 +315,11 @@ def check_state(state: MazeState, layout: MazeLayout = LAYOUT) -> MazeState:
         if jewel not in (0, 1, 2):
             raise _fail(f"state.{agent.lower()}_jewel", jewel, "0 (none), 1 (J1) or 2 (J2)")
     if state.h_jewel == state.r_jewel != NO_JEWEL:
-        raise _fail("state", f"both players holding J{state.h_jewel}", "each jewel held by at most one player")
+        raise _fail(
+            "state",
+            f"both players holding J{state.h_jewel}",
+            "each jewel held by at most one player",
+        )
     if isinstance(state.t, bool) or not isinstance(state.t, int | np.integer) or state.t < 0:
         raise _fail("state.t", state.t, "a step count >= 0")
     return state
@@ -308,7 +337,9 @@ def check_action(action: Any, name: str = "action") -> int:
     try:
         value = int(action)
     except (TypeError, ValueError):
-        raise _fail(name, repr(action), "an action in 0..4 (0 stay, 1 up, 2 down, 3 left, 4 right)") from None
+        raise _fail(
+            name, repr(action), "an action in 0..4 (0 stay, 1 up, 2 down, 3 left, 4 right)"
+        ) from None
     if value != action or value not in ACTIONS:
         raise _fail(name, repr(action), "an action in 0..4 (0 stay, 1 up, 2 down, 3 left, 4 right)")
     return value
@@ -320,7 +351,9 @@ def doors_open(state: MazeState, layout: MazeLayout = LAYOUT) -> tuple[bool, boo
     return (state.h == b1 or state.r == b1, state.h == b2 or state.r == b2)
 
 
-def legal_move(cell: Cell, action: int, open_doors: tuple[bool, bool], layout: MazeLayout = LAYOUT) -> Cell:
+def legal_move(
+    cell: Cell, action: int, open_doors: tuple[bool, bool], layout: MazeLayout = LAYOUT
+) -> Cell:
     """Where one player ends up by itself (walls and doors only; the partner is ignored).
 
     A move into a wall or into a closed door leaves the player where it is; stepping out of a
@@ -354,9 +387,15 @@ def _actions_pair(actions: Mapping[str, Any] | Sequence[Any]) -> tuple[int, int]
         extra = [a for a in actions if a not in AGENTS]
         if extra:
             raise _fail("actions", f"unknown agents {extra}", "keys 'H' and 'R' only")
-        return check_action(actions["H"], "actions['H']"), check_action(actions["R"], "actions['R']")
+        return check_action(actions["H"], "actions['H']"), check_action(
+            actions["R"], "actions['R']"
+        )
     if isinstance(actions, str) or len(actions) != 2:
-        raise _fail("actions", repr(actions), "a pair (H's action, R's action) or a mapping {'H': a, 'R': a}")
+        raise _fail(
+            "actions",
+            repr(actions),
+            "a pair (H's action, R's action) or a mapping {'H': a, 'R': a}",
+        )
     return check_action(actions[0], "actions[0] (H)"), check_action(actions[1], "actions[1] (R)")
 
 
@@ -432,11 +471,17 @@ def state_to_vector(state: MazeState) -> np.ndarray:
     return np.array([*state.h, state.h_jewel, *state.r, state.r_jewel], dtype=np.int64)
 
 
-def state_from_vector(vector: Sequence[float] | np.ndarray, t: int = 0, layout: MazeLayout = LAYOUT) -> MazeState:
+def state_from_vector(
+    vector: Sequence[float] | np.ndarray, t: int = 0, layout: MazeLayout = LAYOUT
+) -> MazeState:
     """The :class:`MazeState` of a state vector (see :data:`STATE_COLUMNS`), checked."""
     v = np.asarray(vector)
     if v.shape != (len(STATE_COLUMNS),):
-        raise _fail("vector", f"an array of shape {v.shape}", f"shape ({len(STATE_COLUMNS)},): {list(STATE_COLUMNS)}")
+        raise _fail(
+            "vector",
+            f"an array of shape {v.shape}",
+            f"shape ({len(STATE_COLUMNS)},): {list(STATE_COLUMNS)}",
+        )
     if not np.all(np.isfinite(v)) or not np.array_equal(v, np.round(v)):
         raise _fail("vector", v.tolist(), "integer entries")
     iv = [int(x) for x in v]

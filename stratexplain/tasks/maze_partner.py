@@ -52,6 +52,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from stratexplain._validation import fail as _fail
 from stratexplain.clustering import StrategyClusters
 from stratexplain.data import TrajectoryDataset
 from stratexplain.landmarks import StrategyLandmarks
@@ -84,6 +85,7 @@ from stratexplain.tasks.maze_game import (
 from stratexplain.tasks.maze_planner import (
     UNREACHABLE,
     Strategy,
+    available_moves,
     choose_exits,
     distance_field,
     plan,
@@ -115,10 +117,6 @@ first jewel is taken, after which the game fixes the rest); ``pauser`` plays the
 but stops for long stretches."""
 
 STRATEGIES: tuple[Strategy, ...] = tuple(Strategy)
-
-
-def _fail(name: str, value: Any, expected: str) -> ValueError:
-    return ValueError(f"{name}: got {value}; expected {expected}")
 
 
 def _check_int(name: str, value: Any, low: int) -> int:
@@ -447,18 +445,6 @@ def _plan(
 
 
 # ---------------------------------------------------------------------------------------- moving
-def _moves(
-    here: Cell, partner: Cell, open_doors: tuple[bool, bool], layout: MazeLayout
-) -> list[tuple[int, Cell]]:
-    """Stay, and the actions that really move (not into a wall, a closed door or the partner)."""
-    moves = [(0, here)]
-    for a in (1, 2, 3, 4):
-        target = legal_move(here, a, open_doors, layout)
-        if target != here and target != partner:
-            moves.append((a, target))
-    return moves
-
-
 def _distances(
     target: Cell, open_doors: tuple[bool, bool], partner: Cell, layout: MazeLayout, here: Cell
 ) -> Any:
@@ -480,7 +466,7 @@ def _greedy_action(
         return 0
     field = _distances(target, open_doors, partner, layout, here)
     best, best_d = 0, field.get(here, UNREACHABLE)
-    for a, cell in _moves(here, partner, open_doors, layout)[1:]:
+    for a, cell in available_moves(here, partner, open_doors, layout)[1:]:
         d = field.get(cell, UNREACHABLE)
         if d < best_d:
             best, best_d = a, d
@@ -720,7 +706,7 @@ class MazeRobot:
         if self.blocked >= 2:
             options = [
                 a
-                for a, c in _moves(here, human, open_doors, layout)[1:]
+                for a, c in available_moves(here, human, open_doors, layout)[1:]
                 if _pocket_of(c, layout) is None
             ]
             if options:
@@ -838,7 +824,7 @@ class SimulatedHuman:
         p = _plan(self.strategy, state, self.exits, layout)["H"]
         open_doors = doors_open(state, layout)
         here, partner = state.h, state.r
-        moves = _moves(here, partner, open_doors, layout)
+        moves = available_moves(here, partner, open_doors, layout)
         key = (current, p.subgoal.name)
         if mem["key"] != key:
             mem["key"], mem["detour"] = key, None

@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from stratexplain._validation import fail as _fail
 from stratexplain.tasks.maze_game import (
     ACTIONS,
     AGENTS,
@@ -32,6 +33,7 @@ from stratexplain.tasks.maze_game import (
     MazeState,
     check_state,
     doors_open,
+    legal_move,
 )
 
 __all__ = [
@@ -40,6 +42,7 @@ __all__ = [
     "Strategy",
     "Subgoal",
     "action_towards",
+    "available_moves",
     "choose_exits",
     "distance_field",
     "passable_cells",
@@ -51,10 +54,6 @@ __all__ = [
 
 UNREACHABLE = 10_000
 """Distance reported for cells that cannot be reached."""
-
-
-def _fail(name: str, value: Any, expected: str) -> ValueError:
-    return ValueError(f"{name}: got {value}; expected {expected}")
 
 
 def _partner(agent: str) -> str:
@@ -220,8 +219,33 @@ def action_towards(cell: Cell, neighbour: Cell) -> int:
     raise _fail("neighbour", neighbour, f"a cell next to {cell} (or {cell} itself)")
 
 
+def available_moves(
+    here: Cell, partner: Cell, open_doors: tuple[bool, bool], layout: MazeLayout = LAYOUT
+) -> list[tuple[int, Cell]]:
+    """Stay, and the actions that really move: not into a wall, a closed door or the partner.
+
+    Returns
+    -------
+    list of (action, cell)
+        ``(0, here)`` first, then each moving action with the cell it leads to.
+
+    Examples
+    --------
+    >>> available_moves((1, 1), (1, 2), (False, False))
+    [(0, (1, 1)), (2, (2, 1))]
+    """
+    moves = [(0, here)]
+    for action in (1, 2, 3, 4):
+        target = legal_move(here, action, open_doors, layout)
+        if target != here and target != partner:
+            moves.append((action, target))
+    return moves
+
+
 @lru_cache(maxsize=64)
-def passable_cells(open_doors: tuple[bool, bool] | None, layout: MazeLayout = LAYOUT) -> frozenset[Cell]:
+def passable_cells(
+    open_doors: tuple[bool, bool] | None, layout: MazeLayout = LAYOUT
+) -> frozenset[Cell]:
     """The cells a player may enter: free cells minus closed doors (``None``: every door open)."""
     if open_doors is None:
         return layout.free_cells
@@ -310,7 +334,9 @@ def shortest_path(
         end = goal
     else:
         ideal = distance_field(goal, None, None, layout)
-        end = min(order, key=lambda c: ideal.get(c, UNREACHABLE))  # BFS order breaks ties by nearness
+        end = min(
+            order, key=lambda c: ideal.get(c, UNREACHABLE)
+        )  # BFS order breaks ties by nearness
     path = [end]
     while parent[path[-1]] is not None:
         path.append(parent[path[-1]])
@@ -365,7 +391,9 @@ def choose_exits(state: MazeState, layout: MazeLayout = LAYOUT) -> dict[str, int
     The assignment with the smaller longer walk wins (then the smaller total walk, then H on E1).
     """
     d = {
-        (agent, e): distance_field(layout.exits[e], None, None, layout).get(state.position(agent), UNREACHABLE)
+        (agent, e): distance_field(layout.exits[e], None, None, layout).get(
+            state.position(agent), UNREACHABLE
+        )
         for agent in AGENTS
         for e in (0, 1)
     }
@@ -382,7 +410,9 @@ def _check_exits(exits: Mapping[str, int]) -> dict[str, int]:
     return dict(exits)
 
 
-def _subgoals(strategy: Strategy, state: MazeState, exits: Mapping[str, int], layout: MazeLayout) -> dict[str, Subgoal]:
+def _subgoals(
+    strategy: Strategy, state: MazeState, exits: Mapping[str, int], layout: MazeLayout
+) -> dict[str, Subgoal]:
     def button(i: int, hold: bool) -> Subgoal:
         return Subgoal("button", f"B{i}", layout.buttons[i - 1], hold)
 
@@ -449,11 +479,17 @@ def plan(
     for agent in AGENTS:
         goal = goals[agent]
         here, partner = state.position(agent), state.position(_partner(agent))
-        path = shortest_path(here, goal.cell, open_doors, partner if avoid_partner else None, layout)
+        path = shortest_path(
+            here, goal.cell, open_doors, partner if avoid_partner else None, layout
+        )
         if avoid_partner and path[-1] != goal.cell:
             # The partner may be the only thing in the way: then queue up behind it.
             direct = shortest_path(here, goal.cell, open_doors, None, layout)
             if goal.cell != partner and direct[-1] == goal.cell:
-                path = tuple(c for c in direct[: direct.index(partner)]) if partner in direct else direct
+                path = (
+                    tuple(c for c in direct[: direct.index(partner)])
+                    if partner in direct
+                    else direct
+                )
         plans[agent] = PlayerPlan(agent, goal, path)
     return plans

@@ -29,6 +29,7 @@ import numpy as np
 from matplotlib.axes import Axes
 
 from stratexplain import ilqgames
+from stratexplain._validation import fail as _fail
 from stratexplain.data import TrajectoryDataset
 from stratexplain.style import agent_color
 
@@ -67,8 +68,6 @@ SOLVER_OPTIONS: dict[str, Any] = {
 PERTURBATION_STD: dict[str, float] = {"position": 0.5, "speed": 0.05, "heading": 0.2}
 
 
-def _fail(name: str, value: Any, expected: str) -> ValueError:
-    return ValueError(f"{name}: got {value}; expected {expected}")
 
 
 @dataclass(frozen=True)

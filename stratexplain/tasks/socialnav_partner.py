@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from stratexplain._validation import fail as _fail
 from stratexplain.clustering import StrategyClusters
 from stratexplain.data import TrajectoryDataset
 
@@ -44,10 +45,6 @@ STATE_DIM = 4
 CONTROL_DIM = 2
 
 
-def _fail(name: str, value: Any, expected: str) -> ValueError:
-    return ValueError(f"{name}: got {value}; expected {expected}")
-
-
 def unicycle_step(x: np.ndarray, u: np.ndarray, dt: float = 0.1) -> np.ndarray:
     """One RK4 step of the three unicycles in numpy (the same equations as
     :func:`stratexplain.tasks.socialnav.unicycle_dynamics`): per agent
@@ -56,7 +53,9 @@ def unicycle_step(x: np.ndarray, u: np.ndarray, dt: float = 0.1) -> np.ndarray:
     def rates(state: np.ndarray) -> np.ndarray:
         s = state.reshape(N_AGENTS, STATE_DIM)
         a = u.reshape(N_AGENTS, CONTROL_DIM)
-        return np.stack([s[:, 2] * np.cos(s[:, 3]), s[:, 2] * np.sin(s[:, 3]), a[:, 0], a[:, 1]], axis=1).reshape(-1)
+        return np.stack(
+            [s[:, 2] * np.cos(s[:, 3]), s[:, 2] * np.sin(s[:, 3]), a[:, 0], a[:, 1]], axis=1
+        ).reshape(-1)
 
     k1 = rates(x)
     k2 = rates(x + 0.5 * dt * k1)
@@ -104,7 +103,9 @@ class StrategyPolicy:
         return u - self.alpha[k] if feedforward else u
 
 
-def cluster_policies(dataset: TrajectoryDataset, clusters: StrategyClusters) -> tuple[StrategyPolicy, ...]:
+def cluster_policies(
+    dataset: TrajectoryDataset, clusters: StrategyClusters
+) -> tuple[StrategyPolicy, ...]:
     """The feedback strategy of every strategy cluster (from its representative game).
 
     Parameters
@@ -117,9 +118,17 @@ def cluster_policies(dataset: TrajectoryDataset, clusters: StrategyClusters) -> 
     """
     missing = [key for key in ("xs", "us", "P", "alpha") if key not in dataset.extras]
     if missing:
-        raise _fail("dataset", f"extras without {missing}", "solved games with their feedback strategies (solve_dataset)")
+        raise _fail(
+            "dataset",
+            f"extras without {missing}",
+            "solved games with their feedback strategies (solve_dataset)",
+        )
     if len(clusters.labels) != len(dataset):
-        raise _fail("clusters", f"labels for {len(clusters.labels)} games", f"one per game of the dataset ({len(dataset)})")
+        raise _fail(
+            "clusters",
+            f"labels for {len(clusters.labels)} games",
+            f"one per game of the dataset ({len(dataset)})",
+        )
     out = []
     for c, i in enumerate(clusters.representatives):
         i = int(i)
@@ -132,7 +141,12 @@ def cluster_policies(dataset: TrajectoryDataset, clusters: StrategyClusters) -> 
 
 
 def _mean_paths(dataset: TrajectoryDataset, clusters: StrategyClusters, agent: int) -> np.ndarray:
-    paths = np.stack([np.asarray(t, dtype=float).reshape(len(t), N_AGENTS, STATE_DIM)[:, agent, :2] for t in dataset.trajectories])
+    paths = np.stack(
+        [
+            np.asarray(t, dtype=float).reshape(len(t), N_AGENTS, STATE_DIM)[:, agent, :2]
+            for t in dataset.trajectories
+        ]
+    )
     return np.stack([paths[clusters.members(c)].mean(axis=0) for c in range(clusters.k)])
 
 
@@ -160,7 +174,11 @@ def assign_cluster(
     traj = np.asarray(trajectory, dtype=float)
     means = _mean_paths(dataset, clusters, agent)
     if traj.shape != (means.shape[1], N_AGENTS * STATE_DIM):
-        raise _fail("trajectory", f"an array of shape {traj.shape}", f"shape ({means.shape[1]}, 12) like the dataset's games")
+        raise _fail(
+            "trajectory",
+            f"an array of shape {traj.shape}",
+            f"shape ({means.shape[1]}, 12) like the dataset's games",
+        )
     path = traj.reshape(len(traj), N_AGENTS, STATE_DIM)[:, agent, :2]
     rms = np.sqrt(((means - path[None]) ** 2).sum(axis=2).mean(axis=1))
     return int(np.argmin(rms)), rms
@@ -268,7 +286,11 @@ def play_navigation(
     """
     partner = _check_partner(partner)
     k = len(policies)
-    if isinstance(explained, bool) or not isinstance(explained, int | np.integer) or not 0 <= explained < k:
+    if (
+        isinstance(explained, bool)
+        or not isinstance(explained, int | np.integer)
+        or not 0 <= explained < k
+    ):
         raise _fail("explained", repr(explained), f"a strategy cluster in 0..{k - 1}")
     if human not in range(N_AGENTS):
         raise _fail("human", repr(human), "0, 1 or 2")
@@ -276,7 +298,11 @@ def play_navigation(
         if not (np.isfinite(value) and value >= 0):
             raise _fail(name, value, "a standard deviation >= 0")
     if dataset is None or clusters is None:
-        raise _fail("dataset", None, "the solved games and their clusters, to assign the person's trajectory")
+        raise _fail(
+            "dataset",
+            None,
+            "the solved games and their clusters, to assign the person's trajectory",
+        )
     if goals is None:
         from stratexplain.tasks.socialnav import NOMINAL
 
@@ -307,7 +333,11 @@ def play_navigation(
     traj = np.array(xs)
     assigned, distances = assign_cluster(traj, dataset, clusters, human)
     pos = traj.reshape(len(traj), N_AGENTS, STATE_DIM)[..., :2]
-    gaps = [np.linalg.norm(pos[:, i] - pos[:, j], axis=1).min() for i in range(N_AGENTS) for j in range(i + 1, N_AGENTS)]
+    gaps = [
+        np.linalg.norm(pos[:, i] - pos[:, j], axis=1).min()
+        for i in range(N_AGENTS)
+        for j in range(i + 1, N_AGENTS)
+    ]
     order = [human] + [i for i in range(N_AGENTS) if i != human]
     goal_distance = np.linalg.norm(pos[-1] - np.asarray(goals, dtype=float), axis=1)[order]
     return NavigationGame(
@@ -337,7 +367,11 @@ def simulate_navigation(
     games : list of NavigationGame
         The games themselves when ``keep``.
     """
-    if isinstance(n_games, bool) or not isinstance(n_games, int | np.integer) or not 1 <= n_games <= 10_000:
+    if (
+        isinstance(n_games, bool)
+        or not isinstance(n_games, int | np.integer)
+        or not 1 <= n_games <= 10_000
+    ):
         raise _fail("n_games", repr(n_games), "an integer in 1..10000")
     kinds = [_check_partner(p) for p in partners]
     policies = cluster_policies(dataset, clusters)
@@ -345,8 +379,12 @@ def simulate_navigation(
     for c in range(clusters.k):
         for p in kinds:
             for i in range(n_games):
-                game_seed = int(seed) * 1_000_000 + 100_000 * c + 10_000 * PARTNER_TYPES.index(p) + i
-                game = play_navigation(policies, c, p, seed=game_seed, dataset=dataset, clusters=clusters, **options)
+                game_seed = (
+                    int(seed) * 1_000_000 + 100_000 * c + 10_000 * PARTNER_TYPES.index(p) + i
+                )
+                game = play_navigation(
+                    policies, c, p, seed=game_seed, dataset=dataset, clusters=clusters, **options
+                )
                 rows.append(game.to_record())
                 if keep:
                     kept.append(game)
