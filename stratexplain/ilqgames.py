@@ -238,8 +238,15 @@ def quadratize(cost: RunningCost, xs: Array, us: Array, ks: Array) -> tuple[Arra
         + \\tfrac12 \\delta u^\\top R \\delta u + l^\\top \\delta x + r^\\top \\delta u` (plus a
         constant).
     """
-    grad = jax.vmap(jax.grad(cost, argnums=(0, 1)))(xs, us, ks)
-    (hxx, hxu), (_, huu) = jax.vmap(jax.hessian(cost, argnums=(0, 1)))(xs, us, ks)
+
+    def gradient_twice(x: Array, u: Array, k: Array) -> tuple[Any, Any]:
+        grad = jax.grad(cost, argnums=(0, 1))(x, u, k)
+        return grad, grad
+
+    # Forward over reverse, as jax.hessian, with the gradient as the auxiliary output: one
+    # reverse pass gives both.
+    hess, grad = jax.vmap(jax.jacfwd(gradient_twice, argnums=(0, 1), has_aux=True))(xs, us, ks)
+    (hxx, hxu), (_, huu) = hess
     return hxx, hxu, huu, grad[0], grad[1]
 
 
@@ -364,7 +371,9 @@ def rollout(
     return jnp.concatenate([xs, x_last[None]], axis=0), us
 
 
-def feedback_policy(solution: Solution, feedforward: bool = True) -> Callable[[Array, Array], Array]:
+def feedback_policy(
+    solution: Solution, feedforward: bool = True
+) -> Callable[[Array, Array], Array]:
     """The equilibrium's feedback strategy as a policy ``pi(x, k) -> u`` for all players.
 
     Parameters
@@ -390,7 +399,11 @@ def feedback_policy(solution: Solution, feedforward: bool = True) -> Callable[[A
     True
     """
     if solution.batch_size is not None:
-        raise _fail("solution", f"a batch of {solution.batch_size} solutions", "one game's solution (use .game(i))")
+        raise _fail(
+            "solution",
+            f"a batch of {solution.batch_size} solutions",
+            "one game's solution (use .game(i))",
+        )
     xs, us, P = (jnp.asarray(a) for a in (solution.xs, solution.us, solution.P))
     alpha = jnp.asarray(solution.alpha) if feedforward else jnp.zeros_like(us)
     horizon = us.shape[0]
@@ -439,7 +452,11 @@ def _lq_about(game: _Game, xs: Array, us: Array) -> tuple[Array, Array]:
     owner = jnp.asarray(_owner_mask(dims), dtype=xs.dtype)
     reg_x = opts.state_regularization * jnp.eye(n, dtype=xs.dtype)
     # Control regularisation on each player's own-control block R_ii.
-    reg_u = opts.control_regularization * jnp.einsum("im,ik->imk", owner, owner) * jnp.eye(m, dtype=xs.dtype)
+    reg_u = (
+        opts.control_regularization
+        * jnp.einsum("im,ik->imk", owner, owner)
+        * jnp.eye(m, dtype=xs.dtype)
+    )
     A, B = linearize(game.dynamics, xs[:-1], us, ks)
     quads = [quadratize(g, xs[:-1], us, ks) for g in game.costs]
     Q, N, R, grad_x, grad_u = (jnp.stack(parts) for parts in zip(*quads, strict=True))
@@ -449,7 +466,9 @@ def _lq_about(game: _Game, xs: Array, us: Array) -> tuple[Array, Array]:
     else:
         QT = jnp.stack([jax.hessian(gT)(xs[-1]) for gT in game.terminal_costs])
         lT = jnp.stack([jax.grad(gT)(xs[-1]) for gT in game.terminal_costs])
-    return solve_lq_game(A, B, Q + reg_x, N, R + reg_u[:, None], grad_x, grad_u, QT + reg_x, lT, dims)
+    return solve_lq_game(
+        A, B, Q + reg_x, N, R + reg_u[:, None], grad_x, grad_u, QT + reg_x, lT, dims
+    )
 
 
 # A game's iteration state: (iterations, xs, us, P, alpha, status). A fresh game holds its initial
@@ -458,7 +477,9 @@ def _lq_about(game: _Game, xs: Array, us: Array) -> tuple[Array, Array]:
 _FRESH, _EMPTY = -2, -3
 
 
-def _fresh_state(x0: Array, us0: Array, control_dims: Sequence[int], status: int = _FRESH) -> tuple[Array, ...]:
+def _fresh_state(
+    x0: Array, us0: Array, control_dims: Sequence[int], status: int = _FRESH
+) -> tuple[Array, ...]:
     horizon, m = us0.shape
     n = x0.shape[0]
     xs = jnp.broadcast_to(x0, (horizon + 1, n))
@@ -525,7 +546,14 @@ def _iterate(game: _Game, state: tuple[Array, ...]) -> tuple[Array, ...]:
         ),
     ).astype(jnp.int32)
     keep = ok & finite
-    new = (it_new, xs_acc, us_acc, jnp.where(keep, P_new, P), jnp.where(keep, alpha_new, alpha), outcome)
+    new = (
+        it_new,
+        xs_acc,
+        us_acc,
+        jnp.where(keep, P_new, P),
+        jnp.where(keep, alpha_new, alpha),
+        outcome,
+    )
     # Finished (or empty) games stay as they are.
     active = (status == _RUNNING) | fresh
     return tuple(jnp.where(active, a, b) for a, b in zip(new, state, strict=True))
@@ -631,22 +659,48 @@ def _check_problem(
     try:
         dims = tuple(int(d) for d in control_dims)
     except TypeError:
-        raise _fail("control_dims", repr(control_dims), "a sequence of positive integers, one per player") from None
-    if not dims or any(d < 1 for d in dims) or any(
-        isinstance(d, bool) or float(d) != int(d) for d in control_dims
+        raise _fail(
+            "control_dims", repr(control_dims), "a sequence of positive integers, one per player"
+        ) from None
+    if (
+        not dims
+        or any(d < 1 for d in dims)
+        or any(isinstance(d, bool) or float(d) != int(d) for d in control_dims)
     ):
-        raise _fail("control_dims", repr(control_dims), "a non-empty sequence of positive integers, one per player")
-    if isinstance(costs, dict) or not isinstance(costs, Sequence) or not all(callable(g) for g in costs):
-        raise _fail("costs", repr(costs), "a sequence of functions g_i(x, u, k) -> scalar, one per player")
+        raise _fail(
+            "control_dims",
+            repr(control_dims),
+            "a non-empty sequence of positive integers, one per player",
+        )
+    if (
+        isinstance(costs, dict)
+        or not isinstance(costs, Sequence)
+        or not all(callable(g) for g in costs)
+    ):
+        raise _fail(
+            "costs", repr(costs), "a sequence of functions g_i(x, u, k) -> scalar, one per player"
+        )
     costs = tuple(costs)
     if len(costs) != len(dims):
-        raise _fail("costs", f"{len(costs)} cost functions", f"one per player ({len(dims)}, the length of control_dims)")
+        raise _fail(
+            "costs",
+            f"{len(costs)} cost functions",
+            f"one per player ({len(dims)}, the length of control_dims)",
+        )
     if terminal_costs is not None:
         if not isinstance(terminal_costs, Sequence) or not all(callable(g) for g in terminal_costs):
-            raise _fail("terminal_costs", repr(terminal_costs), "None or a sequence of functions g_i(x) -> scalar")
+            raise _fail(
+                "terminal_costs",
+                repr(terminal_costs),
+                "None or a sequence of functions g_i(x) -> scalar",
+            )
         terminal_costs = tuple(terminal_costs)
         if len(terminal_costs) != len(dims):
-            raise _fail("terminal_costs", f"{len(terminal_costs)} functions", f"one per player ({len(dims)})")
+            raise _fail(
+                "terminal_costs",
+                f"{len(terminal_costs)} functions",
+                f"one per player ({len(dims)})",
+            )
     m = sum(dims)
     x_spec = jax.ShapeDtypeStruct((n,), dtype)
     u_spec = jax.ShapeDtypeStruct((m,), dtype)
@@ -667,7 +721,10 @@ def _check_problem(
             f"a next state of shape {getattr(out, 'shape', type(out).__name__)}",
             f"shape ({n},), the shape of x0's state",
         )
-    for name, fns, args in (("costs", costs, (x_spec, u_spec, k_spec)), ("terminal_costs", terminal_costs or (), (x_spec,))):
+    for name, fns, args in (
+        ("costs", costs, (x_spec, u_spec, k_spec)),
+        ("terminal_costs", terminal_costs or (), (x_spec,)),
+    ):
         for i, g in enumerate(fns):
             try:
                 value = jax.eval_shape(g, *args)
@@ -678,14 +735,17 @@ def _check_problem(
                     f"a scalar cost ({type(err).__name__}: {err})",
                 ) from None
             if getattr(value, "shape", None) != ():
-                raise _fail(f"{name}[{i}]", f"a value of shape {getattr(value, 'shape', None)}", "a scalar")
+                raise _fail(
+                    f"{name}[{i}]", f"a value of shape {getattr(value, 'shape', None)}", "a scalar"
+                )
     return costs, terminal_costs, dims, int(horizon)
 
 
 class _Compiled(NamedTuple):
     one: Callable[..., tuple[Array, ...]]
     many: Callable[..., tuple[Array, ...]]
-    advance: Callable[..., tuple[tuple[Array, ...], Array]]
+    advance: Callable[..., tuple[Array, ...]]
+    totals: Callable[[Array, Array], Array]
 
 
 def _compiled(game: _Game) -> _Compiled:
@@ -696,14 +756,20 @@ def _compiled(game: _Game) -> _Compiled:
         def one(x0: Array, us0: Array) -> tuple[Array, ...]:
             return _solve_one(game, x0, us0)
 
-        def advance(state: tuple[Array, ...], passes: int) -> tuple[tuple[Array, ...], Array]:
-            state = _advance_slots(game, state, passes)
-            totals = jax.vmap(lambda xs, us: player_costs(game.costs, game.terminal_costs, xs, us))(
-                state[1], state[2]
-            )
-            return state, totals
+        def advance(state: tuple[Array, ...], passes: int) -> tuple[Array, ...]:
+            return _advance_slots(game, state, passes)
 
-        found = _Compiled(jax.jit(one), jax.jit(jax.vmap(one)), jax.jit(advance, static_argnums=1))
+        def totals(xs: Array, us: Array) -> Array:
+            return jax.vmap(lambda x, u: player_costs(game.costs, game.terminal_costs, x, u))(
+                xs, us
+            )
+
+        found = _Compiled(
+            jax.jit(one),
+            jax.jit(jax.vmap(one)),
+            jax.jit(advance, static_argnums=1),
+            jax.jit(totals),
+        )
         _COMPILED[game] = found
     return found
 
@@ -780,7 +846,6 @@ def _solve_slots(
         "xs": np.zeros((n_games, horizon + 1, n), dtype), "us": np.zeros((n_games, horizon, m), dtype),
         "P": np.zeros((n_games, horizon, m, n), dtype), "alpha": np.zeros((n_games, horizon, m), dtype),
         "iterations": np.zeros(n_games, np.int32), "status": np.zeros(n_games, np.int32),
-        "player_costs": None,
     }  # fmt: skip
     queue = 0
 
@@ -793,17 +858,18 @@ def _solve_slots(
     queue = c
     with tqdm(total=n_games, desc="ILQGames", unit="game", disable=not progress) as bar:
         while (owner >= 0).any():
-            state, totals = fns.advance((it, xs, us, P, alpha, status), passes)
+            state = fns.advance((it, xs, us, P, alpha, status), passes)
             it, xs, us, P, alpha, status = (np.array(a) for a in state)
-            totals = np.asarray(totals)
-            if out["player_costs"] is None:
-                out["player_costs"] = np.zeros((n_games, totals.shape[1]), totals.dtype)
             done = np.flatnonzero((owner >= 0) & (status >= 0))
             for slot in done:
                 g = owner[slot]
-                out["xs"][g], out["us"][g], out["P"][g], out["alpha"][g] = xs[slot], us[slot], P[slot], alpha[slot]
+                out["xs"][g], out["us"][g], out["P"][g], out["alpha"][g] = (
+                    xs[slot],
+                    us[slot],
+                    P[slot],
+                    alpha[slot],
+                )
                 out["iterations"][g], out["status"][g] = it[slot], status[slot]
-                out["player_costs"][g] = totals[slot]
                 owner[slot] = -1
                 if queue < n_games:
                     load(slot, queue)
@@ -811,6 +877,17 @@ def _solve_slots(
                 else:
                     status[slot] = _EMPTY
             bar.update(len(done))
+    # Each game's costs, once at the end, in chunks of the slots' shape (one compiled function).
+    totals = []
+    for start in range(0, n_games, c):
+        chunk = slice(start, start + c)
+        pad = c - len(out["xs"][chunk])
+        xs_c, us_c = (
+            np.concatenate([a, np.repeat(a[-1:], pad, 0)])
+            for a in (out["xs"][chunk], out["us"][chunk])
+        )
+        totals.append(np.asarray(fns.totals(xs_c, us_c))[: c - pad])
+    out["player_costs"] = np.concatenate(totals)
     return (
         out["xs"], out["us"], out["P"], out["alpha"], out["status"] == _CONVERGED,
         out["iterations"], out["player_costs"], out["status"],
@@ -921,8 +998,16 @@ def _solve(
 ) -> Solution:
     dtype = jnp.result_type(float)
     x0_arr = np.asarray(x0, dtype=float)
-    if x0_arr.ndim not in (1, 2) or x0_arr.shape[-1] < 1 or (x0_arr.ndim == 2 and x0_arr.shape[0] < 1):
-        raise _fail("x0", f"an array of shape {x0_arr.shape}", "shape (n,) for one game or (B, n) for a batch of B games")
+    if (
+        x0_arr.ndim not in (1, 2)
+        or x0_arr.shape[-1] < 1
+        or (x0_arr.ndim == 2 and x0_arr.shape[0] < 1)
+    ):
+        raise _fail(
+            "x0",
+            f"an array of shape {x0_arr.shape}",
+            "shape (n,) for one game or (B, n) for a batch of B games",
+        )
     if not np.all(np.isfinite(x0_arr)):
         where = np.argwhere(~np.isfinite(x0_arr))[0].tolist()
         raise _fail("x0", f"a non-finite value at index {where}", "finite initial states")
@@ -933,13 +1018,19 @@ def _solve(
     try:
         dims = tuple(int(d) for d in control_dims)
     except TypeError:
-        raise _fail("control_dims", repr(control_dims), "a sequence of positive integers, one per player") from None
+        raise _fail(
+            "control_dims", repr(control_dims), "a sequence of positive integers, one per player"
+        ) from None
     m = sum(dims)
     if initial_controls is None:
         us0 = np.zeros((*x0_arr.shape[:-1], horizon, m))
     else:
         us0 = np.asarray(initial_controls, dtype=float)
-        if us0.ndim >= 1 and us0.shape[-1] != m and us0.shape[:-1] in ((horizon,), (*x0_arr.shape[:-1], horizon)):
+        if (
+            us0.ndim >= 1
+            and us0.shape[-1] != m
+            and us0.shape[:-1] in ((horizon,), (*x0_arr.shape[:-1], horizon))
+        ):
             raise _fail(
                 "control_dims",
                 f"{tuple(control_dims)} (adding up to {m})",
@@ -961,7 +1052,9 @@ def _solve(
         out = fns.one(jnp.asarray(x0_arr, dtype), jnp.asarray(us0, dtype))
         return Solution(*(np.asarray(a) for a in jax.device_get(out)))
     np_dtype = np.dtype(dtype)
-    out = _solve_slots(fns, x0_arr.astype(np_dtype), us0.astype(np_dtype), int(slots), int(passes), progress)
+    out = _solve_slots(
+        fns, x0_arr.astype(np_dtype), us0.astype(np_dtype), int(slots), int(passes), progress
+    )
     return Solution(*out)
 
 
