@@ -1,0 +1,209 @@
+"""Benchmark of the ILQGames solver on the social navigation game (not part of the test suite).
+
+Prints: the compile time of the solver's jitted functions in a new process, with an empty and
+with a filled persistent compilation cache; the nominal game's solve time after compilation; the
+amortised time per game for batches of perturbed games (default 1, 10, 100 and 500; batch 1 is
+the mean over ``--singles`` games solved one at a time) and the batching speedup against batch 1
+measured in the same process, as a table; and where one iteration's time goes. Every time is also
+given as a ratio to the C++ reference (about 20 ms per solve, median, single thread)::
+
+    python -m analysis.benchmarks.ilqgames [--batches 1 10 100 500] [--slots 16] [--skip-cache-check]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from stratexplain import ilqgames
+from stratexplain.tasks import socialnav as sn
+
+REFERENCE_MS = 20.0  # C++ reference, median per solve of the nominal game, single thread
+
+_CHILD = """
+import json, sys, time
+start = time.perf_counter()
+import jax, jax.numpy as jnp
+from stratexplain import ilqgames
+from stratexplain.tasks import socialnav as sn
+slots = int(sys.argv[1])
+imported = time.perf_counter() - start
+dynamics, costs, terminal = sn.game_functions()
+game = ilqgames._game(dynamics, costs, terminal, sn.CONTROL_DIMS, 100, 12, sn.SOLVER_OPTIONS)
+fns = ilqgames._compiled(game)
+x0 = jnp.asarray(sn.NOMINAL.x0, jnp.float32)
+us0 = jnp.zeros((100, 6), jnp.float32)
+out = {"import": imported}
+t = time.perf_counter(); fns.one.lower(x0, us0).compile(); out["one"] = time.perf_counter() - t
+state = jax.vmap(lambda x, u: ilqgames._fresh_state(x, u, sn.CONTROL_DIMS))(
+    jnp.broadcast_to(x0, (slots, 12)), jnp.broadcast_to(us0, (slots, 100, 6)))
+t = time.perf_counter(); fns.advance.lower(state, 1).compile(); out["advance"] = time.perf_counter() - t
+t = time.perf_counter(); fns.totals.lower(state[1], state[2]).compile(); out["totals"] = time.perf_counter() - t
+print(json.dumps(out))
+"""
+
+
+def _median_seconds(fn: Callable[[], Any], repeats: int) -> float:
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        jax.block_until_ready(fn())
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def _child_compile(cache_dir: str, slots: int) -> dict[str, float]:
+    """Seconds to compile (or load from ``cache_dir``) each jitted function, in a new process."""
+    env = {**os.environ, "STRATEXPLAIN_JAX_CACHE": cache_dir}
+    out = subprocess.run(
+        [sys.executable, "-c", _CHILD, str(slots)],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def _pieces(x0: np.ndarray, batch: int) -> dict[str, float]:
+    """Milliseconds per game of each part of one iteration, for a vmapped batch."""
+    dynamics, costs, terminal = sn.game_functions()
+    horizon = sn.NOMINAL.horizon
+    game = ilqgames._game(
+        dynamics, costs, terminal, sn.CONTROL_DIMS, horizon, 12, sn.SOLVER_OPTIONS
+    )
+    ks = jnp.arange(horizon)
+    x0 = jnp.asarray(x0[:batch], jnp.float32)
+    us = jnp.zeros((batch, horizon, 6), jnp.float32)
+
+    def roll(x: jax.Array, u: jax.Array) -> jax.Array:
+        return ilqgames.rollout(dynamics, x, lambda xx, k: u[k], horizon)[0]
+
+    xs = jax.jit(jax.vmap(roll))(x0, us)
+    lin = jax.jit(jax.vmap(lambda a, b: ilqgames.linearize(dynamics, a[:-1], b, ks)))
+    quad = jax.jit(jax.vmap(lambda a, b: [ilqgames.quadratize(g, a[:-1], b, ks) for g in costs]))
+    lq = jax.jit(jax.vmap(lambda a, b: ilqgames._lq_about(game, a, b)))
+    P, alpha = lq(xs, us)
+
+    def trial(x, a, b, p, al):  # noqa: ANN001, ANN202
+        return ilqgames.rollout(
+            dynamics, x, lambda xx, k: b[k] - p[k] @ (xx - a[k]) - 0.75 * al[k], horizon
+        )
+
+    tr = jax.jit(jax.vmap(trial))
+    it = jax.jit(jax.vmap(lambda s: ilqgames._iterate(game, s)))
+    state = jax.vmap(lambda x, u: ilqgames._fresh_state(x, u, sn.CONTROL_DIMS))(x0, us)
+    state = it(state)  # the first operating point and the LQ game about it
+    jax.block_until_ready(it(state))
+
+    def ms(fn: Callable[[], Any]) -> float:
+        jax.block_until_ready(fn())
+        return _median_seconds(fn, 7) * 1000 / batch
+
+    lin_ms, quad_ms, lq_ms = (
+        ms(lambda: lin(xs, us)),
+        ms(lambda: quad(xs, us)),
+        ms(lambda: lq(xs, us)),
+    )
+    return {
+        "linearize (jacfwd)": lin_ms,
+        "quadratize (3 players)": quad_ms,
+        "backward (coupled Riccati)": max(lq_ms - lin_ms - quad_ms, 0.0),
+        "one line-search rollout": ms(lambda: tr(x0, xs, us, P, alpha)),
+        "whole iteration": ms(lambda: it(state)),
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--batches", type=int, nargs="+", default=[1, 10, 100, 500])
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--slots", type=int, default=16)
+    parser.add_argument(
+        "--singles", type=int, default=20, help="games solved one at a time for batch 1"
+    )
+    parser.add_argument("--skip-cache-check", action="store_true")
+    args = parser.parse_args(argv)
+
+    print(
+        f"jax {jax.__version__} on {jax.devices()[0].platform}, {os.cpu_count()} CPU(s), "
+        f"XLA_FLAGS={os.environ.get('XLA_FLAGS', '')!r}; C++ reference {REFERENCE_MS:.0f} ms/solve"
+    )
+    if not args.skip_cache_check:
+        with tempfile.TemporaryDirectory() as cache:
+            cold = _child_compile(cache, args.slots)
+            warm = _child_compile(cache, args.slots)
+        print("\ncompile in a new process, s (empty persistent cache / the cache it left):")
+        for key, label in (
+            ("one", "single-game solver"),
+            ("advance", f"batched iteration ({args.slots} slots)"),
+            ("totals", "player costs"),
+        ):
+            print(f"  {label:<34} {cold[key]:6.2f} / {warm[key]:6.2f}")
+        total_cold = sum(cold[k] for k in ("one", "advance", "totals"))
+        total_warm = sum(warm[k] for k in ("one", "advance", "totals"))
+        print(
+            f"  {'all':<34} {total_cold:6.2f} / {total_warm:6.2f}   (import of jax and the package: {cold['import']:.1f} s)"
+        )
+
+    sol = sn.SocialNavigation().solve()
+    single_s = _median_seconds(lambda: sn.SocialNavigation().solve(), max(args.repeats, 9))
+    print(
+        f"\nnominal game after compile: {int(sol.iterations)} iterations (reference 12), "
+        f"{1000 * single_s:.1f} ms per solve (median) = {1000 * single_s / REFERENCE_MS:.2f} x the reference"
+    )
+
+    games = sn.perturbed_initial_states(max(max(args.batches), args.singles), seed=0, scale=1.0)
+    rows = []
+    for b in args.batches:
+        if b == 1:  # one game at a time through the batched path, averaged over several games
+            batches = [games[i : i + 1] for i in range(args.singles)]
+        else:
+            batches = [games[:b]]
+        sn.solve_games(batches[0], slots=args.slots)  # compile for this slot count
+        repeats = 1 if b >= 100 else 3
+        start = time.perf_counter()
+        for _ in range(repeats):
+            sols = [sn.solve_games(x, slots=args.slots) for x in batches]
+        total = (time.perf_counter() - start) / repeats
+        iters = np.concatenate([s.iterations for s in sols])
+        conv = np.concatenate([s.converged for s in sols])
+        rows.append((b, total, 1000 * total / len(iters), iters, conv))
+    base = next((r[2] for r in rows if r[0] == 1), None)
+    print(
+        f"\nbatches of perturbed games (slots = {args.slots}; batch 1: mean of {args.singles} games solved one at a time):"
+    )
+    print(
+        f"{'B':>5} {'total s':>8} {'ms/game':>8} {'speedup vs B=1':>15} {'vs C++ 20 ms':>13} {'mean it':>8} {'max it':>7} {'converged':>10}"
+    )
+    for b, total, per, iters, conv in rows:
+        speed = f"{base / per:14.2f}x" if base else f"{'-':>15}"
+        print(
+            f"{b:>5} {(total if b > 1 else total / args.singles):>8.2f} {per:>8.1f} {speed} {per / REFERENCE_MS:>12.2f}x "
+            f"{np.mean(iters):>8.1f} {np.max(iters):>7d} {np.mean(conv):>10.3f}"
+        )
+
+    print(
+        f"\nwhere one iteration's time goes (ms per game; vmapped batch of {args.slots} / single game):"
+    )
+    batch_p = _pieces(games, args.slots)
+    single_p = _pieces(games, 1)
+    for name in batch_p:
+        print(f"  {name:<28} {batch_p[name]:7.3f} / {single_p[name]:7.3f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
