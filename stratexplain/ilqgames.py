@@ -817,6 +817,11 @@ def make_solver(
     return fns.many if batched else fns.one
 
 
+def _default_workers() -> int:
+    """Worker threads of a batch solve: one per CPU core, at most 2 (see :func:`solve`)."""
+    return max(1, min(2, os.cpu_count() or 1))
+
+
 def _solve_slots(
     fns: _Compiled,
     x0: np.ndarray,
@@ -824,39 +829,50 @@ def _solve_slots(
     slots: int,
     passes: int,
     progress: bool,
+    workers: int = 1,
 ) -> tuple[np.ndarray, ...]:
-    """Solve a batch with ``slots`` games in flight; a finished game's place takes the next one.
+    """Solve a batch with ``slots`` games in flight, split among ``workers`` threads; a finished
+    game's place takes the next one of that worker's share.
 
     Every game runs exactly the iterations it would alone; the compiled function sees one shape.
+    Worker ``w`` takes games ``w, w + workers, ...`` (a fixed split, so results do not depend on
+    thread timing); the workers call the same compiled function from their own threads, which
+    XLA runs concurrently on separate cores.
     """
+    import threading
+
     from tqdm.auto import tqdm
 
     n_games, n = x0.shape
     horizon, m = us0.shape[1:]
     dtype = np.dtype(jnp.result_type(float))
-    c = min(slots, n_games)
-    it = np.zeros(c, np.int32)
-    xs = np.zeros((c, horizon + 1, n), dtype)
-    us = np.zeros((c, horizon, m), dtype)
-    P = np.zeros((c, horizon, m, n), dtype)
-    alpha = np.zeros((c, horizon, m), dtype)
-    status = np.full(c, _EMPTY, np.int32)
-    owner = np.full(c, -1)
+    workers = max(1, min(workers, n_games, slots))
+    shares = [np.arange(w, n_games, workers) for w in range(workers)]
+    c = min(-(-slots // workers), max(len(share) for share in shares))  # slots per worker
     out = {
         "xs": np.zeros((n_games, horizon + 1, n), dtype), "us": np.zeros((n_games, horizon, m), dtype),
         "P": np.zeros((n_games, horizon, m, n), dtype), "alpha": np.zeros((n_games, horizon, m), dtype),
         "iterations": np.zeros(n_games, np.int32), "status": np.zeros(n_games, np.int32),
     }  # fmt: skip
-    queue = 0
+    lock = threading.Lock()
+    errors: list[BaseException] = []
 
-    def load(slot: int, g: int) -> None:
-        it[slot], xs[slot], us[slot], P[slot], alpha[slot] = 0, x0[g], us0[g], 0.0, 0.0
-        status[slot], owner[slot] = _FRESH, g
+    def run(share: np.ndarray, bar: Any) -> None:
+        it = np.zeros(c, np.int32)
+        xs = np.zeros((c, horizon + 1, n), dtype)
+        us = np.zeros((c, horizon, m), dtype)
+        P = np.zeros((c, horizon, m, n), dtype)
+        alpha = np.zeros((c, horizon, m), dtype)
+        status = np.full(c, _EMPTY, np.int32)
+        owner = np.full(c, -1)
 
-    for slot in range(c):
-        load(slot, slot)
-    queue = c
-    with tqdm(total=n_games, desc="ILQGames", unit="game", disable=not progress) as bar:
+        def load(slot: int, g: int) -> None:
+            it[slot], xs[slot], us[slot], P[slot], alpha[slot] = 0, x0[g], us0[g], 0.0, 0.0
+            status[slot], owner[slot] = _FRESH, g
+
+        for slot, g in enumerate(share[:c]):
+            load(slot, g)
+        queue = min(c, len(share))
         while (owner >= 0).any():
             state = fns.advance((it, xs, us, P, alpha, status), passes)
             it, xs, us, P, alpha, status = (np.array(a) for a in state)
@@ -864,19 +880,38 @@ def _solve_slots(
             for slot in done:
                 g = owner[slot]
                 out["xs"][g], out["us"][g], out["P"][g], out["alpha"][g] = (
-                    xs[slot],
-                    us[slot],
-                    P[slot],
-                    alpha[slot],
-                )
+                    xs[slot], us[slot], P[slot], alpha[slot],
+                )  # fmt: skip
                 out["iterations"][g], out["status"][g] = it[slot], status[slot]
                 owner[slot] = -1
-                if queue < n_games:
-                    load(slot, queue)
+                if queue < len(share):
+                    load(slot, share[queue])
                     queue += 1
                 else:
                     status[slot] = _EMPTY
-            bar.update(len(done))
+            with lock:
+                bar.update(len(done))
+
+    x64 = dtype == np.float64  # JAX's precision setting is per thread: carry the caller's over
+
+    def guarded(share: np.ndarray, bar: Any) -> None:
+        try:
+            with jax.enable_x64(x64):
+                run(share, bar)
+        except BaseException as err:  # re-raised in the calling thread
+            errors.append(err)
+
+    with tqdm(total=n_games, desc="ILQGames", unit="game", disable=not progress) as bar:
+        if workers == 1:
+            run(shares[0], bar)
+        else:
+            threads = [threading.Thread(target=guarded, args=(share, bar)) for share in shares]
+            for thread in threads:
+                thread.start()
+            for thread in threads:
+                thread.join()
+            if errors:
+                raise errors[0]
     # Each game's costs, once at the end, in chunks of the slots' shape (one compiled function).
     totals = []
     for start in range(0, n_games, c):
@@ -907,6 +942,7 @@ def solve(
     passes: int = 1,
     progress: bool = False,
     x64: bool = False,
+    workers: int | None = None,
     **options: Any,
 ) -> Solution:
     """Find a local feedback Nash equilibrium of an N-player dynamic game by ILQGames.
@@ -937,6 +973,13 @@ def solve(
         For a batch: iterations per call of the compiled function between refills.
     progress : bool
         For a batch: show a tqdm bar of finished games.
+    workers : int, optional
+        For a batch: threads among which the ``slots`` are split, each advancing its own games
+        of a fixed share of the batch (game ``g`` goes to worker ``g % workers``) with the same
+        compiled iteration; XLA runs their calls concurrently, one CPU core each. Default: one
+        per CPU core, at most 2.
+        A game's result does not depend on ``workers``, ``slots`` or its place in the batch
+        beyond float32 rounding (see ``x64``).
     x64 : bool
         Compute in float64 (``jax.enable_x64`` for this call) instead of JAX's default float32:
         about twice the time, and results that no longer depend on rounding (in games near a
@@ -979,7 +1022,7 @@ def solve(
     with jax.enable_x64(True) if x64 else contextlib.nullcontext():
         return _solve(
             dynamics, costs, x0, control_dims, horizon, terminal_costs, initial_controls,
-            slots, passes, progress, options,
+            slots, passes, progress, workers, options,
         )  # fmt: skip
 
 
@@ -994,6 +1037,7 @@ def _solve(
     slots: int,
     passes: int,
     progress: bool,
+    workers: int | None,
     options: dict[str, Any],
 ) -> Solution:
     dtype = jnp.result_type(float)
@@ -1043,7 +1087,8 @@ def _solve(
             raise _fail("initial_controls", f"an array of shape {us0.shape}", f"shape {expected}")
         if not np.all(np.isfinite(us0)):
             raise _fail("initial_controls", "non-finite values", "finite controls")
-    for name, value, low in (("slots", slots, 1), ("passes", passes, 1)):
+    workers = _default_workers() if workers is None else workers
+    for name, value, low in (("slots", slots, 1), ("passes", passes, 1), ("workers", workers, 1)):
         if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < low:
             raise _fail(name, repr(value), f"an integer >= {low}")
     game = _game(dynamics, costs, terminal_costs, control_dims, horizon, n, options)
@@ -1053,8 +1098,9 @@ def _solve(
         return Solution(*(np.asarray(a) for a in jax.device_get(out)))
     np_dtype = np.dtype(dtype)
     out = _solve_slots(
-        fns, x0_arr.astype(np_dtype), us0.astype(np_dtype), int(slots), int(passes), progress
-    )
+        fns, x0_arr.astype(np_dtype), us0.astype(np_dtype), int(slots), int(passes), progress,
+        int(workers),
+    )  # fmt: skip
     return Solution(*out)
 
 
