@@ -86,7 +86,9 @@ def test_boltzmann_probabilities_by_hand_and_at_extremes():
     np.testing.assert_allclose(huge, [0.5, 0.0, 0.5])
     with_impossible = boltzmann_probabilities([0.0, -np.inf], beta=2.0)
     np.testing.assert_allclose(with_impossible, [1.0, 0.0])
-    np.testing.assert_allclose(boltzmann_probabilities([[-np.inf, -np.inf]], beta=1.0), [[0.0, 0.0]])
+    np.testing.assert_allclose(
+        boltzmann_probabilities([[-np.inf, -np.inf]], beta=1.0), [[0.0, 0.0]]
+    )
 
 
 @pytest.mark.parametrize("beta", [0, -1.0, math.nan, math.inf, "2", True, None])
@@ -138,7 +140,9 @@ def test_summarize_episodes():
     assert follower["adherence"] == pytest.approx(2 / 3)
     random_row = table[table["partner"] == "random"].iloc[0]
     assert random_row["adherence"] == 0.0 and random_row["success_rate"] == 1.0
-    assert isinstance(summarize_episodes(pd.DataFrame([e.to_record() for e in episodes])), pd.DataFrame)
+    assert isinstance(
+        summarize_episodes(pd.DataFrame([e.to_record() for e in episodes])), pd.DataFrame
+    )
     with pytest.raises(ValueError, match="^episodes: got no episodes"):
         summarize_episodes([])
 

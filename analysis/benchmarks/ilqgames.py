@@ -4,10 +4,12 @@ Prints: the compile time of the solver's jitted functions in a new process, with
 with a filled persistent compilation cache; the nominal game's solve time after compilation; the
 amortised time per game for batches of perturbed games (default 1, 10, 100 and 500; batch 1 is
 the mean over ``--singles`` games solved one at a time) and the batching speedup against batch 1
-measured in the same process, as a table; and where one iteration's time goes. Every time is also
+measured in the same process, as a table; the largest batch with one worker thread against the
+default workers; and where one iteration's time goes. Every time is also
 given as a ratio to the C++ reference (about 20 ms per solve, median, single thread)::
 
-    python -m analysis.benchmarks.ilqgames [--batches 1 10 100 500] [--slots 16] [--skip-cache-check]
+    python -m analysis.benchmarks.ilqgames [--batches 1 10 100 500] [--slots 16] [--workers 2]
+        [--skip-cache-check] [--skip-workers-check]
 """
 
 from __future__ import annotations
@@ -38,7 +40,7 @@ start = time.perf_counter()
 import jax, jax.numpy as jnp
 from stratexplain import ilqgames
 from stratexplain.tasks import socialnav as sn
-slots = int(sys.argv[1])
+slots = -(-int(sys.argv[1]) // ilqgames._default_workers())  # slots per worker thread
 imported = time.perf_counter() - start
 dynamics, costs, terminal = sn.game_functions()
 game = ilqgames._game(dynamics, costs, terminal, sn.CONTROL_DIMS, 100, 12, sn.SOLVER_OPTIONS)
@@ -134,6 +136,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--singles", type=int, default=20, help="games solved one at a time for batch 1"
     )
+    parser.add_argument(
+        "--workers", type=int, default=None, help="worker threads (default: the solver's)"
+    )
+    parser.add_argument(
+        "--skip-workers-check", action="store_true", help="skip the one-worker comparison"
+    )
     parser.add_argument("--skip-cache-check", action="store_true")
     args = parser.parse_args(argv)
 
@@ -148,7 +156,7 @@ def main(argv: list[str] | None = None) -> int:
         print("\ncompile in a new process, s (empty persistent cache / the cache it left):")
         for key, label in (
             ("one", "single-game solver"),
-            ("advance", f"batched iteration ({args.slots} slots)"),
+            ("advance", "batched iteration (slots of one worker)"),
             ("totals", "player costs"),
         ):
             print(f"  {label:<34} {cold[key]:6.2f} / {warm[key]:6.2f}")
@@ -172,11 +180,11 @@ def main(argv: list[str] | None = None) -> int:
             batches = [games[i : i + 1] for i in range(args.singles)]
         else:
             batches = [games[:b]]
-        sn.solve_games(batches[0], slots=args.slots)  # compile for this slot count
+        sn.solve_games(batches[0], slots=args.slots, workers=args.workers)  # compile for this shape
         repeats = 1 if b >= 100 else 3
         start = time.perf_counter()
         for _ in range(repeats):
-            sols = [sn.solve_games(x, slots=args.slots) for x in batches]
+            sols = [sn.solve_games(x, slots=args.slots, workers=args.workers) for x in batches]
         total = (time.perf_counter() - start) / repeats
         iters = np.concatenate([s.iterations for s in sols])
         conv = np.concatenate([s.converged for s in sols])
@@ -193,6 +201,24 @@ def main(argv: list[str] | None = None) -> int:
         print(
             f"{b:>5} {(total if b > 1 else total / args.singles):>8.2f} {per:>8.1f} {speed} {per / REFERENCE_MS:>12.2f}x "
             f"{np.mean(iters):>8.1f} {np.max(iters):>7d} {np.mean(conv):>10.3f}"
+        )
+
+    if not args.skip_workers_check:
+        big = games[: max(args.batches)]
+        workers = args.workers or ilqgames._default_workers()
+        timing: dict[int, list[float]] = {}
+        for w in (1, workers, 1, workers):  # alternated, against drift in the machine's load
+            sn.solve_games(big[: args.slots + 1], slots=args.slots, workers=w)
+            start = time.perf_counter()
+            sol_w = sn.solve_games(big, slots=args.slots, workers=w)
+            timing.setdefault(w, []).append(time.perf_counter() - start)
+            if w == 1:
+                sol_one = sol_w
+        same = all(np.array_equal(a, b) for a, b in zip(sol_one, sol_w, strict=True))
+        print(
+            f"\n{len(big)} games, {args.slots} slots: 1 worker {min(timing[1]):.2f} s, {workers} workers "
+            f"{min(timing[workers]):.2f} s (best of 2 each; {min(timing[1]) / min(timing[workers]):.2f}x); "
+            f"identical results: {same}"
         )
 
     print(

@@ -50,7 +50,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     actions = np.random.default_rng(0).integers(0, 5, size=(args.steps, 2))
     pure = min(time_pure_steps(actions, args.max_steps) for _ in range(args.repeats))
     env = min(time_env_steps(actions, args.max_steps) for _ in range(args.repeats))
-    print(f"{args.steps} pure steps:  {pure * 1e3:8.1f} ms  ({pure / args.steps * 1e6:.2f} us/step)")
+    print(
+        f"{args.steps} pure steps:  {pure * 1e3:8.1f} ms  ({pure / args.steps * 1e6:.2f} us/step)"
+    )
     print(f"{args.steps} env steps:   {env * 1e3:8.1f} ms  ({env / args.steps * 1e6:.2f} us/step)")
     print(f"ratio env / pure step: {env / pure:.2f}")
     return 0

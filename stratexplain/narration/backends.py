@@ -233,16 +233,22 @@ class OpenAIBackend:
     ) -> None:
         model = model or os.environ.get("OPENAI_MODEL") or None
         if not isinstance(model, str) or not model.strip():
-            raise ValueError(f"model: got {model!r}; expected a model name (parameter model or OPENAI_MODEL)")
+            raise ValueError(
+                f"model: got {model!r}; expected a model name (parameter model or OPENAI_MODEL)"
+            )
         if cache is None:
-            raise ValueError("cache: got None; expected a ResponseCache or the path of its JSON file")
+            raise ValueError(
+                "cache: got None; expected a ResponseCache or the path of its JSON file"
+            )
         if not isinstance(temperature, int | float) or not 0.0 <= float(temperature) <= 2.0:
             raise ValueError(f"temperature: got {temperature!r}; expected a number in [0, 2]")
         if not isinstance(timeout, int | float) or not float(timeout) > 0:
             raise ValueError(f"timeout: got {timeout!r}; expected seconds > 0")
         if isinstance(max_retries, bool) or not isinstance(max_retries, int) or max_retries < 0:
             raise ValueError(f"max_retries: got {max_retries!r}; expected an integer >= 0")
-        if max_tokens is not None and (isinstance(max_tokens, bool) or not isinstance(max_tokens, int) or max_tokens < 1):
+        if max_tokens is not None and (
+            isinstance(max_tokens, bool) or not isinstance(max_tokens, int) or max_tokens < 1
+        ):
             raise ValueError(f"max_tokens: got {max_tokens!r}; expected an integer >= 1 or None")
         self.model = model.strip()
         self.base_url = base_url or os.environ.get("OPENAI_BASE_URL") or None
@@ -290,7 +296,9 @@ class OpenAIBackend:
             The request failed; nothing is cached.
         """
         messages = self.messages(words.game_description(), history, turn.prompt)
-        key = ResponseCache.key(self.name, self.model, messages, self.temperature, max_tokens=self.max_tokens)
+        key = ResponseCache.key(
+            self.name, self.model, messages, self.temperature, max_tokens=self.max_tokens
+        )
         cached = self.cache.get(key)
         if cached is not None:
             return cached
@@ -302,7 +310,14 @@ class OpenAIBackend:
                 f"STRATEXPLAIN_OFFLINE=0); or use backend='template'."
             )
         text = self._request(messages)
-        self.cache.put(key, text, backend=self.name, model=self.model, temperature=self.temperature, prompt=turn.prompt)
+        self.cache.put(
+            key,
+            text,
+            backend=self.name,
+            model=self.model,
+            temperature=self.temperature,
+            prompt=turn.prompt,
+        )
         return text
 
     # -- one request --------------------------------------------------------------------------
@@ -312,7 +327,10 @@ class OpenAIBackend:
             import openai
 
             self._client = openai.OpenAI(
-                base_url=self.base_url, api_key=self._api_key, timeout=self.timeout, max_retries=self.max_retries
+                base_url=self.base_url,
+                api_key=self._api_key,
+                timeout=self.timeout,
+                max_retries=self.max_retries,
             )
         return self._client
 
@@ -324,23 +342,35 @@ class OpenAIBackend:
         if self.max_tokens is not None:
             options["max_tokens"] = int(self.max_tokens)
         try:
-            response = self._client_().chat.completions.create(model=self.model, messages=messages, **options)
+            response = self._client_().chat.completions.create(
+                model=self.model, messages=messages, **options
+            )
         except openai.APITimeoutError:
-            raise BackendTimeout(f"{where}: no answer within {self.timeout:g} s; raise timeout or check the server") from None
+            raise BackendTimeout(
+                f"{where}: no answer within {self.timeout:g} s; raise timeout or check the server"
+            ) from None
         except openai.APIConnectionError as err:
-            raise BackendConnectionError(f"{where}: cannot connect ({err}); is the server running?") from None
+            raise BackendConnectionError(
+                f"{where}: cannot connect ({err}); is the server running?"
+            ) from None
         except openai.APIStatusError as err:
             detail = _clean(str(getattr(err, "message", err)))[:300]
-            raise BackendHTTPError(f"{where}: HTTP {err.status_code}: {detail}", err.status_code) from None
+            raise BackendHTTPError(
+                f"{where}: HTTP {err.status_code}: {detail}", err.status_code
+            ) from None
         except openai.APIError as err:  # a body that is not a chat completion
-            raise MalformedResponseError(f"{where}: malformed answer ({_clean(str(err))[:300]})") from None
+            raise MalformedResponseError(
+                f"{where}: malformed answer ({_clean(str(err))[:300]})"
+            ) from None
         return self._text(response, where)
 
     @staticmethod
     def _text(response: Any, where: str) -> str:
         choices = getattr(response, "choices", None)
         if not choices:
-            raise MalformedResponseError(f"{where}: the answer has no choices; expected a chat completion")
+            raise MalformedResponseError(
+                f"{where}: the answer has no choices; expected a chat completion"
+            )
         choice = choices[0]
         message = getattr(choice, "message", None)
         if message is None:
@@ -378,5 +408,6 @@ def make_backend(backend: str | Backend = "template", **options: Any) -> Backend
         if options:
             raise ValueError(f"options: got {sorted(options)} with a backend object; expected none")
         return backend
-    raise ValueError(f"backend: got {type(backend).__name__}; expected one of {list(BACKENDS)} or a Backend")
-
+    raise ValueError(
+        f"backend: got {type(backend).__name__}; expected one of {list(BACKENDS)} or a Backend"
+    )

@@ -122,12 +122,18 @@ class ResponseCache:
         try:
             document = json.loads(self.path.read_text(encoding="utf-8"))
         except (json.JSONDecodeError, UnicodeDecodeError) as err:
-            raise CacheError(f"cache {self.path}: not valid JSON ({err}); expected a narration cache file") from None
+            raise CacheError(
+                f"cache {self.path}: not valid JSON ({err}); expected a narration cache file"
+            ) from None
         if not isinstance(document, dict) or document.get("format") != CACHE_FORMAT:
-            raise CacheError(f"cache {self.path}: not a narration cache; expected format {CACHE_FORMAT!r}")
+            raise CacheError(
+                f"cache {self.path}: not a narration cache; expected format {CACHE_FORMAT!r}"
+            )
         entries = document.get("entries")
         if not isinstance(entries, dict) or not all(
             isinstance(e, dict) and isinstance(e.get("response"), str) for e in entries.values()
         ):
-            raise CacheError(f"cache {self.path}: malformed entries; expected key -> {{'response': text, ...}}")
+            raise CacheError(
+                f"cache {self.path}: malformed entries; expected key -> {{'response': text, ...}}"
+            )
         return entries

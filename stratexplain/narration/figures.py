@@ -73,5 +73,9 @@ def plot_explanation(
         caption = "" if k == 0 else textwrap.fill(explanation.texts[k - 1], wrap)
         below.text(0.5, 1.0, caption, transform=below.transAxes, ha="center", va="top", fontsize=8)
     model = f", {explanation.model}" if explanation.model else ""
-    fig.suptitle(title or f"Strategy {explanation.strategy} ({explanation.backend}{model})", color=color, fontsize=10)
+    fig.suptitle(
+        title or f"Strategy {explanation.strategy} ({explanation.backend}{model})",
+        color=color,
+        fontsize=10,
+    )
     return fig

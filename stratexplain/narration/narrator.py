@@ -60,7 +60,9 @@ def word_count(text: str) -> int:
     return len(_WORD.findall(text))
 
 
-def _pick(clauses: Sequence[Sequence[str]], join: Callable[[Sequence[str]], str], max_words: int) -> str:
+def _pick(
+    clauses: Sequence[Sequence[str]], join: Callable[[Sequence[str]], str], max_words: int
+) -> str:
     """The combination of clause forms (each list: longest first) that fits with least shortening."""
     best, best_key = None, None
     for choice in itertools.product(*(range(len(c)) for c in clauses)):
@@ -151,8 +153,16 @@ def _maze_clause(words: MazeWords, b: MazeState, c: MazeState, agent: str) -> li
     if got:
         jewel = words.jewel_name(got)
         if place is not None and place.endswith(("button", "exit")):
-            return [f"{a} collects {jewel}, then moves to {place}", f"{a} collects {jewel}, then {place}"]
-        towards = set(directions(words.layout.jewels[got - 1][0] - start[0], words.layout.jewels[got - 1][1] - start[1]))
+            return [
+                f"{a} collects {jewel}, then moves to {place}",
+                f"{a} collects {jewel}, then {place}",
+            ]
+        towards = set(
+            directions(
+                words.layout.jewels[got - 1][0] - start[0],
+                words.layout.jewels[got - 1][1] - start[1],
+            )
+        )
         if not towards <= set(directions(*delta)):
             # It went for the jewel and came back another way: say so in that order.
             return [*(f"{a} collects {jewel}, then {w}" for w in ways), f"{a} collects {jewel}"]
@@ -284,7 +294,10 @@ def narrate_socialnav(
     middle = [float((centre - starts[i]) @ dirs[i]) for i in range(n)]
     crossed_b = [along(b, i) > middle[i] for i in range(n)]
     crossed_c = [along(c, i) > middle[i] for i in range(n)]
-    now = sorted((i for i in range(n) if crossed_c[i] and not crossed_b[i]), key=lambda i: -(along(c, i) - middle[i]))
+    now = sorted(
+        (i for i in range(n) if crossed_c[i] and not crossed_b[i]),
+        key=lambda i: -(along(c, i) - middle[i]),
+    )
     waiting = [i for i in range(n) if not crossed_c[i]]
 
     # Agents travelling towards each other that pass each other between B and C, and the side.
@@ -311,11 +324,20 @@ def narrate_socialnav(
     for rank, group in enumerate(groups):
         who = _agent_list([names[i] for i in sorted(group)])
         single = len(group) == 1
-        verb = ("goes first" if single else "go first") if rank == 0 else ("follows" if single else "follow")
+        verb = (
+            ("goes first" if single else "go first")
+            if rank == 0
+            else ("follows" if single else "follow")
+        )
         pair = tuple(sorted(group))
         if len(group) == 2 and pair in passes:
             side = passes.pop(pair)
-            clauses.append([f"{who} {verb}, passing each other on the {side}", f"{who} {verb}, passing on the {side}"])
+            clauses.append(
+                [
+                    f"{who} {verb}, passing each other on the {side}",
+                    f"{who} {verb}, passing on the {side}",
+                ]
+            )
         elif single and rank == 0 and abs(lateral(c, group[0])) > swerve:
             side = "left" if lateral(c, group[0]) > 0 else "right"
             clauses.append([f"{who} {verb}, swerving {side}", f"{who} {verb}"])
@@ -331,7 +353,12 @@ def narrate_socialnav(
         slowed = [names[i] for i in waiting if c[i, 2] < b[i, 2] - slow]
         held = [names[i] for i in waiting if names[i] not in slowed]
         if slowed:
-            clauses.append([f"{_agent_list(slowed)} slow{'s' if len(slowed) == 1 else ''} down and yield{'s' if len(slowed) == 1 else ''}", f"{_agent_list(slowed)} yield{'s' if len(slowed) == 1 else ''}"])
+            clauses.append(
+                [
+                    f"{_agent_list(slowed)} slow{'s' if len(slowed) == 1 else ''} down and yield{'s' if len(slowed) == 1 else ''}",
+                    f"{_agent_list(slowed)} yield{'s' if len(slowed) == 1 else ''}",
+                ]
+            )
         if held:
             clauses.append([f"{_agent_list(held)} yield{'s' if len(held) == 1 else ''}"])
         mentioned.update(waiting)
@@ -360,11 +387,23 @@ def narrate_socialnav(
     for action, who in actions.items():
         if len(who) == 1:
             verb, _, tail = action.partition(" ")
-            verb = {"wait": "waits", "swerve": "swerves", "slow": "slows", "speed": "speeds", "head": "heads", "keep": "keeps", "return": "returns"}[verb]
+            verb = {
+                "wait": "waits",
+                "swerve": "swerves",
+                "slow": "slows",
+                "speed": "speeds",
+                "head": "heads",
+                "keep": "keeps",
+                "return": "returns",
+            }[verb]
             tail = tail.replace("the goal", "its goal").replace("the path", "its path")
             clauses.append([f"agent {who[0]} {verb}{' ' + tail if tail else ''}"])
         else:
-            clauses.append([f"{_agent_list(who)} {action.replace('the goal', 'their goals').replace('the path', 'their paths')}"])
+            clauses.append(
+                [
+                    f"{_agent_list(who)} {action.replace('the goal', 'their goals').replace('the path', 'their paths')}"
+                ]
+            )
     return _pick(clauses, _sentence, max_words)
 
 

@@ -110,7 +110,9 @@ class Place:
 def _upper_lower(cells: Sequence[Cell]) -> tuple[str, str]:
     (r1, c1), (r2, c2) = cells
     if r1 == r2:
-        raise ValueError(f"layout: got two cells on row {r1} ({cells}); expected a pair on different rows")
+        raise ValueError(
+            f"layout: got two cells on row {r1} ({cells}); expected a pair on different rows"
+        )
     return ("upper", "lower") if r1 < r2 else ("lower", "upper")
 
 
@@ -206,7 +208,11 @@ class MazeWords:
             doors.append(f"the {self.place(f'D{i}').name} is {'open' if is_open else 'closed'}")
         door_text = "; ".join(doors)
         return " ".join(
-            [self.describe_player(s, "H"), self.describe_player(s, "R"), door_text[0].upper() + door_text[1:] + "."]
+            [
+                self.describe_player(s, "H"),
+                self.describe_player(s, "R"),
+                door_text[0].upper() + door_text[1:] + ".",
+            ]
         )
 
     # -- the two prompts ----------------------------------------------------------------------
@@ -267,7 +273,9 @@ class MazeWords:
             "the same time.",
         ]
         if self.max_steps is not None:
-            sentences.append(f"The game is lost if it is not won within {int(self.max_steps)} steps.")
+            sentences.append(
+                f"The game is lost if it is not won within {int(self.max_steps)} steps."
+            )
         return " ".join(sentences)
 
     def landmark_prompt(self, state_b: Any, state_c: Any) -> str:
@@ -290,7 +298,16 @@ def _landmark_prompt(b: str, c: str) -> str:
 # -- social navigation --------------------------------------------------------------------------
 
 _NUMBERS = {2: "Two", 3: "Three", 4: "Four", 5: "Five"}
-_COMPASS = ("east", "north-east", "north", "north-west", "west", "south-west", "south", "south-east")
+_COMPASS = (
+    "east",
+    "north-east",
+    "north",
+    "north-west",
+    "west",
+    "south-west",
+    "south",
+    "south-east",
+)
 
 
 def compass(psi: float) -> str:
@@ -369,7 +386,15 @@ class SocialNavWords:
     task: str = field(default="socialnav", init=False)
 
     def __post_init__(self) -> None:
-        given = (self.starts, self.goals, self.headings, self.speeds, self.min_distance, self.speed_range, self.horizon)
+        given = (
+            self.starts,
+            self.goals,
+            self.headings,
+            self.speeds,
+            self.min_distance,
+            self.speed_range,
+            self.horizon,
+        )
         defaults = _socialnav_defaults(self.scenario) if any(v is None for v in given) else {}
         for name in ("min_distance", "horizon"):
             if getattr(self, name) is None:
@@ -381,14 +406,18 @@ class SocialNavWords:
             value = defaults[name] if value is None else value
             arr = np.asarray(value, dtype=float)
             if arr.shape != (len(self.agents), 2) or not np.all(np.isfinite(arr)):
-                raise ValueError(f"{name}: got {value!r}; expected {len(self.agents)} finite (x, y) pairs")
+                raise ValueError(
+                    f"{name}: got {value!r}; expected {len(self.agents)} finite (x, y) pairs"
+                )
             object.__setattr__(self, name, tuple((float(a), float(b)) for a, b in arr))
         for name in ("headings", "speeds"):
             value = getattr(self, name)
             value = defaults[name] if value is None else value
             arr = np.asarray(value, dtype=float)
             if arr.shape != (len(self.agents),) or not np.all(np.isfinite(arr)):
-                raise ValueError(f"{name}: got {value!r}; expected {len(self.agents)} finite numbers")
+                raise ValueError(
+                    f"{name}: got {value!r}; expected {len(self.agents)} finite numbers"
+                )
             object.__setattr__(self, name, tuple(float(a) for a in arr))
         if not self.min_distance > 0:
             raise ValueError(f"min_distance: got {self.min_distance!r}; expected a distance > 0")
@@ -422,7 +451,9 @@ class SocialNavWords:
             f"on an open plane. Positions are (x, y) in metres, x to the east and y to the north; "
             f"headings are compass directions. At the start:",
         ]
-        for a, start, goal, psi, v in zip(self.agents, self.starts, self.goals, self.headings, self.speeds, strict=True):
+        for a, start, goal, psi, v in zip(
+            self.agents, self.starts, self.goals, self.headings, self.speeds, strict=True
+        ):
             lines.append(
                 f"- Agent {a} is at {_xy(start)}, heading {compass(psi)} at {v:.2f} m/s; its goal "
                 f"is {_xy(goal)}"
@@ -469,10 +500,16 @@ def task_words(task: str | TaskWords, **options: Any) -> TaskWords:
     if isinstance(task, str):
         known = {"maze": MazeWords, "socialnav": SocialNavWords}
         if task not in known:
-            raise ValueError(f"task: got {task!r}; expected one of {sorted(known)} or a TaskWords object")
+            raise ValueError(
+                f"task: got {task!r}; expected one of {sorted(known)} or a TaskWords object"
+            )
         return known[task](**options)
     if isinstance(task, TaskWords):
         if options:
-            raise ValueError(f"options: got {sorted(options)} with a TaskWords object; expected none")
+            raise ValueError(
+                f"options: got {sorted(options)} with a TaskWords object; expected none"
+            )
         return task
-    raise ValueError(f"task: got {type(task).__name__}; expected one of ['maze', 'socialnav'] or a TaskWords object")
+    raise ValueError(
+        f"task: got {type(task).__name__}; expected one of ['maze', 'socialnav'] or a TaskWords object"
+    )

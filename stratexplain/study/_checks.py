@@ -12,13 +12,17 @@ from stratexplain.style import CONDITION_ORDER
 
 def check_data(data: Any) -> pd.DataFrame:
     if not isinstance(data, pd.DataFrame):
-        raise ValueError(f"data: got {type(data).__name__}; expected a pandas DataFrame in long format")
+        raise ValueError(
+            f"data: got {type(data).__name__}; expected a pandas DataFrame in long format"
+        )
     return data
 
 
 def check_column(data: pd.DataFrame, column: Any, name: str) -> str:
     if not isinstance(column, str) or column not in data.columns:
-        raise ValueError(f"{name}: got {column!r}; expected a column of data ({list(data.columns)})")
+        raise ValueError(
+            f"{name}: got {column!r}; expected a column of data ({list(data.columns)})"
+        )
     return column
 
 
@@ -52,7 +56,9 @@ def grouped(data: pd.DataFrame, dv: str, between: str) -> tuple[list[Any], list[
     names = levels(frame[between])
     groups = [frame.loc[frame[between] == g, dv].to_numpy(dtype=float) for g in names]
     if len(names) < 2:
-        raise ValueError(f"between: got {between!r} with {len(names)} level(s) holding data; expected at least 2")
+        raise ValueError(
+            f"between: got {between!r} with {len(names)} level(s) holding data; expected at least 2"
+        )
     n = sum(len(g) for g in groups)
     if n - len(names) < 1:
         raise ValueError(

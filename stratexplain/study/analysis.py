@@ -20,11 +20,17 @@ from stratexplain.study.schema import MEASURES, TASKS, measure_conditions
 __all__ = ["analyse_measures", "clean_measures", "compare_with_reported", "posthoc_measures"]
 
 
-def _check_selection(data: pd.DataFrame, measures, tasks, between: str) -> tuple[list[str], list[str]]:
+def _check_selection(
+    data: pd.DataFrame, measures, tasks, between: str
+) -> tuple[list[str], list[str]]:
     check_data(data)
     check_column(data, between, "between")
     check_column(data, "task", "data")
-    measures = list(MEASURES) if measures is None else ([measures] if isinstance(measures, str) else list(measures))
+    measures = (
+        list(MEASURES)
+        if measures is None
+        else ([measures] if isinstance(measures, str) else list(measures))
+    )
     for m in measures:
         if m not in MEASURES:
             raise ValueError(f"measures: got {m!r}; expected among {list(MEASURES)}")
@@ -44,7 +50,9 @@ def _steps(
     measures, tasks = _check_selection(data, measures, tasks, between)
     for task in tasks:
         for measure in measures:
-            part = data.loc[(data["task"] == task) & data[between].isin(measure_conditions(measure))]
+            part = data.loc[
+                (data["task"] == task) & data[between].isin(measure_conditions(measure))
+            ]
             part = part.loc[part[measure].notna()]
             fences = outlier_table(part, measure, by=between, k=k)
             cleaned = remove_outliers_iqr(part, measure, by=between, k=k) if outliers else part
@@ -218,13 +226,17 @@ def compare_with_reported(results: pd.DataFrame, reported: pd.DataFrame) -> pd.D
     rep["df1_reported"] = rep["df1"].astype(int)
     rep["df2_reported"] = rep["df2"].astype(int)
     rep["F_reported"] = rep["F"].astype(float)
-    rep["p_reported"] = [p if p else b for p, b in zip(rep["p_reported"], rep["p_bound"], strict=True)]
+    rep["p_reported"] = [
+        p if p else b for p, b in zip(rep["p_reported"], rep["p_bound"], strict=True)
+    ]
     rep["eta2_reported"] = rep["eta2_reported"].astype(float)
     rep = rep[["task", "measure", "df1_reported", "df2_reported", "F_reported", "p_reported",
                "eta2_reported", "posthoc_reported"]]  # fmt: skip
     ours = results[["task", "measure", "df1", "df2", "F", "p", "eta2", "posthoc_significant"]]
     table = ours.merge(rep, on=["task", "measure"], how="inner")
-    table["same_df"] = (table["df1"] == table["df1_reported"]) & (table["df2"] == table["df2_reported"])
+    table["same_df"] = (table["df1"] == table["df1_reported"]) & (
+        table["df2"] == table["df2_reported"]
+    )
     reported_sig = [(p.startswith("<") and float(p[1:]) <= 0.05) or (not p.startswith("<") and float(p) < 0.05)
                     for p in table["p_reported"]]  # fmt: skip
     table["same_significance"] = (table["p"] < 0.05) == pd.Series(reported_sig, index=table.index)

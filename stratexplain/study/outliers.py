@@ -99,7 +99,7 @@ def outlier_table(
         x = frame[dv].to_numpy(dtype=float)
         x = x[np.isfinite(x)]
         lower, upper = iqr_fences(x, k)
-        q1, q3 = (np.percentile(x, [25, 75], method="linear") if x.size else (np.nan, np.nan))
+        q1, q3 = np.percentile(x, [25, 75], method="linear") if x.size else (np.nan, np.nan)
         rows.append({
             **dict(zip(keys, name, strict=True)), "n": int(x.size), "q1": float(q1), "q3": float(q3),
             "iqr": float(q3 - q1), "lower": lower, "upper": upper,

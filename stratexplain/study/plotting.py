@@ -94,9 +94,15 @@ def plot_measure(
         jitter = rng.uniform(-0.14, 0.14, size=len(vals))
         ax.scatter(pos + jitter, vals, s=14, color=CONDITION_COLORS.get(name, "#999999"),
                    edgecolor="0.15", linewidth=0.5, zorder=3)  # fmt: skip
-    ax.set_xticks(positions, [CONDITION_LABELS.get(n, str(n)) for n in names], rotation=20, ha="right")
+    ax.set_xticks(
+        positions, [CONDITION_LABELS.get(n, str(n)) for n in names], rotation=20, ha="right"
+    )
     ax.set_xlim(0.4, len(names) + 0.6)
-    finite = np.concatenate([v for v in values if v.size]) if any(v.size for v in values) else np.zeros(1)
+    finite = (
+        np.concatenate([v for v in values if v.size])
+        if any(v.size for v in values)
+        else np.zeros(1)
+    )
     low, high = float(np.min(finite)), float(np.max(finite))
     span = high - low if high > low else 1.0
     if posthoc is not None and len(posthoc):
@@ -109,8 +115,20 @@ def plot_measure(
         for level, (i, j, p) in enumerate(pairs):
             y = high + step * (level + 0.6)
             x1, x2 = positions[min(i, j)], positions[max(i, j)]
-            ax.plot([x1, x1, x2, x2], [y - 0.25 * step, y, y, y - 0.25 * step], color="black", linewidth=0.9)
-            ax.text((x1 + x2) / 2, y - 0.05 * step, significance_stars(p), ha="center", va="bottom", fontsize=10)
+            ax.plot(
+                [x1, x1, x2, x2],
+                [y - 0.25 * step, y, y, y - 0.25 * step],
+                color="black",
+                linewidth=0.9,
+            )
+            ax.text(
+                (x1 + x2) / 2,
+                y - 0.05 * step,
+                significance_stars(p),
+                ha="center",
+                va="bottom",
+                fontsize=10,
+            )
         top = high + step * (len(pairs) + 0.8)
         ax.set_ylim(top=max(ax.get_ylim()[1], top))
     label = MEASURES.get(dv, {}).get("label", dv)

@@ -67,9 +67,13 @@ def anova_sample_size(
             raise ValueError(f"{name}: got {value!r}; expected a probability in (0, 1)")
     f = eta2_to_cohens_f(eta2)
     engine = FTestAnovaPower()
-    n_total = float(engine.solve_power(effect_size=f, nobs=None, alpha=alpha, power=power, k_groups=k_groups))
+    n_total = float(
+        engine.solve_power(effect_size=f, nobs=None, alpha=alpha, power=power, k_groups=k_groups)
+    )
     per_group = math.ceil(n_total / k_groups)
-    achieved = float(engine.power(effect_size=f, nobs=per_group * k_groups, alpha=alpha, k_groups=k_groups))
+    achieved = float(
+        engine.power(effect_size=f, nobs=per_group * k_groups, alpha=alpha, k_groups=k_groups)
+    )
     return {"cohens_f": f, "n_total": n_total, "n_per_group": per_group, "achieved_power": achieved}
 
 
@@ -111,7 +115,9 @@ def power_table(
     """
     need = {"task", "measure", "df1", "df2", effect}
     if not isinstance(reported, pd.DataFrame) or not need <= set(reported.columns):
-        raise ValueError(f"reported: got {type(reported).__name__}; expected a table with columns {sorted(need)}")
+        raise ValueError(
+            f"reported: got {type(reported).__name__}; expected a table with columns {sorted(need)}"
+        )
     rows = []
     engine = FTestAnovaPower()
     for r in reported.itertuples(index=False):

@@ -69,7 +69,9 @@ def cronbach_alpha(
         raise ValueError(f"items: got {items.shape[1]} column(s); expected at least 2 items")
     for column in items.columns:
         if not pd.api.types.is_numeric_dtype(items[column]):
-            raise ValueError(f"items: got column {column!r} of type {items[column].dtype}; expected numeric items")
+            raise ValueError(
+                f"items: got column {column!r} of type {items[column].dtype}; expected numeric items"
+            )
     if not 0 < ci < 1:
         raise ValueError(f"ci: got {ci!r}; expected a confidence level in (0, 1)")
     for column in reverse:

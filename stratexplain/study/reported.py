@@ -60,11 +60,15 @@ def load_reported_statistics(path: str | os.PathLike) -> pd.DataFrame:
     ['2.06', '0.122', '']
     """
     if not hasattr(path, "read") and not os.path.isfile(os.fspath(path)):
-        raise ValueError(f"path: got {os.fspath(path)!r}; expected the reported_statistics.csv file")
+        raise ValueError(
+            f"path: got {os.fspath(path)!r}; expected the reported_statistics.csv file"
+        )
     frame = pd.read_csv(path, dtype=str, keep_default_na=False)
     missing = [c for c in REPORTED_COLUMNS if c not in frame.columns]
     if missing:
-        raise ValueError(f"path: missing column(s) {missing}; expected the columns {list(REPORTED_COLUMNS)}")
+        raise ValueError(
+            f"path: missing column(s) {missing}; expected the columns {list(REPORTED_COLUMNS)}"
+        )
     return frame[list(REPORTED_COLUMNS)]
 
 
@@ -87,10 +91,14 @@ def parse_posthoc_claims(text: str) -> pd.DataFrame:
     for clause in filter(None, (c.strip() for c in str(text).split(";"))):
         match = _CLAIM.match(clause)
         if not match:
-            raise ValueError(f"posthoc_reported: got {clause!r}; expected 'A<B p_bonf<0.01', 'A>B p_bonf=0.03' or 'A vs B n.s.'")
+            raise ValueError(
+                f"posthoc_reported: got {clause!r}; expected 'A<B p_bonf<0.01', 'A>B p_bonf=0.03' or 'A vs B n.s.'"
+            )
         for name in ("A", "B"):
             if match[name] not in CONDITIONS:
-                raise ValueError(f"posthoc_reported: got condition {match[name]!r} in {clause!r}; expected one of {list(CONDITIONS)}")
+                raise ValueError(
+                    f"posthoc_reported: got condition {match[name]!r} in {clause!r}; expected one of {list(CONDITIONS)}"
+                )
         rows.append({"A": match["A"], "B": match["B"], "relation": match["rel"],
                      "op": "n.s." if match["ns"] else match["op"], "p": match["p"] or ""})  # fmt: skip
     return pd.DataFrame(rows, columns=["A", "B", "relation", "op", "p"])
@@ -106,7 +114,9 @@ def _overlap(a: tuple[float, float], b: tuple[float, float]) -> bool:
     return max(a[0], b[0]) <= min(a[1], b[1])
 
 
-def reported_consistency(reported: pd.DataFrame, design: pd.DataFrame | None = None) -> pd.DataFrame:
+def reported_consistency(
+    reported: pd.DataFrame, design: pd.DataFrame | None = None
+) -> pd.DataFrame:
     """Check each reported ANOVA against itself and the study design, to the printed rounding.
 
     Parameters
@@ -162,7 +172,9 @@ def reported_consistency(reported: pd.DataFrame, design: pd.DataFrame | None = N
         try:
             F, df1, df2 = float(r["F"]), int(r["df1"]), int(r["df2"])
         except ValueError as err:
-            raise ValueError(f"reported: row {i}: got F={r['F']!r}, df1={r['df1']!r}, df2={r['df2']!r}; expected numbers") from err
+            raise ValueError(
+                f"reported: row {i}: got F={r['F']!r}, df1={r['df1']!r}, df2={r['df2']!r}; expected numbers"
+            ) from err
         h = _half_unit(r["F"])
         F_lo, F_hi = F - h, F + h
         p = float(stats.f.sf(F, df1, df2))
@@ -175,7 +187,9 @@ def reported_consistency(reported: pd.DataFrame, design: pd.DataFrame | None = N
         elif r["p_bound"].strip():
             bound = r["p_bound"].strip()
             if not bound.startswith("<"):
-                raise ValueError(f"reported: row {i}, column 'p_bound': got {bound!r}; expected '<b'")
+                raise ValueError(
+                    f"reported: row {i}, column 'p_bound': got {bound!r}; expected '<b'"
+                )
             p_ok = p_range[0] < float(bound[1:])
             p_printed = bound
         else:
@@ -214,6 +228,12 @@ def reported_consistency(reported: pd.DataFrame, design: pd.DataFrame | None = N
             "posthoc_min_p_bonf_max": bound_p, "posthoc_consistent": bool(post_ok),
         })  # fmt: skip
     table = pd.DataFrame(rows)
-    checks = ["p_consistent", "eta2_consistent", "N_consistent", "k_consistent", "posthoc_consistent"]
+    checks = [
+        "p_consistent",
+        "eta2_consistent",
+        "N_consistent",
+        "k_consistent",
+        "posthoc_consistent",
+    ]
     table["all_consistent"] = table[checks].all(axis=1)
     return table

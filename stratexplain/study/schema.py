@@ -184,7 +184,9 @@ def study_schema() -> pd.DataFrame:
         ("subjective_fluency", "float", False, f"{lo}..{hi} or empty", "P1",
          MEASURES["subjective_fluency"]["description"] + "; computed when absent")
     )  # fmt: skip
-    return pd.DataFrame(rows, columns=["column", "dtype", "required", "allowed", "part", "description"])
+    return pd.DataFrame(
+        rows, columns=["column", "dtype", "required", "allowed", "part", "description"]
+    )
 
 
 def reverse_code(
@@ -311,25 +313,38 @@ def validate_study_data(
         bad = values.isna() & out[column].notna()
         if bad.any():
             pos = int(np.argmax(bad.to_numpy()))
-            raise row_error(out.index[pos], column, out[column].iloc[pos], "a number or an empty cell")
+            raise row_error(
+                out.index[pos], column, out[column].iloc[pos], "a number or an empty cell"
+            )
         values = values.astype(float)
         infinite = ~np.isfinite(values) & values.notna()
         if infinite.any():
             pos = int(np.argmax(infinite.to_numpy()))
-            raise row_error(out.index[pos], column, values.iloc[pos], "a finite number or an empty cell")
+            raise row_error(
+                out.index[pos], column, values.iloc[pos], "a finite number or an empty cell"
+            )
         if column in FLUENCY_COLUMNS or column == "subjective_fluency":
             outside = (values < lo) | (values > hi)
             if outside.any():
                 pos = int(np.argmax(outside.to_numpy()))
-                raise row_error(out.index[pos], column, values.iloc[pos], f"a Likert answer in {lo}..{hi}")
+                raise row_error(
+                    out.index[pos], column, values.iloc[pos], f"a Likert answer in {lo}..{hi}"
+                )
             if column in FLUENCY_COLUMNS:
                 fractional = values.notna() & (values != np.round(values))
                 if fractional.any():
                     pos = int(np.argmax(fractional.to_numpy()))
-                    raise row_error(out.index[pos], column, values.iloc[pos], f"a whole Likert answer in {lo}..{hi}")
+                    raise row_error(
+                        out.index[pos],
+                        column,
+                        values.iloc[pos],
+                        f"a whole Likert answer in {lo}..{hi}",
+                    )
         elif (values < 0).any():
             pos = int(np.argmax((values < 0).to_numpy()))
-            raise row_error(out.index[pos], column, values.iloc[pos], "a non-negative number or an empty cell")
+            raise row_error(
+                out.index[pos], column, values.iloc[pos], "a non-negative number or an empty cell"
+            )
         out[column] = values
 
     duplicated = out.duplicated(["participant", "task"], keep="first")

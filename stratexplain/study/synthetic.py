@@ -151,7 +151,9 @@ def synthetic_study_data(
             n = sizes[task].get(condition, 0)
             if n == 0:
                 continue
-            block = pd.DataFrame({"participant": ids[condition][:n], "task": task, "condition": condition})
+            block = pd.DataFrame(
+                {"participant": ids[condition][:n], "task": task, "condition": condition}
+            )
             for measure in MEASURES:
                 key = (task, measure, condition)
                 if key not in params.index:
@@ -160,12 +162,18 @@ def synthetic_study_data(
                 mean, sd = params.loc[key, ["mean", "sd"]].astype(float)
                 if measure == "subjective_fluency":
                     latent = rng.normal(mean, sd, size=n)
-                    answers = np.clip(np.rint(latent[:, None] + rng.normal(0, item_sd, (n, 7))), lo, hi)
+                    answers = np.clip(
+                        np.rint(latent[:, None] + rng.normal(0, item_sd, (n, 7))), lo, hi
+                    )
                     for j, item in enumerate(FLUENCY_COLUMNS):
-                        block[item] = (lo + hi - answers[:, j]) if item in FLUENCY_REVERSED else answers[:, j]
+                        block[item] = (
+                            (lo + hi - answers[:, j]) if item in FLUENCY_REVERSED else answers[:, j]
+                        )
                 elif measure.endswith("duration") or measure.startswith("task_duration"):
                     sigma2 = np.log1p((sd / mean) ** 2)
-                    block[measure] = np.round(rng.lognormal(np.log(mean) - sigma2 / 2, np.sqrt(sigma2), n), 1)
+                    block[measure] = np.round(
+                        rng.lognormal(np.log(mean) - sigma2 / 2, np.sqrt(sigma2), n), 1
+                    )
                 else:
                     low, high = _count_range(task, measure)
                     block[measure] = np.clip(np.rint(rng.normal(mean, sd, n)), low, high)
@@ -187,10 +195,14 @@ def is_synthetic(data: pd.DataFrame) -> bool:
     """
     if data.attrs.get("synthetic"):
         return True
-    return "participant" in data and data["participant"].astype(str).str.startswith("synthetic").any()
+    return (
+        "participant" in data and data["participant"].astype(str).str.startswith("synthetic").any()
+    )
 
 
-def _design(design: Mapping[str, Mapping[str, int]] | pd.DataFrame | None) -> dict[str, dict[str, int]]:
+def _design(
+    design: Mapping[str, Mapping[str, int]] | pd.DataFrame | None,
+) -> dict[str, dict[str, int]]:
     if design is None:
         return {t: dict(s) for t, s in STUDY_DESIGN.items()}
     if isinstance(design, pd.DataFrame):
@@ -207,9 +219,13 @@ def _design(design: Mapping[str, Mapping[str, int]] | pd.DataFrame | None) -> di
             raise ValueError(f"design: got task {task!r}; expected one of {list(TASKS)}")
         for condition, n in sizes.items():
             if condition not in CONDITIONS:
-                raise ValueError(f"design: got condition {condition!r}; expected one of {list(CONDITIONS)}")
+                raise ValueError(
+                    f"design: got condition {condition!r}; expected one of {list(CONDITIONS)}"
+                )
             if int(n) != n or n < 0:
-                raise ValueError(f"design: got {n!r} participants for {task}/{condition}; expected an int >= 0")
+                raise ValueError(
+                    f"design: got {n!r} participants for {task}/{condition}; expected an int >= 0"
+                )
         result[task] = {c: int(n) for c, n in sizes.items()}
     return result
 
@@ -220,10 +236,14 @@ def _model(model: pd.DataFrame | None) -> pd.DataFrame:
         return base
     need = {"task", "measure", "condition", "mean", "sd"}
     if not isinstance(model, pd.DataFrame) or not need <= set(model.columns):
-        raise ValueError(f"model: got {type(model).__name__}; expected a DataFrame with columns {sorted(need)}")
+        raise ValueError(
+            f"model: got {type(model).__name__}; expected a DataFrame with columns {sorted(need)}"
+        )
     given = model.set_index(["task", "measure", "condition"])[["mean", "sd"]].astype(float)
     if (given["sd"] < 0).any() or not np.isfinite(given.to_numpy()).all():
-        raise ValueError("model: got a negative or non-finite mean/sd; expected finite means and sds >= 0")
+        raise ValueError(
+            "model: got a negative or non-finite mean/sd; expected finite means and sds >= 0"
+        )
     durations = given.index.get_level_values("measure").str.contains("duration")
     if (given.loc[durations, "mean"] <= 0).any():
         raise ValueError("model: got a duration mean <= 0; expected positive mean durations")

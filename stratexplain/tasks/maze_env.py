@@ -60,11 +60,19 @@ class MazeEnv(ParallelEnv):
 
     metadata = {"name": "collaborative_maze_v0", "render_modes": ["ansi", "human"]}
 
-    def __init__(self, max_steps: int = 100, render_mode: str | None = None, layout: MazeLayout = LAYOUT) -> None:
-        if isinstance(max_steps, bool) or not isinstance(max_steps, int | np.integer) or max_steps < 1:
+    def __init__(
+        self, max_steps: int = 100, render_mode: str | None = None, layout: MazeLayout = LAYOUT
+    ) -> None:
+        if (
+            isinstance(max_steps, bool)
+            or not isinstance(max_steps, int | np.integer)
+            or max_steps < 1
+        ):
             raise ValueError(f"max_steps: got {max_steps!r}; expected an integer >= 1")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode: got {render_mode!r}; expected None or one of {self.metadata['render_modes']}")
+            raise ValueError(
+                f"render_mode: got {render_mode!r}; expected None or one of {self.metadata['render_modes']}"
+            )
         self.max_steps = int(max_steps)
         self.render_mode = render_mode
         self.layout = layout
@@ -95,7 +103,9 @@ class MazeEnv(ParallelEnv):
             self._act_space.seed(seed)
             self._obs_space.seed(seed)
         start = (options or {}).get("state")
-        self.state_ = initial_state(self.layout) if start is None else check_state(start, self.layout)
+        self.state_ = (
+            initial_state(self.layout) if start is None else check_state(start, self.layout)
+        )
         self.agents = list(self.possible_agents)
         obs = self.state()
         return {a: obs.copy() for a in self.agents}, {a: {} for a in self.agents}
@@ -195,4 +205,9 @@ def run_episode(
         actions.append([joint["H"], joint["R"]])
         states.append(env.state())
         success, truncated = terms["H"], truncs["H"]
-    return Episode(np.array(states), np.array(actions, dtype=np.int64).reshape(-1, 2), bool(success), bool(truncated))
+    return Episode(
+        np.array(states),
+        np.array(actions, dtype=np.int64).reshape(-1, 2),
+        bool(success),
+        bool(truncated),
+    )

@@ -68,8 +68,6 @@ SOLVER_OPTIONS: dict[str, Any] = {
 PERTURBATION_STD: dict[str, float] = {"position": 0.5, "speed": 0.05, "heading": 0.2}
 
 
-
-
 @dataclass(frozen=True)
 class Scenario:
     """The game's constants: starts, goals, time grid and cost weights (hashable).

@@ -29,7 +29,9 @@ def fake_answer(body: dict[str, Any]) -> str:
     return f"Turn {len(users)} of {body['model']}: {digest}."
 
 
-def _completion(body: dict[str, Any], content: str | None, refusal: str | None = None, finish: str = "stop") -> dict[str, Any]:
+def _completion(
+    body: dict[str, Any], content: str | None, refusal: str | None = None, finish: str = "stop"
+) -> dict[str, Any]:
     return {
         "id": "chatcmpl-fake",
         "object": "chat.completion",
@@ -68,7 +70,9 @@ class FakeChatServer:
         self._httpd = ThreadingHTTPServer(("127.0.0.1", 0), _handler(self))
         self._httpd.daemon_threads = True
         self.port = self._httpd.server_address[1]
-        self._thread = threading.Thread(target=self._httpd.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True)
+        self._thread = threading.Thread(
+            target=self._httpd.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True
+        )
         self._thread.start()
 
     def stop(self) -> None:
@@ -104,7 +108,12 @@ def _handler(server: FakeChatServer) -> type[BaseHTTPRequestHandler]:
             body = json.loads(self.rfile.read(length) or b"{}")
             mode = self.path.strip("/").split("/")[0]
             server.requests.append(
-                {"mode": mode, "path": self.path, "authorization": self.headers.get("Authorization"), "body": body}
+                {
+                    "mode": mode,
+                    "path": self.path,
+                    "authorization": self.headers.get("Authorization"),
+                    "body": body,
+                }
             )
             if not self.path.endswith("/v1/chat/completions"):
                 self._send(404, {"error": {"message": f"no route {self.path}"}})
@@ -124,7 +133,16 @@ def _handler(server: FakeChatServer) -> type[BaseHTTPRequestHandler]:
             elif mode == "filter":
                 self._send(200, _completion(body, "", finish="content_filter"))
             elif mode == "nochoices":
-                self._send(200, {"id": "x", "object": "chat.completion", "created": 0, "model": "m", "choices": []})
+                self._send(
+                    200,
+                    {
+                        "id": "x",
+                        "object": "chat.completion",
+                        "created": 0,
+                        "model": "m",
+                        "choices": [],
+                    },
+                )
             elif mode == "notjson":
                 self._send(200, b"<html>not an API</html>", content_type="text/html")
             else:

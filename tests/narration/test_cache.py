@@ -25,9 +25,21 @@ def test_key_depends_on_backend_model_temperature_and_every_message():
         ResponseCache.key("openai", "m", MESSAGES, 0.7),
         ResponseCache.key("openai", "m", MESSAGES, 0.0, max_tokens=50),
         ResponseCache.key("openai", "m", [MESSAGES[0], {"role": "user", "content": "pair 2"}], 0.0),
-        ResponseCache.key("openai", "m", [{"role": "system", "content": "other game"}, MESSAGES[1]], 0.0),
+        ResponseCache.key(
+            "openai", "m", [{"role": "system", "content": "other game"}, MESSAGES[1]], 0.0
+        ),
         # The same last prompt after a different conversation.
-        ResponseCache.key("openai", "m", [MESSAGES[0], {"role": "user", "content": "x"}, {"role": "assistant", "content": "y"}, MESSAGES[1]], 0.0),
+        ResponseCache.key(
+            "openai",
+            "m",
+            [
+                MESSAGES[0],
+                {"role": "user", "content": "x"},
+                {"role": "assistant", "content": "y"},
+                MESSAGES[1],
+            ],
+            0.0,
+        ),
     ]
     assert len({key, *others}) == len(others) + 1
 
@@ -44,7 +56,12 @@ def test_miss_then_hit_and_the_file_survives_a_new_object(tmp_path):
     assert len(again) == 1 and key in again and again.get(key) == "H moves up."
     document = json.loads(path.read_text())
     assert document["format"] == CACHE_FORMAT
-    assert document["entries"][key] == {"backend": "openai", "model": "m", "prompt": "pair 1", "response": "H moves up."}
+    assert document["entries"][key] == {
+        "backend": "openai",
+        "model": "m",
+        "prompt": "pair 1",
+        "response": "H moves up.",
+    }
 
 
 def test_entries_of_another_writer_are_kept(tmp_path):
@@ -104,7 +121,10 @@ def test_a_write_interrupted_half_way_leaves_the_old_cache_intact(tmp_path, monk
     [
         ("{not json", "not valid JSON"),
         (json.dumps({"format": "something else", "entries": {}}), "not a narration cache"),
-        (json.dumps({"format": CACHE_FORMAT, "entries": {"k": {"no": "response"}}}), "malformed entries"),
+        (
+            json.dumps({"format": CACHE_FORMAT, "entries": {"k": {"no": "response"}}}),
+            "malformed entries",
+        ),
     ],
 )
 def test_unreadable_cache_files_are_errors_not_overwritten(tmp_path, content, match):

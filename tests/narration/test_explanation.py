@@ -30,7 +30,9 @@ matplotlib.use("Agg")
 def found():
     ds = maze.TASK.dataset(16, seed=3)
     clusters = cluster_strategies(ds, k=4, seed=0)
-    return find_landmarks(ds, clusters, discretize=maze.TASK.discretize, n_state_clusters=6, min_coverage=0.9)
+    return find_landmarks(
+        ds, clusters, discretize=maze.TASK.discretize, n_state_clusters=6, min_coverage=0.9
+    )
 
 
 def test_one_explanation_per_strategy_with_a_text_per_landmark_pair(found):
@@ -72,7 +74,11 @@ def test_a_start_state_goes_before_the_first_landmark(found):
         if np.array_equal(first.state, start):
             assert ex.states == plain[ex.strategy].states
         else:
-            assert np.array_equal(ex.states[0], start) and ex.landmarks[0] is None and ex.orders[0] == 0
+            assert (
+                np.array_equal(ex.states[0], start)
+                and ex.landmarks[0] is None
+                and ex.orders[0] == 0
+            )
 
 
 def test_a_mapping_of_landmarks_and_bad_inputs(found):
@@ -91,7 +97,10 @@ def test_str_lists_the_texts():
     assert isinstance(ex, Explanation)
     lines = str(ex).splitlines()
     assert lines[0] == "Strategy 1 (template):"
-    assert lines[1] == "  1 -> 2: H moves up to upper button; R moves up and right, collecting upper jewel."
+    assert (
+        lines[1]
+        == "  1 -> 2: H moves up to upper button; R moves up and right, collecting upper jewel."
+    )
     assert lines[2].startswith("  2 -> 3: H stays on upper button; R moves up")
 
 

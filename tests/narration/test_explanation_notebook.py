@@ -19,6 +19,8 @@ def test_explanation_notebook_writes_texts_for_every_strategy(smoke):
         assert (tables / f"explanation_text__{name}.csv").is_file()
         assert (tables / f"explanation_text__{name}.md").is_file()
     for strategy in metrics["texts"]:
-        assert (smoke.output_dir / "figures" / f"explanation_text__strategy_{strategy}.png").is_file()
+        assert (
+            smoke.output_dir / "figures" / f"explanation_text__strategy_{strategy}.png"
+        ).is_file()
     frame = (tables / "explanation_text__explanations.csv").read_text()
     assert "Describe succinctly (<15 words)" in frame

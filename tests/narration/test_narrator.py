@@ -25,7 +25,12 @@ LIMIT = 15  # the prompt asks for fewer than 15 words
 
 # Upper/lower by the layout's rows, independently of the narrator's own naming.
 WHERE = {}
-for kind, cells in (("jewel", maze.LAYOUT.jewels), ("door", maze.LAYOUT.doors), ("button", maze.LAYOUT.buttons), ("exit", maze.LAYOUT.exits)):
+for kind, cells in (
+    ("jewel", maze.LAYOUT.jewels),
+    ("door", maze.LAYOUT.doors),
+    ("button", maze.LAYOUT.buttons),
+    ("exit", maze.LAYOUT.exits),
+):
     top = min(cells)
     for i, c in enumerate(cells, start=1):
         WHERE[kind, i] = ("upper" if c == top else "lower", c)
@@ -35,7 +40,9 @@ DIRECTION = re.compile(r"\b(up|down|left|right)\b")
 
 def expected_directions(b: tuple[int, int], c: tuple[int, int]) -> set[str]:
     dr, dc = c[0] - b[0], c[1] - b[1]
-    return {w for w, on in (("up", dr < 0), ("down", dr > 0), ("left", dc < 0), ("right", dc > 0)) if on}
+    return {
+        w for w, on in (("up", dr < 0), ("down", dr > 0), ("left", dc < 0), ("right", dc > 0)) if on
+    }
 
 
 def place_cells(where: str, kind: str) -> set[tuple[int, int]]:
@@ -67,11 +74,15 @@ def check_maze_text(b_vec, c_vec, text: str) -> None:
             if re.search(rf"\blea(ves|ving) {where} {kind}\b", clause):
                 assert start in place_cells(where, kind), (text, agent, where, kind)
                 continue
-            near = {x for x in place_cells(where, kind) if abs(x[0] - end[0]) + abs(x[1] - end[1]) <= 1}
+            near = {
+                x for x in place_cells(where, kind) if abs(x[0] - end[0]) + abs(x[1] - end[1]) <= 1
+            }
             assert near, (text, agent, where, kind)
         # What it must name.
         if collected:
-            assert re.search(rf"\bcollect(s|ing)? {WHERE['jewel', collected][0]} jewel\b", clause), text
+            assert re.search(
+                rf"\bcollect(s|ing)? {WHERE['jewel', collected][0]} jewel\b", clause
+            ), text
         for kind in ("button", "exit"):
             for i in (1, 2):
                 where, cell = WHERE[kind, i]
@@ -93,7 +104,9 @@ def test_the_papers_example_pair():
 def demo_landmarks():
     ds = maze.TASK.dataset(24, seed=0)
     clusters = cluster_strategies(ds, k=4, seed=0)
-    found = find_landmarks(ds, clusters, discretize=maze.TASK.discretize, n_state_clusters=8, min_coverage=0.9)
+    found = find_landmarks(
+        ds, clusters, discretize=maze.TASK.discretize, n_state_clusters=8, min_coverage=0.9
+    )
     return ds, clusters, found
 
 
@@ -154,12 +167,18 @@ def test_random_state_pairs_stay_short_and_true():
 
 
 def test_waiting_and_identical_states():
-    assert narrate_maze([1, 4, 0, 4, 8, 0], [1, 4, 0, 3, 8, 1]) == "H stays on upper button; R moves up to collect upper jewel."
+    assert (
+        narrate_maze([1, 4, 0, 4, 8, 0], [1, 4, 0, 3, 8, 1])
+        == "H stays on upper button; R moves up to collect upper jewel."
+    )
     assert narrate_maze([2, 3, 0, 7, 5, 0], [2, 3, 0, 7, 5, 0]) == "H and R stay where they are."
 
 
 def test_leaving_a_button_is_said():
-    assert narrate_maze([2, 3, 0, 8, 6, 0], [2, 3, 0, 7, 6, 0]) == "H stays; R moves up, leaving lower button."
+    assert (
+        narrate_maze([2, 3, 0, 8, 6, 0], [2, 3, 0, 7, 6, 0])
+        == "H stays; R moves up, leaving lower button."
+    )
 
 
 def test_collecting_and_coming_back_is_told_in_order():
@@ -235,8 +254,18 @@ def test_socialnav_who_goes_first_who_yields_and_the_side(b, c, expected):
 def test_socialnav_random_pairs_are_short_and_name_agents():
     rng = np.random.default_rng(1)
     for _ in range(200):
-        b = nav_state(*[(*rng.uniform(-3, 3, 2), rng.uniform(0, 1), rng.uniform(-math.pi, math.pi)) for _ in range(3)])
-        c = nav_state(*[(*rng.uniform(-3, 3, 2), rng.uniform(0, 1), rng.uniform(-math.pi, math.pi)) for _ in range(3)])
+        b = nav_state(
+            *[
+                (*rng.uniform(-3, 3, 2), rng.uniform(0, 1), rng.uniform(-math.pi, math.pi))
+                for _ in range(3)
+            ]
+        )
+        c = nav_state(
+            *[
+                (*rng.uniform(-3, 3, 2), rng.uniform(0, 1), rng.uniform(-math.pi, math.pi))
+                for _ in range(3)
+            ]
+        )
         text = narrate_socialnav(b, c, words=NAV)
         assert 0 < word_count(text) < LIMIT and len(text.split()) < LIMIT, text
         assert re.search(r"\b[Aa]gents? [123]\b", text), text

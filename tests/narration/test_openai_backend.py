@@ -34,9 +34,14 @@ def backend(cache_path, **options) -> OpenAIBackend:
 
 def test_requests_continue_one_conversation_and_answers_are_cached(chat_server, tmp_path):
     cache = tmp_path / "cache.json"
-    ex = explain_states(STATES, backend=backend(cache, base_url=chat_server.url("ok"), offline=False), strategy=2)
+    ex = explain_states(
+        STATES, backend=backend(cache, base_url=chat_server.url("ok"), offline=False), strategy=2
+    )
     words = MazeWords()
-    prompts = [words.landmark_prompt(STATES[0], STATES[1]), words.landmark_prompt(STATES[1], STATES[2])]
+    prompts = [
+        words.landmark_prompt(STATES[0], STATES[1]),
+        words.landmark_prompt(STATES[1], STATES[2]),
+    ]
     assert ex.prompts == tuple(prompts)
     assert (ex.backend, ex.model, ex.strategy) == ("openai", "fake-model", 2)
 
@@ -58,7 +63,9 @@ def test_requests_continue_one_conversation_and_answers_are_cached(chat_server, 
     assert len(ResponseCache(cache)) == 2
 
     # Again: every answer from the cache, no request.
-    again = explain_states(STATES, backend=backend(cache, base_url=chat_server.url("ok"), offline=False))
+    again = explain_states(
+        STATES, backend=backend(cache, base_url=chat_server.url("ok"), offline=False)
+    )
     assert again.texts == ex.texts and len(chat_server.requests) == 2
 
     # With the server gone: offline (the default without a base URL), and online, both from the cache.
@@ -76,12 +83,21 @@ def test_a_cache_miss_offline_is_a_clear_error(tmp_path):
     with pytest.raises(OfflineCacheMiss) as err:
         explain_states(STATES, backend=b)
     message = str(err.value)
-    for part in ("openai backend", "fake-model", "offline", "OPENAI_BASE_URL", "STRATEXPLAIN_OFFLINE=0", "template"):
+    for part in (
+        "openai backend",
+        "fake-model",
+        "offline",
+        "OPENAI_BASE_URL",
+        "STRATEXPLAIN_OFFLINE=0",
+        "template",
+    ):
         assert part in message
     assert not (tmp_path / "cache.json").exists()
 
 
-def test_the_environment_configures_endpoint_key_model_and_offline(chat_server, tmp_path, monkeypatch):
+def test_the_environment_configures_endpoint_key_model_and_offline(
+    chat_server, tmp_path, monkeypatch
+):
     monkeypatch.setenv("OPENAI_BASE_URL", chat_server.url("ok"))
     monkeypatch.setenv("OPENAI_API_KEY", "from-env")
     monkeypatch.setenv("OPENAI_MODEL", "env-model")
@@ -105,15 +121,24 @@ def test_the_environment_configures_endpoint_key_model_and_offline(chat_server, 
 
 def test_the_token_limit_is_part_of_the_request_and_the_key(chat_server, tmp_path):
     path = tmp_path / "c.json"
-    explain_states(STATES[:2], backend=backend(path, base_url=chat_server.url("ok"), offline=False, max_tokens=None))
+    explain_states(
+        STATES[:2],
+        backend=backend(path, base_url=chat_server.url("ok"), offline=False, max_tokens=None),
+    )
     assert "max_tokens" not in chat_server.requests[0]["body"]
     with pytest.raises(OfflineCacheMiss):  # another limit: another request
         explain_states(STATES[:2], backend=backend(path, max_tokens=50))
-    assert explain_states(STATES[:2], backend=backend(path, max_tokens=None)).texts[0].startswith("Turn 1")
+    assert (
+        explain_states(STATES[:2], backend=backend(path, max_tokens=None))
+        .texts[0]
+        .startswith("Turn 1")
+    )
 
 
 def test_a_local_server_needs_no_key(chat_server, tmp_path):
-    b = OpenAIBackend("local", base_url=chat_server.url("ok"), cache=tmp_path / "c.json", offline=False)
+    b = OpenAIBackend(
+        "local", base_url=chat_server.url("ok"), cache=tmp_path / "c.json", offline=False
+    )
     explain_states(STATES[:2], backend=b)
     assert chat_server.requests[0]["authorization"] == "Bearer not-needed"
 
@@ -131,7 +156,9 @@ def test_a_local_server_needs_no_key(chat_server, tmp_path):
         ("notjson", MalformedResponseError, "no choices"),
     ],
 )
-def test_failures_are_clear_errors_and_never_reach_the_cache(chat_server, tmp_path, mode, error, match):
+def test_failures_are_clear_errors_and_never_reach_the_cache(
+    chat_server, tmp_path, mode, error, match
+):
     path = tmp_path / "cache.json"
     ResponseCache(path).put("0" * 64, "an older answer")
     before = path.read_bytes()
@@ -151,7 +178,9 @@ def test_failures_are_clear_errors_and_never_reach_the_cache(chat_server, tmp_pa
 
 
 def test_retries_are_bounded_by_max_retries(chat_server, tmp_path):
-    b = backend(tmp_path / "c.json", base_url=chat_server.url("error500"), offline=False, max_retries=1)
+    b = backend(
+        tmp_path / "c.json", base_url=chat_server.url("error500"), offline=False, max_retries=1
+    )
     with pytest.raises(BackendHTTPError):
         explain_states(STATES[:2], backend=b)
     assert chat_server.count("error500") == 2
@@ -161,7 +190,9 @@ def test_an_unreachable_server_is_a_connection_error(tmp_path):
     with socket.socket() as s:  # a port on 127.0.0.1 that nobody listens on
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    b = backend(tmp_path / "c.json", base_url=f"http://127.0.0.1:{port}/v1", offline=False, timeout=1.0)
+    b = backend(
+        tmp_path / "c.json", base_url=f"http://127.0.0.1:{port}/v1", offline=False, timeout=1.0
+    )
     with pytest.raises(BackendConnectionError, match="cannot connect"):
         explain_states(STATES[:2], backend=b)
     assert not (tmp_path / "c.json").exists()
@@ -170,15 +201,22 @@ def test_an_unreachable_server_is_a_connection_error(tmp_path):
 def test_after_a_failure_a_working_server_fills_the_cache(chat_server, tmp_path):
     path = tmp_path / "c.json"
     with pytest.raises(BackendHTTPError):
-        explain_states(STATES[:2], backend=backend(path, base_url=chat_server.url("error500"), offline=False))
-    ex = explain_states(STATES[:2], backend=backend(path, base_url=chat_server.url("ok"), offline=False))
+        explain_states(
+            STATES[:2], backend=backend(path, base_url=chat_server.url("error500"), offline=False)
+        )
+    ex = explain_states(
+        STATES[:2], backend=backend(path, base_url=chat_server.url("ok"), offline=False)
+    )
     assert ex.texts[0].startswith("Turn 1 of fake-model") and len(ResponseCache(path)) == 1
 
 
 @pytest.mark.parametrize(
     ("options", "match"),
     [
-        ({"model": None}, r"model: got None; expected a model name \(parameter model or OPENAI_MODEL\)"),
+        (
+            {"model": None},
+            r"model: got None; expected a model name \(parameter model or OPENAI_MODEL\)",
+        ),
         ({"offline": False}, "base_url: got None with offline=False"),
         ({"temperature": 3.0}, r"temperature: got 3.0; expected a number in \[0, 2\]"),
         ({"timeout": 0}, "timeout: got 0; expected seconds > 0"),
@@ -193,7 +231,9 @@ def test_invalid_options_name_the_parameter(tmp_path, options, match):
 
 def test_make_backend_by_name():
     assert make_backend("template").name == "template"
-    with pytest.raises(ValueError, match=r"backend: got 'gpt'; expected one of \['template', 'openai'\]"):
+    with pytest.raises(
+        ValueError, match=r"backend: got 'gpt'; expected one of \['template', 'openai'\]"
+    ):
         make_backend("gpt")
     with pytest.raises(ValueError, match="cache: got None"):
         make_backend("openai", model="m")

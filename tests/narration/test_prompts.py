@@ -31,9 +31,17 @@ def test_grid_size_and_origin_come_from_the_layout(description):
 
 
 def test_every_object_is_listed_with_its_layout_cell(description):
-    listed = {m.group(1): cell(m, 1) for m in re.finditer(rf"^- (\w+) is [^\n]*? at {RC}$", description, re.M)}
+    listed = {
+        m.group(1): cell(m, 1)
+        for m in re.finditer(rf"^- (\w+) is [^\n]*? at {RC}$", description, re.M)
+    }
     expected = {"H": LAYOUT.starts[0], "R": LAYOUT.starts[1]}
-    for prefix, cells in (("J", LAYOUT.jewels), ("D", LAYOUT.doors), ("B", LAYOUT.buttons), ("E", LAYOUT.exits)):
+    for prefix, cells in (
+        ("J", LAYOUT.jewels),
+        ("D", LAYOUT.doors),
+        ("B", LAYOUT.buttons),
+        ("E", LAYOUT.exits),
+    ):
         expected.update({f"{prefix}{i}": c for i, c in enumerate(cells, start=1)})
     assert listed == expected
     # Our convention, not the paper's 1-indexed (and partly shifted) positions.
@@ -41,7 +49,12 @@ def test_every_object_is_listed_with_its_layout_cell(description):
 
 
 def test_objects_are_named_upper_and_lower_by_their_rows(description):
-    for kind, cells in (("jewel", LAYOUT.jewels), ("door", LAYOUT.doors), ("button", LAYOUT.buttons), ("exit", LAYOUT.exits)):
+    for kind, cells in (
+        ("jewel", LAYOUT.jewels),
+        ("door", LAYOUT.doors),
+        ("button", LAYOUT.buttons),
+        ("exit", LAYOUT.exits),
+    ):
         upper = min(cells)  # the smaller row
         match = re.search(rf"the upper {kind} at {RC}", description)
         assert match and cell(match) == upper, kind
@@ -57,12 +70,17 @@ def test_walls_are_listed_row_by_row(description):
 def test_rules_pair_each_jewel_with_its_door_and_button(description):
     rules = description.split("Rules of the game.")[1]
     behind = re.findall(rf"jewel \({RC}\) lies behind the \w+ door \({RC}\)", rules)
-    assert {((int(a), int(b)), (int(c), int(d))) for a, b, c, d in behind} == set(zip(LAYOUT.jewels, LAYOUT.doors, strict=True))
+    assert {((int(a), int(b)), (int(c), int(d))) for a, b, c, d in behind} == set(
+        zip(LAYOUT.jewels, LAYOUT.doors, strict=True)
+    )
     opens = re.findall(rf"the (\w+) button \({RC}\) opens the (\w+) door", rules)
     for where, r, c, door_where in opens:
         i = LAYOUT.buttons.index((int(r), int(c)))
         assert where == door_where
-        assert re.search(rf"the {door_where} door \(row {LAYOUT.doors[i][0]}, column {LAYOUT.doors[i][1]}\)", rules)
+        assert re.search(
+            rf"the {door_where} door \(row {LAYOUT.doors[i][0]}, column {LAYOUT.doors[i][1]}\)",
+            rules,
+        )
     assert len(opens) == 2
     exits = {cell(m) for m in re.finditer(rf"exit \({RC}\)", rules)}
     assert exits == set(LAYOUT.exits)
@@ -93,7 +111,13 @@ def test_the_prompt_follows_a_changed_layout():
 *d    *
 *#  of*
 *******"""
-    layout = MazeLayout.from_map(text, jewels=((1, 5), (5, 1)), doors=((2, 5), (4, 1)), buttons=((1, 3), (5, 4)), exits=((1, 1), (5, 5)))
+    layout = MazeLayout.from_map(
+        text,
+        jewels=((1, 5), (5, 1)),
+        doors=((2, 5), (4, 1)),
+        buttons=((1, 3), (5, 4)),
+        exits=((1, 1), (5, 5)),
+    )
     description = MazeWords(layout, max_steps=80).game_description()
     assert "grid of 7 rows and 7 columns" in description
     assert "- J2 is the lower jewel at row 5, column 1" in description
@@ -108,7 +132,9 @@ def test_landmark_prompt_describes_both_states_then_asks():
     c = MazeState(h=(1, 4), r=(3, 8), r_jewel=1)
     prompt = words.landmark_prompt(b, c)
     assert prompt.endswith(LANDMARK_INSTRUCTION)
-    assert LANDMARK_INSTRUCTION.startswith("Describe succinctly (<15 words) and intuitively in present tense")
+    assert LANDMARK_INSTRUCTION.startswith(
+        "Describe succinctly (<15 words) and intuitively in present tense"
+    )
     state_b, state_c = prompt.split("State C.", 1)
     assert "H is at row 2, column 3." in state_b and "R is at row 7, column 5." in state_b
     assert "H is on the upper button at row 1, column 4." in state_c
@@ -120,18 +146,28 @@ def test_landmark_prompt_describes_both_states_then_asks():
 
 def test_a_collected_jewels_cell_is_its_pocket():
     s = MazeState(h=(2, 8), r=(1, 4), h_jewel=1)
-    assert MazeWords().describe_player(s, "H") == "H is in the upper jewel's pocket at row 2, column 8, carrying the upper jewel."
-    assert MazeWords().describe_player(MazeState(h=(8, 8), r=(1, 1), h_jewel=2, r_jewel=1), "R") == (
-        "R is on the upper exit at row 1, column 1, carrying the upper jewel."
+    assert (
+        MazeWords().describe_player(s, "H")
+        == "H is in the upper jewel's pocket at row 2, column 8, carrying the upper jewel."
     )
+    assert MazeWords().describe_player(
+        MazeState(h=(8, 8), r=(1, 1), h_jewel=2, r_jewel=1), "R"
+    ) == ("R is on the upper exit at row 1, column 1, carrying the upper jewel.")
 
 
 def test_invalid_states_are_rejected_with_the_parameter_named():
     with pytest.raises(ValueError, match="vector"):
         MazeWords().describe_state([1, 2, 3])
     with pytest.raises(ValueError, match="state"):
-        SocialNavWords(starts=((0, 0), (1, 1), (2, 2)), goals=((1, 0), (0, 1), (2, 0)), headings=(0, 0, 0), speeds=(0, 0, 0),
-                       min_distance=1.0, speed_range=(0, 1), horizon=5.0).describe_state(np.zeros(8))
+        SocialNavWords(
+            starts=((0, 0), (1, 1), (2, 2)),
+            goals=((1, 0), (0, 1), (2, 0)),
+            headings=(0, 0, 0),
+            speeds=(0, 0, 0),
+            min_distance=1.0,
+            speed_range=(0, 1),
+            horizon=5.0,
+        ).describe_state(np.zeros(8))
 
 
 # -- social navigation -----------------------------------------------------------------------------
@@ -149,9 +185,15 @@ def nav() -> SocialNavWords:
 
 def test_socialnav_description_lists_agents_starts_goals_and_rules(nav):
     text = nav.game_description()
-    agents = re.findall(r"^- Agent (\d) is at \(([-\d.]+), ([-\d.]+)\), heading (\w+) at [\d.]+ m/s; its goal is \(([-\d.]+), ([-\d.]+)\)$", text, re.M)
+    agents = re.findall(
+        r"^- Agent (\d) is at \(([-\d.]+), ([-\d.]+)\), heading (\w+) at [\d.]+ m/s; its goal is \(([-\d.]+), ([-\d.]+)\)$",
+        text,
+        re.M,
+    )
     assert [a[0] for a in agents] == ["1", "2", "3"]
-    for (_, x, y, heading, gx, gy), start, goal, expected in zip(agents, nav.starts, nav.goals, ("east", "south", "north"), strict=True):
+    for (_, x, y, heading, gx, gy), start, goal, expected in zip(
+        agents, nav.starts, nav.goals, ("east", "south", "north"), strict=True
+    ):
         assert (float(x), float(y)) == pytest.approx(start, abs=0.05)
         assert (float(gx), float(gy)) == pytest.approx(goal, abs=0.05)
         assert heading == expected
@@ -182,5 +224,7 @@ def test_task_words_by_name_and_errors():
     assert isinstance(task_words("maze"), MazeWords)
     words = MazeWords()
     assert task_words(words) is words
-    with pytest.raises(ValueError, match=r"task: got 'chess'; expected one of \['maze', 'socialnav'\]"):
+    with pytest.raises(
+        ValueError, match=r"task: got 'chess'; expected one of \['maze', 'socialnav'\]"
+    ):
         task_words("chess")

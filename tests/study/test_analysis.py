@@ -32,8 +32,20 @@ def results(data) -> pd.DataFrame:
 
 
 def test_one_row_per_task_and_measure(results):
-    assert results[["task", "measure"]].values.tolist() == [[t, m] for t in ("maze", "socialnav") for m in MEASURES]
-    for col in ("F", "df1", "df2", "p", "eta2", "N", "n_outliers", "min_p_bonf", "posthoc_significant"):
+    assert results[["task", "measure"]].values.tolist() == [
+        [t, m] for t in ("maze", "socialnav") for m in MEASURES
+    ]
+    for col in (
+        "F",
+        "df1",
+        "df2",
+        "p",
+        "eta2",
+        "N",
+        "n_outliers",
+        "min_p_bonf",
+        "posthoc_significant",
+    ):
         assert col in results.columns
 
 
@@ -50,7 +62,9 @@ def test_equals_the_steps_done_by_hand(data, results):
         part = part[part["condition"] != "no_explanation"]
         cleaned = remove_outliers_iqr(part, "strategy_adherence", by="condition")
         by_hand = one_way_anova(cleaned, dv="strategy_adherence", between="condition").iloc[0]
-        row = results[(results["task"] == task) & (results["measure"] == "strategy_adherence")].iloc[0]
+        row = results[
+            (results["task"] == task) & (results["measure"] == "strategy_adherence")
+        ].iloc[0]
         assert row["F"] == pytest.approx(by_hand["F"], rel=1e-12)
         assert row["N"] == by_hand["N"] == len(part) - row["n_outliers"]
         post = posthoc_bonferroni(cleaned, "strategy_adherence", "condition")
@@ -86,7 +100,9 @@ def test_selection_errors(data):
 
 
 def test_compare_with_reported(results):
-    table = compare_with_reported(results, load_reported_statistics(DATA / "reported_statistics.csv"))
+    table = compare_with_reported(
+        results, load_reported_statistics(DATA / "reported_statistics.csv")
+    )
     assert len(table) == 10
     assert table["df1"].tolist() == table["df1_reported"].tolist()
     assert table["same_significance"].dtype == bool

@@ -25,6 +25,12 @@ def test_examples_run(name):
 def test_flat_reexport():
     import stratexplain.study as study
 
-    for name in ("remove_outliers_iqr", "one_way_anova", "posthoc_bonferroni", "cronbach_alpha", "analyse_measures"):
+    for name in (
+        "remove_outliers_iqr",
+        "one_way_anova",
+        "posthoc_bonferroni",
+        "cronbach_alpha",
+        "analyse_measures",
+    ):
         assert callable(getattr(study, name))
     assert set(study.__all__) == {n for n in study.__all__ if hasattr(study, n)}

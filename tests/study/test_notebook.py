@@ -30,7 +30,10 @@ def test_consistency_table_and_power_recorded(metrics):
     assert counts["eta2_consistent"] == 10 and counts["N_consistent"] == 10
     assert counts["p_consistent"] == 9 and counts["posthoc_consistent"] == 8
     assert sorted(metrics["consistency_failures"]) == [
-        "socialnav.strategies_explored", "socialnav.strategy_adherence", "socialnav.task_duration_first_game"]
+        "socialnav.strategies_explored",
+        "socialnav.strategy_adherence",
+        "socialnav.task_duration_first_game",
+    ]
     assert metrics["power_n_per_group"]["maze.task_duration_first_game"] == 10
     assert set(metrics["fluency_alpha"]) == {"maze", "socialnav"}
 
@@ -42,5 +45,8 @@ def test_five_figures_named_synthetic(smoke, metrics):
         assert "synthetic" in name
         assert (smoke.output_dir / "figures" / name).is_file()
     tables = {p.name for p in (smoke.output_dir / "tables").glob("study_analysis__*.csv")}
-    assert {"study_analysis__synthetic_results.csv", "study_analysis__reported_consistency.csv",
-            "study_analysis__power_analysis.csv"} <= tables
+    assert {
+        "study_analysis__synthetic_results.csv",
+        "study_analysis__reported_consistency.csv",
+        "study_analysis__power_analysis.csv",
+    } <= tables

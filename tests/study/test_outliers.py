@@ -19,29 +19,49 @@ def test_hand_made_example_with_a_value_on_the_fence():
     assert iqr_fences(y) == (-4.5, 13.5)
     assert remove_outliers_iqr(pd.DataFrame({"y": y}), "y")["y"].tolist() == y[:-1]
     # [0, 0, 0, 0, 4]: IQR = 0, both fences are 0: the zeros lie on them (kept), 4 is outside.
-    assert remove_outliers_iqr(pd.DataFrame({"y": [0.0, 0, 0, 0, 4]}), "y")["y"].tolist() == [0, 0, 0, 0]
+    assert remove_outliers_iqr(pd.DataFrame({"y": [0.0, 0, 0, 0, 4]}), "y")["y"].tolist() == [
+        0,
+        0,
+        0,
+        0,
+    ]
     # [1, 2, 3, 4, 7]: Q1 = 2, Q3 = 4, IQR = 2, upper fence 7: the 7 sits on it and is kept,
     # 7.01 would not be.
     assert iqr_fences([1, 2, 3, 4, 7]) == (-1.0, 7.0)
-    assert remove_outliers_iqr(pd.DataFrame({"y": [1, 2, 3, 4, 7.0]}), "y")["y"].tolist() == [1, 2, 3, 4, 7]
+    assert remove_outliers_iqr(pd.DataFrame({"y": [1, 2, 3, 4, 7.0]}), "y")["y"].tolist() == [
+        1,
+        2,
+        3,
+        4,
+        7,
+    ]
     assert iqr_fences([1, 2, 3, 4, 7.01])[1] == pytest.approx(7.0)
-    assert remove_outliers_iqr(pd.DataFrame({"y": [1, 2, 3, 4, 7.01]}), "y")["y"].tolist() == [1, 2, 3, 4]
+    assert remove_outliers_iqr(pd.DataFrame({"y": [1, 2, 3, 4, 7.01]}), "y")["y"].tolist() == [
+        1,
+        2,
+        3,
+        4,
+    ]
 
 
 def test_quartiles_are_type_7():
     rng = np.random.default_rng(0)
     x = rng.normal(size=11)
     s = np.sort(x)
+
     # type 7 by hand: h = (n - 1) p, Q = s[floor h] + frac(h) (s[floor h + 1] - s[floor h])
     def q(p):
         h = (len(s) - 1) * p
         lo = int(np.floor(h))
         return s[lo] + (h - lo) * (s[min(lo + 1, len(s) - 1)] - s[lo])
+
     lower, upper = iqr_fences(x, k=2.0)
     assert lower == pytest.approx(q(0.25) - 2 * (q(0.75) - q(0.25)), rel=1e-12)
     assert upper == pytest.approx(q(0.75) + 2 * (q(0.75) - q(0.25)), rel=1e-12)
     pd_q = pd.Series(x).quantile([0.25, 0.75]).to_numpy()
-    assert (lower, upper) == pytest.approx((pd_q[0] - 2 * (pd_q[1] - pd_q[0]), pd_q[1] + 2 * (pd_q[1] - pd_q[0])))
+    assert (lower, upper) == pytest.approx(
+        (pd_q[0] - 2 * (pd_q[1] - pd_q[0]), pd_q[1] + 2 * (pd_q[1] - pd_q[0]))
+    )
 
 
 def test_per_group_fences_and_table():
@@ -56,7 +76,11 @@ def test_per_group_fences_and_table():
     kept2 = remove_outliers_iqr(df, "y", by=["task", "g"])
     assert len(kept2) == 13 and list(kept2.index) == [i for i in df.index if i != 4]
     table = outlier_table(df, "y", by=["task", "g"])
-    assert table[["task", "g", "n", "n_outliers"]].values.tolist() == [["m", "a", 5, 1], ["m", "b", 4, 0], ["s", "a", 5, 0]]
+    assert table[["task", "g", "n", "n_outliers"]].values.tolist() == [
+        ["m", "a", 5, 1],
+        ["m", "b", 4, 0],
+        ["s", "a", 5, 0],
+    ]
     assert table.loc[0, ["q1", "q3", "lower", "upper"]].tolist() == [2.0, 4.0, -1.0, 7.0]
 
 

@@ -57,7 +57,9 @@ def test_pingouin_hair_colour_by_hand():
     k, n = len(np.unique(labels)), len(y)
     f = (ss_between / (k - 1)) / (ss_within / (n - k))
     assert (aov["df1"], aov["df2"]) == (3, 15)
-    assert [aov[f"n_{c}"] for c in ("Dark Blond", "Dark Brunette", "Light Blond", "Light Brunette")] == [5, 5, 5, 4]
+    assert [
+        aov[f"n_{c}"] for c in ("Dark Blond", "Dark Brunette", "Light Blond", "Light Brunette")
+    ] == [5, 5, 5, 4]
     assert aov["SS_between"] == pytest.approx(ss_between, rel=1e-12)
     assert aov["SS_within"] == pytest.approx(ss_within, rel=1e-12)
     assert aov["F"] == pytest.approx(f, rel=1e-12)
@@ -77,10 +79,14 @@ def test_missing_values_are_left_out():
 
 
 def test_condition_levels_in_paper_order_and_categorical_order():
-    df = pd.DataFrame({"c": ["videos", "no_explanation", "landmark_images"] * 3, "y": np.arange(9.0)})
+    df = pd.DataFrame(
+        {"c": ["videos", "no_explanation", "landmark_images"] * 3, "y": np.arange(9.0)}
+    )
     cols = [c for c in one_way_anova(df, "y", "c").columns if c.startswith("n_")]
     assert cols == ["n_landmark_images", "n_videos", "n_no_explanation"]
-    df["c"] = pd.Categorical(df["c"], categories=["videos", "landmark_images", "no_explanation", "unused"])
+    df["c"] = pd.Categorical(
+        df["c"], categories=["videos", "landmark_images", "no_explanation", "unused"]
+    )
     cols = [c for c in one_way_anova(df, "y", "c").columns if c.startswith("n_")]
     assert cols == ["n_videos", "n_landmark_images", "n_no_explanation"]
 
@@ -95,7 +101,9 @@ def test_condition_levels_in_paper_order_and_categorical_order():
     ],
 )
 def test_bad_arguments_raise_value_errors(kwargs, message):
-    df = pd.DataFrame({"g": list("aabb"), "one": ["x"] * 4, "label": list("wxyz"), "y": [1.0, 2, 3, 5]})
+    df = pd.DataFrame(
+        {"g": list("aabb"), "one": ["x"] * 4, "label": list("wxyz"), "y": [1.0, 2, 3, 5]}
+    )
     with pytest.raises(ValueError, match=message):
         one_way_anova(df, **kwargs)
     with pytest.raises(ValueError, match="data: got list"):

@@ -36,8 +36,18 @@ def test_boxes_lines_points_and_brackets():
     faces = [mcolors.to_hex(p.get_facecolor(), keep_alpha=False) for p in ax.patches]
     assert faces == [CONDITION_COLORS[c].lower() for c in CONDITION_ORDER]
     lines = ax.get_lines()
-    dotted_gray = [ln for ln in lines if ln.get_linestyle() == ":" and mcolors.to_hex(ln.get_color()) == "#737373"]
-    black_medians = [ln for ln in lines if ln.get_linestyle() == "-" and mcolors.to_hex(ln.get_color()) == "#000000" and len(ln.get_xdata()) == 2]
+    dotted_gray = [
+        ln
+        for ln in lines
+        if ln.get_linestyle() == ":" and mcolors.to_hex(ln.get_color()) == "#737373"
+    ]
+    black_medians = [
+        ln
+        for ln in lines
+        if ln.get_linestyle() == "-"
+        and mcolors.to_hex(ln.get_color()) == "#000000"
+        and len(ln.get_xdata()) == 2
+    ]
     assert len(dotted_gray) == 4 and len(black_medians) == 4
     brackets = [ln for ln in lines if len(ln.get_xdata()) == 4]
     assert len(brackets) == 3
@@ -57,7 +67,9 @@ def test_no_brackets_without_significance():
 
 def test_study_figure_is_labelled_synthetic():
     data = synthetic_study_data(seed=0)
-    fig = plot_study_measure(clean_measures(data), posthoc_measures(data), "strategy_adherence", synthetic=True)
+    fig = plot_study_measure(
+        clean_measures(data), posthoc_measures(data), "strategy_adherence", synthetic=True
+    )
     assert "SYNTHETIC" in fig._suptitle.get_text()
     assert [ax.get_title() for ax in fig.axes] == ["Collaborative maze", "Social navigation"]
     assert all(len(ax.patches) == 3 for ax in fig.axes)  # adherence: three explained conditions

@@ -58,7 +58,9 @@ def test_by_hand_on_pingouin_hair_colour():
 
 
 def test_p_bonf_is_capped_at_one_and_differs_from_pingouin_pairwise_tests():
-    df = pd.DataFrame({"g": list("aaaabbbbcccc"), "y": [1, 2, 3, 4, 1.5, 2.5, 3.5, 4.5, 1, 5, 1, 5.0]})
+    df = pd.DataFrame(
+        {"g": list("aaaabbbbcccc"), "y": [1, 2, 3, 4, 1.5, 2.5, 3.5, 4.5, 1, 5, 1, 5.0]}
+    )
     post = posthoc_bonferroni(df, "y", "g")
     assert post["p_bonf"].max() == 1.0
     assert (post["p_bonf"] >= post["p_unc"]).all()
@@ -77,4 +79,10 @@ def test_largest_pairwise_t_squared_is_at_least_F(dataset):
 
 
 def test_stars():
-    assert [significance_stars(p) for p in (0.0099, 0.01, 0.049, 0.05, np.nan)] == ["**", "*", "*", "", ""]
+    assert [significance_stars(p) for p in (0.0099, 0.01, 0.049, 0.05, np.nan)] == [
+        "**",
+        "*",
+        "*",
+        "",
+        "",
+    ]

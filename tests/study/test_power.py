@@ -33,11 +33,15 @@ def test_sample_size_is_the_smallest_equal_group_size_with_enough_power():
         assert engine.power(effect_size=f, nobs=n * k, alpha=0.05, k_groups=k) >= 0.8
         assert engine.power(effect_size=f, nobs=(n - 1) * k, alpha=0.05, k_groups=k) < 0.8
         assert res["n_total"] == pytest.approx(
-            engine.solve_power(effect_size=f, nobs=None, alpha=0.05, power=0.8, k_groups=k), rel=1e-8)
+            engine.solve_power(effect_size=f, nobs=None, alpha=0.05, power=0.8, k_groups=k),
+            rel=1e-8,
+        )
 
 
 def test_power_table_of_the_reported_effects():
-    table = power_table(load_reported_statistics(DATA / "reported_statistics.csv")).set_index(["task", "measure"])
+    table = power_table(load_reported_statistics(DATA / "reported_statistics.csv")).set_index(
+        ["task", "measure"]
+    )
     assert len(table) == 10
     assert table.loc[("maze", "task_duration_first_game"), "n_per_group"] == 10
     assert table.loc[("maze", "strategy_adherence"), "k_groups"] == 3
@@ -48,7 +52,10 @@ def test_power_table_of_the_reported_effects():
     np.testing.assert_allclose(table["cohens_f"], np.sqrt(table["eta2"] / (1 - table["eta2"])))
 
 
-@pytest.mark.parametrize(("kwargs", "name"), [({"k_groups": 1}, "k_groups"), ({"power": 1.2}, "power"), ({"alpha": 0}, "alpha")])
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [({"k_groups": 1}, "k_groups"), ({"power": 1.2}, "power"), ({"alpha": 0}, "alpha")],
+)
 def test_bad_arguments(kwargs, name):
     with pytest.raises(ValueError, match=f"{name}: got"):
         anova_sample_size(0.2, **{"k_groups": 4, **kwargs})

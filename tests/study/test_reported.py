@@ -95,9 +95,13 @@ def test_rounding_intervals_decide_agreement():
 
 
 def test_claims_parser():
-    claims = parse_posthoc_claims("landmark_images<no_explanation p_bonf<0.01; videos vs no_explanation n.s.")
+    claims = parse_posthoc_claims(
+        "landmark_images<no_explanation p_bonf<0.01; videos vs no_explanation n.s."
+    )
     assert claims[["A", "relation", "op", "p"]].values.tolist() == [
-        ["landmark_images", "<", "<", "0.01"], ["videos", "vs", "n.s.", ""]]
+        ["landmark_images", "<", "<", "0.01"],
+        ["videos", "vs", "n.s.", ""],
+    ]
     with pytest.raises(ValueError, match="posthoc_reported: got condition 'slides'"):
         parse_posthoc_claims("slides<videos p_bonf<0.01")
     with pytest.raises(ValueError, match="posthoc_reported: got 'videos beats"):

@@ -54,11 +54,15 @@ def test_each_bad_value_names_row_and_column(good, column, value, expected):
     bad = good.copy()
     bad[column] = bad[column].astype(object)
     bad.at[17, column] = value
-    with pytest.raises(ValueError, match=f"data: row 17, column '{column}': got .*; expected {expected}"):
+    with pytest.raises(
+        ValueError, match=f"data: row 17, column '{column}': got .*; expected {expected}"
+    ):
         validate_study_data(bad)
 
 
-@pytest.mark.parametrize("column", ["condition", "task", "participant", "strategy_adherence", "fluency_4"])
+@pytest.mark.parametrize(
+    "column", ["condition", "task", "participant", "strategy_adherence", "fluency_4"]
+)
 def test_missing_column(good, column):
     with pytest.raises(ValueError, match=f"data: missing column\\(s\\) \\['{column}'\\]"):
         validate_study_data(good.drop(columns=column))
@@ -66,7 +70,9 @@ def test_missing_column(good, column):
 
 def test_duplicate_participant_in_a_task(good):
     bad = pd.concat([good, good.iloc[[5]]])
-    with pytest.raises(ValueError, match="row 5, column 'participant'.*listed twice for task 'maze'"):
+    with pytest.raises(
+        ValueError, match="row 5, column 'participant'.*listed twice for task 'maze'"
+    ):
         validate_study_data(bad)
 
 
@@ -82,7 +88,10 @@ def test_fluency_score_reverse_codes_the_negative_items(good):
         j = FLUENCY_COLUMNS.index(col)
         coded[:, j] = 8 - coded[:, j]
     np.testing.assert_allclose(fluency_score(good).to_numpy(), coded.mean(axis=1))
-    np.testing.assert_allclose(validate_study_data(good.drop(columns="subjective_fluency"))["subjective_fluency"], coded.mean(axis=1))
+    np.testing.assert_allclose(
+        validate_study_data(good.drop(columns="subjective_fluency"))["subjective_fluency"],
+        coded.mean(axis=1),
+    )
     assert set(FLUENCY_REVERSED) == {"fluency_4", "fluency_6"}
 
 
@@ -98,7 +107,9 @@ def test_load_reports_rows_and_marks_synthetic(tmp_path, good):
     good.to_csv(path, index=False)
     loaded = load_study_data(path)
     assert loaded.attrs["synthetic"] is True
-    pd.testing.assert_frame_equal(loaded.reset_index(drop=True), good.reset_index(drop=True), check_dtype=False)
+    pd.testing.assert_frame_equal(
+        loaded.reset_index(drop=True), good.reset_index(drop=True), check_dtype=False
+    )
     real = tmp_path / "study.csv"
     frame = pd.read_csv(path)
     frame.loc[9, "fluency_1"] = 9

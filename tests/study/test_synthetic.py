@@ -20,7 +20,11 @@ from .conftest import DATA
 
 
 def test_same_seed_same_data_other_seed_other_data():
-    a, b, c = synthetic_study_data(seed=5), synthetic_study_data(seed=5), synthetic_study_data(seed=6)
+    a, b, c = (
+        synthetic_study_data(seed=5),
+        synthetic_study_data(seed=5),
+        synthetic_study_data(seed=6),
+    )
     pd.testing.assert_frame_equal(a, b)
     assert not a.equals(c)
 
@@ -43,15 +47,23 @@ def test_labelled_synthetic_and_valid():
     assert data.loc[data["condition"] != "no_explanation", "strategy_adherence"].notna().all()
     # counts in their possible range: maze 4 strategies (3 part-2 games), social nav 3
     maze, nav = data[data["task"] == "maze"], data[data["task"] == "socialnav"]
-    assert maze["strategies_explored"].between(1, 4).all() and nav["strategies_explored"].between(1, 3).all()
-    assert maze["strategy_adherence"].dropna().between(0, 3).all() and nav["strategy_adherence"].dropna().between(0, 2).all()
+    assert (
+        maze["strategies_explored"].between(1, 4).all()
+        and nav["strategies_explored"].between(1, 3).all()
+    )
+    assert (
+        maze["strategy_adherence"].dropna().between(0, 3).all()
+        and nav["strategy_adherence"].dropna().between(0, 2).all()
+    )
     assert np.isin(data[list(FLUENCY_COLUMNS)].to_numpy(), np.arange(1, 8)).all()
 
 
 def test_the_shipped_synthetic_file_is_seed_0():
     shipped = load_study_data(DATA / "study_synthetic_seed0.csv")
     assert is_synthetic(shipped)
-    pd.testing.assert_frame_equal(shipped, synthetic_study_data(seed=0), check_dtype=False, check_exact=False, rtol=1e-9)
+    pd.testing.assert_frame_equal(
+        shipped, synthetic_study_data(seed=0), check_dtype=False, check_exact=False, rtol=1e-9
+    )
 
 
 def test_model_parameters_drive_the_means():
@@ -66,7 +78,10 @@ def test_model_parameters_drive_the_means():
 
 def test_default_effects_resemble_the_reported_ones():
     """Averaged over seeds, the large reported effects come out large and the null ones small."""
-    eta = np.mean([analyse_measures(synthetic_study_data(seed=s))["eta2"].to_numpy() for s in range(6)], axis=0)
+    eta = np.mean(
+        [analyse_measures(synthetic_study_data(seed=s))["eta2"].to_numpy() for s in range(6)],
+        axis=0,
+    )
     results = analyse_measures(synthetic_study_data(seed=0))[["task", "measure"]].assign(eta2=eta)
     big = results.set_index(["task", "measure"])["eta2"]
     assert big[("socialnav", "task_duration_first_game")] > 0.5

@@ -45,7 +45,10 @@ def test_success_rewards_both_and_terminates():
     assert rewards == {"H": 1.0, "R": 1.0}
     assert terms == {"H": True, "R": True} and truncs == {"H": False, "R": False}
     assert env.agents == []
-    assert obs["H"].tolist() == state_to_vector(MazeState(h=(1, 1), r=(8, 8), h_jewel=1, r_jewel=2)).tolist()
+    assert (
+        obs["H"].tolist()
+        == state_to_vector(MazeState(h=(1, 1), r=(8, 8), h_jewel=1, r_jewel=2)).tolist()
+    )
 
 
 def test_no_reward_before_success_and_truncation_at_the_limit():

@@ -37,8 +37,19 @@ def test_layout_matches_the_design_coordinates():
     assert LAYOUT.doors == ((3, 8), (6, 1))
     assert LAYOUT.buttons == ((1, 4), (8, 6))
     assert LAYOUT.exits == ((1, 1), (8, 8))
-    assert LAYOUT.walls[0].all() and LAYOUT.walls[9].all() and LAYOUT.walls[:, 0].all() and LAYOUT.walls[:, 9].all()
-    assert LAYOUT.walls[2, 7] and LAYOUT.walls[3, 7] and LAYOUT.walls[6, 2] and LAYOUT.walls[7, 2] and LAYOUT.walls[8, 1]
+    assert (
+        LAYOUT.walls[0].all()
+        and LAYOUT.walls[9].all()
+        and LAYOUT.walls[:, 0].all()
+        and LAYOUT.walls[:, 9].all()
+    )
+    assert (
+        LAYOUT.walls[2, 7]
+        and LAYOUT.walls[3, 7]
+        and LAYOUT.walls[6, 2]
+        and LAYOUT.walls[7, 2]
+        and LAYOUT.walls[8, 1]
+    )
 
 
 def test_ascii_rendering_of_the_start_is_the_design_map():
@@ -236,12 +247,27 @@ def test_missing_agent_action_is_a_value_error():
 @pytest.mark.parametrize(
     ("state", "pattern"),
     [
-        (MazeState(h=(0, 0), r=(7, 5)), r"state\.h: got \(0, 0\); expected a cell that is not a wall"),
-        (MazeState(h=(2, 3), r=(10, 3)), r"state\.r: got \(10, 3\); expected a cell inside the 10x10 grid"),
+        (
+            MazeState(h=(0, 0), r=(7, 5)),
+            r"state\.h: got \(0, 0\); expected a cell that is not a wall",
+        ),
+        (
+            MazeState(h=(2, 3), r=(10, 3)),
+            r"state\.r: got \(10, 3\); expected a cell inside the 10x10 grid",
+        ),
         (MazeState(h=(2, 3), r=(-1, 3)), r"state\.r: got \(-1, 3\); expected a cell inside"),
-        (MazeState(h=(2, 3), r=(2, 3)), r"state: got both players on \(2, 3\); expected two different cells"),
-        (MazeState(h=(2, 3), r=(7, 5), h_jewel=3), r"state\.h_jewel: got 3; expected 0 \(none\), 1 \(J1\) or 2 \(J2\)"),
-        (MazeState(h=(2, 3), r=(7, 5), h_jewel=1, r_jewel=1), r"state: got both players holding J1"),
+        (
+            MazeState(h=(2, 3), r=(2, 3)),
+            r"state: got both players on \(2, 3\); expected two different cells",
+        ),
+        (
+            MazeState(h=(2, 3), r=(7, 5), h_jewel=3),
+            r"state\.h_jewel: got 3; expected 0 \(none\), 1 \(J1\) or 2 \(J2\)",
+        ),
+        (
+            MazeState(h=(2, 3), r=(7, 5), h_jewel=1, r_jewel=1),
+            r"state: got both players holding J1",
+        ),
     ],
 )
 def test_impossible_state_is_a_value_error(state, pattern):

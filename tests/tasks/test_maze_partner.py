@@ -59,7 +59,9 @@ def test_eq3_on_a_hand_made_maze_example():
     np.testing.assert_allclose(lik, [math.exp(-2) / z, math.exp(-4) / z], rtol=1e-12)
     # Uniform prior: posterior (1 / (1 + e^-2), e^-2 / (1 + e^-2)) = (0.8808, 0.1192).
     posterior = update_belief([0.5, 0.5], lik, floor=1e-12)
-    np.testing.assert_allclose(posterior, [1 / (1 + math.exp(-2)), math.exp(-2) / (1 + math.exp(-2))], rtol=1e-9)
+    np.testing.assert_allclose(
+        posterior, [1 / (1 + math.exp(-2)), math.exp(-2) / (1 + math.exp(-2))], rtol=1e-9
+    )
     assert posterior[0] == pytest.approx(0.8808, abs=1e-4)
 
 
@@ -78,7 +80,9 @@ def test_floor_in_the_maze_an_action_impossible_under_every_strategy():
     robot = MazeRobot(landmarks, beta=1e4)
     state = MazeState(h=(4, 4), r=(7, 5))
     targets = first_landmark_cells(landmarks)
-    away = [a for a in range(5) if np.all(human_action_likelihood(state, a, targets, beta=1e4) == 0.0)]
+    away = [
+        a for a in range(5) if np.all(human_action_likelihood(state, a, targets, beta=1e4) == 0.0)
+    ]
     assert away, "expected an action that no strategy explains"
     nxt = step(state, (away[0], 0)).state
     before = robot.belief.copy()
@@ -189,7 +193,9 @@ def test_same_seed_same_game_other_seed_other_game(demo_landmarks):
 def test_the_kinds_of_people_behave_as_described(demo_landmarks):
     switched = [play_episode(demo_landmarks, "RJ1-HJ2", "switcher", seed=i) for i in range(20)]
     assert sum(ep.played != ep.explained for ep in switched) >= 10
-    random_played = {play_episode(demo_landmarks, "RJ1-HJ2", "random", seed=i).played for i in range(30)}
+    random_played = {
+        play_episode(demo_landmarks, "RJ1-HJ2", "random", seed=i).played for i in range(30)
+    }
     assert len(random_played) >= 3
     follower = [play_episode(demo_landmarks, "RJ1-HJ2", "follower", seed=i) for i in range(20)]
     pauser = [play_episode(demo_landmarks, "RJ1-HJ2", "pauser", seed=i) for i in range(20)]
@@ -234,14 +240,22 @@ def test_robot_finishes_every_game_with_every_person_and_strategy(sweep):
     assert failed.empty, failed[["explained", "partner", "seed"]].to_dict("records")[:10]
     assert (table["success_rate"] == 1.0).all()
     assert records["steps"].max() < MAX_STEPS
-    print(f"\n{len(records)} games in {seconds:.1f} s ({1000 * seconds / len(records):.1f} ms a game)")
-    print(table[["explained", "partner", "success_rate", "steps_mean", "steps_max", "identified_median"]].to_string())
+    print(
+        f"\n{len(records)} games in {seconds:.1f} s ({1000 * seconds / len(records):.1f} ms a game)"
+    )
+    print(
+        table[
+            ["explained", "partner", "success_rate", "steps_mean", "steps_max", "identified_median"]
+        ].to_string()
+    )
 
 
 def test_belief_identifies_a_noisy_follower_quickly(sweep):
     records, _ = sweep
     followers = records[records["partner"] == "follower"]
-    within = (followers["identified_at"].notna() & (followers["identified_at"] <= IDENTIFY_WITHIN)).mean()
+    within = (
+        followers["identified_at"].notna() & (followers["identified_at"] <= IDENTIFY_WITHIN)
+    ).mean()
     assert within >= 0.9, within
     # And per strategy, the belief was right for good by the end of every follower's game.
     assert followers["identified"].all()

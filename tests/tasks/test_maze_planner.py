@@ -32,7 +32,9 @@ def independent_distances(cells: set, start):
         for nb in ((r + 1, c), (r, c + 1)):
             if nb in index:
                 graph[i, index[nb]] = graph[index[nb], i] = 1
-    dist = csgraph_shortest_path(graph.tocsr(), unweighted=True, indices=index[start], directed=False)
+    dist = csgraph_shortest_path(
+        graph.tocsr(), unweighted=True, indices=index[start], directed=False
+    )
     return {c: dist[i] for c, i in index.items()}
 
 
@@ -48,16 +50,27 @@ def test_strategy_names_and_parts():
     assert len({s.label for s in Strategy}) == 4
     for s in Strategy:
         assert Strategy.from_parts(s.j1_collector, s.first_jewel) is s
-        assert Strategy.parse(s.short_name) is s and Strategy.parse(int(s)) is s and Strategy.parse(s.name) is s
+        assert (
+            Strategy.parse(s.short_name) is s
+            and Strategy.parse(int(s)) is s
+            and Strategy.parse(s.name) is s
+        )
         (j_a, c_a, p_a), (j_b, c_b, p_b) = s.order
         assert {j_a, j_b} == {1, 2} and c_a != p_a and c_b == p_a and p_b == c_a
         assert s.collector(1) == s.j1_collector
-    assert {(s.j1_collector, s.first_jewel) for s in Strategy} == {("H", 1), ("H", 2), ("R", 1), ("R", 2)}
+    assert {(s.j1_collector, s.first_jewel) for s in Strategy} == {
+        ("H", 1),
+        ("H", 2),
+        ("R", 1),
+        ("R", 2),
+    }
 
 
 @pytest.mark.parametrize("bad", ["HJ1", 4, -1, 1.5, None, True, "XX-YY"])
 def test_unknown_strategy_is_a_value_error(bad):
-    with pytest.raises(ValueError, match=r"strategy: got .*; expected a Strategy, an int in 0\.\.3"):
+    with pytest.raises(
+        ValueError, match=r"strategy: got .*; expected a Strategy, an int in 0\.\.3"
+    ):
         Strategy.parse(bad)
     with pytest.raises(ValueError, match=r"strategy: got"):
         plan(bad, initial_state())

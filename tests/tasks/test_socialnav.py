@@ -59,8 +59,12 @@ def test_cost_terms_are_one_sided_and_the_goal_acts_only_at_the_end():
     assert float(costs[0](jnp.asarray(close), u, 10)) == pytest.approx(0.5 * 50 * 0.5**2, rel=1e-5)
     fast = far.copy()
     fast[2] = 2.5  # above the 2 m/s bound
-    assert float(costs[0](jnp.asarray(fast), u, 10)) == pytest.approx(0.5 * 30 * 6.25 + 0.5 * 50 * 0.25, rel=1e-5)
-    assert float(costs[0](x, jnp.array([1.0, 2.0, 5, 5, 5, 5]), 10)) == pytest.approx(0.5 * 10 * 5.0)
+    assert float(costs[0](jnp.asarray(fast), u, 10)) == pytest.approx(
+        0.5 * 30 * 6.25 + 0.5 * 50 * 0.25, rel=1e-5
+    )
+    assert float(costs[0](x, jnp.array([1.0, 2.0, 5, 5, 5, 5]), 10)) == pytest.approx(
+        0.5 * 10 * 5.0
+    )
 
 
 def test_nominal_game_converges_like_the_reference(nominal):
@@ -146,7 +150,24 @@ def test_dataset_batch_equals_one_by_one():
 
 
 def test_strategy_latents(small_dataset):
-    strat = sn._latents(ilqgames.Solution(*(small_dataset.extras[k] for k in ("xs", "us", "P", "alpha", "converged", "iterations", "player_costs", "status"))), "strategy")
+    strat = sn._latents(
+        ilqgames.Solution(
+            *(
+                small_dataset.extras[k]
+                for k in (
+                    "xs",
+                    "us",
+                    "P",
+                    "alpha",
+                    "converged",
+                    "iterations",
+                    "player_costs",
+                    "status",
+                )
+            )
+        ),
+        "strategy",
+    )
     assert strat.shape == (4, 100 * 6 * 12 + 100 * 6)
     with pytest.raises(ValueError, match="latent"):
         sn.solve_dataset(n=2, latent="nope")
@@ -156,7 +177,9 @@ def test_perturbations_are_seeded():
     a = sn.perturbed_initial_states(5, seed=3, scale=0.5)
     np.testing.assert_array_equal(a, sn.perturbed_initial_states(5, seed=3, scale=0.5))
     assert not np.allclose(a, sn.perturbed_initial_states(5, seed=4, scale=0.5))
-    np.testing.assert_array_equal(sn.perturbed_initial_states(2, scale=0.0), np.tile(sn.NOMINAL.x0, (2, 1)))
+    np.testing.assert_array_equal(
+        sn.perturbed_initial_states(2, scale=0.0), np.tile(sn.NOMINAL.x0, (2, 1))
+    )
     with pytest.raises(ValueError, match="scale"):
         sn.perturbed_initial_states(2, scale=-1.0)
 

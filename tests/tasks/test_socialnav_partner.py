@@ -28,7 +28,12 @@ def _game(turn: float, rng: np.random.Generator) -> dict[str, np.ndarray]:
     xs = [START + rng.normal(0, 0.02, size=12)]
     for u in us:
         xs.append(unicycle_step(xs[-1], u))
-    return {"xs": np.array(xs), "us": us, "P": np.zeros((HORIZON, 6, 12)), "alpha": np.zeros((HORIZON, 6))}
+    return {
+        "xs": np.array(xs),
+        "us": us,
+        "P": np.zeros((HORIZON, 6, 12)),
+        "alpha": np.zeros((HORIZON, 6)),
+    }
 
 
 @pytest.fixture(scope="module")
@@ -53,7 +58,9 @@ def test_numpy_dynamics_match_the_task_s_jax_dynamics():
     rng = np.random.default_rng(1)
     for _ in range(5):
         x, u = rng.normal(size=12), rng.normal(size=6)
-        np.testing.assert_allclose(unicycle_step(x, u), np.asarray(unicycle_dynamics(x, u, 0, 0.1)), atol=1e-6)
+        np.testing.assert_allclose(
+            unicycle_step(x, u), np.asarray(unicycle_dynamics(x, u, 0, 0.1)), atol=1e-6
+        )
 
 
 def test_a_noiseless_follower_reproduces_the_representative_game(games):
@@ -61,7 +68,15 @@ def test_a_noiseless_follower_reproduces_the_representative_game(games):
     policies = cluster_policies(dataset, clusters)
     assert [p.game for p in policies] == clusters.representatives.tolist()
     for c, policy in enumerate(policies):
-        game = play_navigation(policies, c, "follower", control_noise=0.0, start_noise=0.0, dataset=dataset, clusters=clusters)
+        game = play_navigation(
+            policies,
+            c,
+            "follower",
+            control_noise=0.0,
+            start_noise=0.0,
+            dataset=dataset,
+            clusters=clusters,
+        )
         np.testing.assert_allclose(game.xs, policy.xs, atol=1e-9)
         assert game.assigned == c and game.adhered and game.played == c
 
@@ -69,16 +84,29 @@ def test_a_noiseless_follower_reproduces_the_representative_game(games):
 def test_robots_roll_out_the_explained_strategy_whatever_the_person_plays(games):
     dataset, clusters = games
     policies = cluster_policies(dataset, clusters)
-    game = play_navigation(policies, 0, "random", seed=5, control_noise=0.0, start_noise=0.0, dataset=dataset, clusters=clusters)
+    game = play_navigation(
+        policies,
+        0,
+        "random",
+        seed=5,
+        control_noise=0.0,
+        start_noise=0.0,
+        dataset=dataset,
+        clusters=clusters,
+    )
     robot_controls = game.us[:, 2:]
-    np.testing.assert_allclose(robot_controls, policies[0].us[:, 2:], atol=1e-12)  # open loop: P = 0
+    np.testing.assert_allclose(
+        robot_controls, policies[0].us[:, 2:], atol=1e-12
+    )  # open loop: P = 0
     person = game.us[:, :2]
     np.testing.assert_allclose(person, policies[game.played].us[:, :2], atol=1e-12)
 
 
 def test_adherence_is_the_nearest_cluster_of_the_person_s_path(games):
     dataset, clusters = games
-    records, kept = simulate_navigation(dataset, clusters, n_games=8, seed=0, keep=True, control_noise=0.05)
+    records, kept = simulate_navigation(
+        dataset, clusters, n_games=8, seed=0, keep=True, control_noise=0.05
+    )
     assert len(records) == 8 * 3 * len(PARTNER_TYPES)
     followers = records[records["partner"] == "follower"]
     assert followers["adhered"].all()
@@ -116,7 +144,13 @@ def test_same_seed_same_game(games):
 def test_bad_input_names_the_parameter(games, kwargs, name):
     dataset, clusters = games
     policies = cluster_policies(dataset, clusters)
-    call = {"explained": 0, "partner": "follower", "dataset": dataset, "clusters": clusters, **kwargs}
+    call = {
+        "explained": 0,
+        "partner": "follower",
+        "dataset": dataset,
+        "clusters": clusters,
+        **kwargs,
+    }
     with pytest.raises(ValueError, match=rf"^{name}: got .+; expected .+"):
         play_navigation(policies, **call)
     with pytest.raises(ValueError, match=r"^n_games: got"):
