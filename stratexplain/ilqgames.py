@@ -18,7 +18,24 @@ number of games at once with one vmapped, jitted iteration, and a finished game'
 the next game of the batch, so no game waits for the slowest one, and one compiled function serves
 every batch of at least ``slots`` games.
 Compiled solvers are kept per problem and shape, and JAX's persistent compilation cache (see
-:func:`enable_compilation_cache`) lets a second process skip compilation.
+:func:`enable_compilation_cache`) lets a second process skip compilation. The slots are split among
+``workers`` threads (default one per CPU core, at most 2), each advancing a fixed share of the
+batch with the same compiled function; XLA runs their calls concurrently.
+
+Notes
+-----
+Speed, measured with ``python -m analysis.benchmarks.ilqgames`` on the 3-player social navigation
+game (12 states, 6 controls, 100 steps, float32) on a 2-core CPU: compiling takes about 10 s in a
+new process and about 2 s with the persistent cache; the nominal game (10 iterations) solves in
+about 24-27 ms; batches of perturbed games (about 13.5 iterations each, 16 slots) take about
+19-23 ms per game (500 games in 9.4-11.7 s), of which two worker threads gain 1.1x on a busy
+machine and up to 1.6x with both cores free (13-15 ms per game). Batch-to-batch figures on this
+machine vary by about 20 % with other load. One iteration costs about 1.1-1.3 ms per game with
+16 games in flight (about 2.4 ms for one game alone): the coupled-Riccati backward pass about 60 %
+(100 sequential steps of some 40 small operations and a 6 x 6 LU solve, where XLA's fixed cost
+per operation on tiny matrices dominates), quadratising the three costs about 25 %, linearising
+the dynamics about 8 %, line-search rollouts about 2 % each. More than about 16 slots per worker
+does not help: the per-step work then stops being overhead-bound and the arrays leave the cache.
 
 Examples
 --------
@@ -966,9 +983,10 @@ def solve(
     initial_controls : array_like, shape (horizon, m) or (B, horizon, m), optional
         Controls of the first operating point (default zeros).
     slots : int
-        For a batch: games in flight at once (one vmapped, jitted iteration advances them all);
-        when a game finishes, the next one of the batch takes its place, so no game waits for the
-        slowest of its batch.
+        For a batch: games in flight at once, split among the ``workers`` (one vmapped, jitted
+        iteration advances a worker's games); when a game finishes, the next one of that worker's
+        share takes its place, so no game waits for the slowest of its batch. On CPU about 16 in
+        all is best for small games (more makes XLA's tiny-matrix kernels cache-bound).
     passes : int
         For a batch: iterations per call of the compiled function between refills.
     progress : bool
