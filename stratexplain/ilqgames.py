@@ -25,17 +25,17 @@ batch with the same compiled function; XLA runs their calls concurrently.
 Notes
 -----
 Speed, measured with ``python -m analysis.benchmarks.ilqgames`` on the 3-player social navigation
-game (12 states, 6 controls, 100 steps, float32) on a 2-core CPU: compiling takes about 10 s in a
-new process and about 2 s with the persistent cache; the nominal game (10 iterations) solves in
-about 24-27 ms; batches of perturbed games (about 13.5 iterations each, 16 slots) take about
-19-23 ms per game (500 games in 9.4-11.7 s), of which two worker threads gain 1.1x on a busy
-machine and up to 1.6x with both cores free (13-15 ms per game). Batch-to-batch figures on this
-machine vary by about 20 % with other load. One iteration costs about 1.1-1.3 ms per game with
-16 games in flight (about 2.4 ms for one game alone): the coupled-Riccati backward pass about 60 %
-(100 sequential steps of some 40 small operations and a 6 x 6 LU solve, where XLA's fixed cost
-per operation on tiny matrices dominates), quadratising the three costs about 25 %, linearising
-the dynamics about 8 %, line-search rollouts about 2 % each. More than about 16 slots per worker
-does not help: the per-step work then stops being overhead-bound and the arrays leave the cache.
+game (12 states, 6 controls, 100 steps, float32) on a 2-core CPU: compiling takes about 7-12 s in
+a new process and about 2 s with the persistent cache; the nominal game (10 iterations) solves in
+about 23-27 ms. A batch of 500 perturbed games (about 13.5 iterations each, 16 slots) takes about
+5 s (10 ms per game) with both cores free, two worker threads against one being 1.7x faster
+(8.6 s), with identical results; when other work keeps a core busy it takes 9-12 s, and figures
+on a shared machine vary by 20 % or more from run to run. One iteration costs about 1.1-1.5 ms
+per game with 16 games in flight (about 2.3 ms for one game alone): the coupled-Riccati backward
+pass about half (100 sequential steps of some 40 small operations and a 6 x 6 LU solve, where
+XLA's fixed cost per operation on tiny matrices dominates), quadratising the three costs about
+20 %, linearising the dynamics about 8 %, a line-search rollout about 2 %. More slots (32, 64,
+200) are slower: the per-step work stops being overhead-bound and the arrays leave the cache.
 
 Examples
 --------
