@@ -42,7 +42,10 @@ def _costs(game: dict[str, np.ndarray]):
             total = 0.5 * x @ jnp.asarray(game[f"Q{i}"]) @ x + jnp.asarray(game[f"l{i}"]) @ x
             for j in range(2):
                 uj = u[SLICES[j]]
-                total += 0.5 * uj @ jnp.asarray(game[f"R{i}{j}"]) @ uj + jnp.asarray(game[f"r{i}{j}"]) @ uj
+                total += (
+                    0.5 * uj @ jnp.asarray(game[f"R{i}{j}"]) @ uj
+                    + jnp.asarray(game[f"r{i}{j}"]) @ uj
+                )
             return total
 
         return g
@@ -79,10 +82,16 @@ def _numpy_feedback_nash(game: dict[str, np.ndarray]) -> tuple[np.ndarray, np.nd
         F = A - sum(Bs[j] @ Pj[j] for j in range(2))
         beta = -sum(Bs[j] @ aj[j] for j in range(2))
         for i in range(2):
-            zeta[i] = F.T @ (zeta[i] + Z[i] @ beta) + game[f"l{i}"] + sum(
-                Pj[j].T @ (game[f"R{i}{j}"] @ aj[j] - game[f"r{i}{j}"]) for j in range(2)
+            zeta[i] = (
+                F.T @ (zeta[i] + Z[i] @ beta)
+                + game[f"l{i}"]
+                + sum(Pj[j].T @ (game[f"R{i}{j}"] @ aj[j] - game[f"r{i}{j}"]) for j in range(2))
             )
-            Z[i] = F.T @ Z[i] @ F + game[f"Q{i}"] + sum(Pj[j].T @ game[f"R{i}{j}"] @ Pj[j] for j in range(2))
+            Z[i] = (
+                F.T @ Z[i] @ F
+                + game[f"Q{i}"]
+                + sum(Pj[j].T @ game[f"R{i}{j}"] @ Pj[j] for j in range(2))
+            )
         Ps.append(P)
         alphas.append(alpha)
     return np.array(Ps[::-1]), np.array(alphas[::-1])
@@ -228,7 +237,9 @@ def test_batch_equals_one_by_one():
         assert bool(got.converged) == bool(one.converged)
         assert int(got.iterations) == int(one.iterations)
         for name in ("xs", "us", "P", "alpha", "player_costs"):
-            np.testing.assert_allclose(getattr(got, name), getattr(one, name), rtol=1e-4, atol=1e-4, err_msg=name)
+            np.testing.assert_allclose(
+                getattr(got, name), getattr(one, name), rtol=1e-4, atol=1e-4, err_msg=name
+            )
 
 
 def test_same_inputs_give_identical_outputs():
@@ -289,16 +300,22 @@ def test_bad_x0_is_a_value_error(x0, message):
 
 def test_control_dims_that_do_not_add_up_are_a_value_error():
     dynamics, costs = WALKERS
-    with pytest.raises(ValueError, match=_match("control_dims", r"\(2, 1\)", "expected sizes adding up")):
+    with pytest.raises(
+        ValueError, match=_match("control_dims", r"\(2, 1\)", "expected sizes adding up")
+    ):
         solve(dynamics, costs, X0_WALKERS[0], (2, 1), 20)
-    with pytest.raises(ValueError, match=_match("control_dims", r"\(2, 3\)", "expected sizes adding up to 4")):
+    with pytest.raises(
+        ValueError, match=_match("control_dims", r"\(2, 3\)", "expected sizes adding up to 4")
+    ):
         solve(dynamics, costs, X0_WALKERS[0], (2, 3), 20, initial_controls=np.zeros((20, 4)))
 
 
 @pytest.mark.parametrize("horizon", [0, -3, 2.5])
 def test_bad_horizon_is_a_value_error(horizon):
     dynamics, costs = WALKERS
-    with pytest.raises(ValueError, match=_match("horizon", f"got {horizon}", "expected an integer")):
+    with pytest.raises(
+        ValueError, match=_match("horizon", f"got {horizon}", "expected an integer")
+    ):
         solve(dynamics, costs, X0_WALKERS[0], (2, 2), horizon)
 
 
@@ -326,7 +343,9 @@ def test_solution_accessors():
 
 def test_a_diverging_game_reports_failure_without_nans():
     # The initial rollout overflows: the solver says so instead of returning non-finite arrays.
-    sol = solve(lambda x, u, k: 10.0 * x**3 + u, [lambda x, u, k: x @ x + u @ u], np.array([3.0]), (1,), 30)
+    sol = solve(
+        lambda x, u, k: 10.0 * x**3 + u, [lambda x, u, k: x @ x + u @ u], np.array([3.0]), (1,), 30
+    )
     assert not bool(sol.converged) and int(sol.status) == 2
     for field in (sol.xs, sol.us, sol.P, sol.alpha):
         assert np.all(np.isfinite(field))
