@@ -64,6 +64,8 @@ import jax.numpy as jnp
 import numpy as np
 from jax import lax
 
+from stratexplain._validation import fail as _fail
+
 __all__ = [
     "STATUS_REASONS",
     "Solution",
@@ -96,10 +98,6 @@ _RUNNING = -1
 _CONVERGED, _MAX_ITERATIONS, _LINESEARCH_FAILED, _NONFINITE = 0, 1, 2, 3
 
 CACHE_ENV = "STRATEXPLAIN_JAX_CACHE"
-
-
-def _fail(name: str, value: Any, expected: str) -> ValueError:
-    return ValueError(f"{name}: got {value}; expected {expected}")
 
 
 # ---------------------------------------------------------------------------------------- options
