@@ -658,17 +658,8 @@ def _ensure_cache() -> None:
         enable_compilation_cache()
 
 
-def _check_problem(
-    dynamics: Any,
-    costs: Any,
-    terminal_costs: Any,
-    control_dims: Any,
-    horizon: Any,
-    n: int,
-    dtype: Any,
-) -> tuple[tuple, tuple | None, tuple[int, ...], int]:
-    if not callable(dynamics):
-        raise _fail("dynamics", repr(dynamics), "a function dynamics(x, u, k) -> next state")
+def _check_horizon_and_dims(horizon: Any, control_dims: Any) -> tuple[int, ...]:
+    """Check the horizon and the players' control sizes; return the sizes as ints."""
     if isinstance(horizon, bool) or not isinstance(horizon, int | np.integer) or horizon < 1:
         raise _fail("horizon", repr(horizon), "an integer number of steps >= 1")
     try:
@@ -687,6 +678,21 @@ def _check_problem(
             repr(control_dims),
             "a non-empty sequence of positive integers, one per player",
         )
+    return dims
+
+
+def _check_problem(
+    dynamics: Any,
+    costs: Any,
+    terminal_costs: Any,
+    control_dims: Any,
+    horizon: Any,
+    n: int,
+    dtype: Any,
+) -> tuple[tuple, tuple | None, tuple[int, ...], int]:
+    if not callable(dynamics):
+        raise _fail("dynamics", repr(dynamics), "a function dynamics(x, u, k) -> next state")
+    dims = _check_horizon_and_dims(horizon, control_dims)
     if (
         isinstance(costs, dict)
         or not isinstance(costs, Sequence)
@@ -1073,14 +1079,7 @@ def _solve(
         raise _fail("x0", f"a non-finite value at index {where}", "finite initial states")
     batched = x0_arr.ndim == 2
     n = x0_arr.shape[-1]
-    if isinstance(horizon, bool) or not isinstance(horizon, int | np.integer) or horizon < 1:
-        raise _fail("horizon", repr(horizon), "an integer number of steps >= 1")
-    try:
-        dims = tuple(int(d) for d in control_dims)
-    except TypeError:
-        raise _fail(
-            "control_dims", repr(control_dims), "a sequence of positive integers, one per player"
-        ) from None
+    dims = _check_horizon_and_dims(horizon, control_dims)
     m = sum(dims)
     if initial_controls is None:
         us0 = np.zeros((*x0_arr.shape[:-1], horizon, m))
