@@ -9,6 +9,7 @@ A profile is a YAML file under ``analysis/profiles/``::
       - name: strategy_clustering          # unique; names the outputs
         notebook: strategy_clustering.ipynb  # under notebooks/
         parameters: {n_per_strategy: 40}
+        cell_timeout: 600                    # optional, seconds per cell (default 1800)
 
 Each run gets ``output_dir`` (the profile's output folder), ``run_name`` and ``profile`` on top of
 its parameters, and writes its executed copy to ``<output_dir>/<run_name>.ipynb``. A failed run's
@@ -35,6 +36,8 @@ NOTEBOOKS = REPO / "notebooks"
 OUTPUT = REPO / "analysis" / "output"
 KERNEL = "python3"
 RESERVED = ("output_dir", "run_name", "profile")
+CELL_TIMEOUT = 1800.0
+"""Seconds one notebook cell may run before the run fails (a run's ``cell_timeout`` overrides it)."""
 
 
 @dataclass(frozen=True)
@@ -44,6 +47,7 @@ class Run:
     name: str
     notebook: Path
     parameters: Mapping[str, Any]
+    cell_timeout: float = 1800.0
 
 
 @dataclass
@@ -94,7 +98,12 @@ def load_profile(name: str) -> tuple[dict[str, Any], list[Run]]:
             raise ValueError(
                 f"profile {name!r}: runs[{i}] sets {clash}, which the driver sets itself"
             )
-        runs.append(Run(run_name, notebook, params))
+        timeout = entry.get("cell_timeout", CELL_TIMEOUT)
+        if isinstance(timeout, bool) or not isinstance(timeout, int | float) or timeout <= 0:
+            raise ValueError(
+                f"profile {name!r}: runs[{i}].cell_timeout is {timeout!r}; expected seconds > 0"
+            )
+        runs.append(Run(run_name, notebook, params, float(timeout)))
     return raw, runs
 
 
@@ -151,6 +160,7 @@ def execute(run: Run, output_dir: Path, profile: str, overrides: Mapping[str, An
             cwd=str(REPO),
             progress_bar=False,
             log_output=False,
+            execution_timeout=run.cell_timeout,
         )
     except Exception as err:  # papermill's execution error, or a kernel that died
         seconds = time.perf_counter() - start

@@ -69,7 +69,11 @@ class StrategyClusters:
 
     def members(self, cluster: int) -> np.ndarray:
         """Indices of the trajectories in strategy cluster ``cluster``."""
-        if not 0 <= cluster < self.k:
+        if (
+            isinstance(cluster, bool)
+            or not isinstance(cluster, int | np.integer)
+            or not 0 <= cluster < self.k
+        ):
             raise ValueError(f"cluster: got {cluster}; expected an index in [0, {self.k})")
         return np.flatnonzero(self.labels == cluster)
 
@@ -170,7 +174,7 @@ def _canonical_order(labels: np.ndarray, k: int) -> np.ndarray:
 def cluster_strategies(
     latents: np.ndarray | TrajectoryDataset,
     k: int | None = None,
-    k_range: Iterable[int] = range(2, 9),
+    k_range: Iterable[int] | None = None,
     seed: int = 0,
     standardize: bool = False,
     pca: int | float | None = None,
@@ -186,8 +190,8 @@ def cluster_strategies(
     k : int, optional
         Number of strategy clusters. ``None`` picks the k of ``k_range`` with the best mean
         silhouette score (the smallest such k on a tie).
-    k_range : iterable of int
-        The numbers of clusters to try; with ``k`` given, ``k`` is added to the sweep so the
+    k_range : iterable of int, optional
+        The numbers of clusters to try (default 2 to 8, fewer for fewer than 9 trajectories); with ``k`` given, ``k`` is added to the sweep so the
         silhouette table always holds it.
     seed : int
         Seed of k-means (and PCA); the same seed gives the same labels.
@@ -240,7 +244,7 @@ def cluster_strategies(
         raise ValueError(
             f"min_cluster_size: got {min_cluster_size!r}; expected an integer in [1, {n // 2}]"
         )
-    ks = list(k_range)
+    ks = list(range(2, min(8, n - 1) + 1)) if k_range is None else list(k_range)
     if k is not None:
         k = _check_k(k, n, "k")
         ks = sorted(set(ks) | {k})

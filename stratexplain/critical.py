@@ -84,7 +84,13 @@ class Gaussian:
             raise ValueError(
                 f"cov: got shape {cov.shape}; expected ({mean.size}, {mean.size}) for a mean of size {mean.size}"
             )
-        if not np.allclose(cov, cov.T) or np.any(np.linalg.eigvalsh(cov) <= 0):
+        if not np.all(np.isfinite(mean)):
+            raise ValueError(f"mean: got {mean}; expected finite numbers")
+        if (
+            not np.all(np.isfinite(cov))
+            or not np.allclose(cov, cov.T)
+            or np.any(np.linalg.eigvalsh(cov) <= 0)
+        ):
             raise ValueError(
                 "cov: got a matrix that is not symmetric positive definite; expected a covariance"
             )
@@ -125,7 +131,8 @@ def kl_divergence(p: Distribution, q: Distribution, floor: float = 1e-12) -> flo
             raise ValueError(f"q: got {q.probs.size} actions; expected {p.probs.size} like p")
         mask = p.probs > 0
         qq = np.maximum(q.probs[mask], floor)
-        return float(np.sum(p.probs[mask] * (np.log(p.probs[mask]) - np.log(qq))))
+        # The floor can raise q above p for a near-impossible action; KL is never negative.
+        return float(max(np.sum(p.probs[mask] * (np.log(p.probs[mask]) - np.log(qq))), 0.0))
     if isinstance(p, Gaussian) and isinstance(q, Gaussian):
         if p.mean.shape != q.mean.shape:
             raise ValueError(
@@ -270,6 +277,8 @@ def find_critical_states(
         )
     if not 0.0 < quantile < 1.0:
         raise ValueError(f"quantile: got {quantile}; expected a fraction in (0, 1)")
+    if threshold is not None and not np.isfinite(threshold):
+        raise ValueError(f"threshold: got {threshold}; expected a finite criticality threshold")
     if discretize is not None:
         discretize = as_discretization(discretize)
     visited = None

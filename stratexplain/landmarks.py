@@ -227,6 +227,10 @@ def find_landmarks(
     """
     if not isinstance(dataset, TrajectoryDataset):
         raise ValueError(f"dataset: got {type(dataset).__name__}; expected a TrajectoryDataset")
+    if not isinstance(clusters, StrategyClusters):
+        raise ValueError(
+            f"clusters: got {type(clusters).__name__}; expected the StrategyClusters of the dataset"
+        )
     if len(clusters.labels) != len(dataset):
         raise ValueError(
             f"clusters: got labels for {len(clusters.labels)} trajectories; expected one per "
@@ -238,7 +242,11 @@ def find_landmarks(
         or n_state_clusters < 1
     ):
         raise ValueError(f"n_state_clusters: got {n_state_clusters!r}; expected an integer >= 1")
-    if not 0.0 < min_coverage <= 1.0:
+    if (
+        isinstance(min_coverage, bool)
+        or not isinstance(min_coverage, int | float)
+        or not 0.0 < min_coverage <= 1.0
+    ):
         raise ValueError(f"min_coverage: got {min_coverage!r}; expected a fraction in (0, 1]")
     discretize = as_discretization(discretize)
     sizes = clusters.sizes

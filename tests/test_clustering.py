@@ -165,3 +165,11 @@ def test_min_cluster_size_skips_k_with_tiny_clusters():
         cluster_strategies(x, min_cluster_size=0)
     with pytest.raises(ValueError, match="no k in"):
         cluster_strategies(x[:7], k_range=range(3, 5), min_cluster_size=3)
+
+
+def test_default_k_range_fits_small_datasets():
+    x = np.array([[0.0, 0.0], [0.1, 0.0], [5.0, 5.0], [5.1, 5.0]])
+    result = cluster_strategies(x)
+    assert result.k == 2 and result.silhouette["k"].tolist() == [2, 3]
+    with pytest.raises(ValueError, match="cluster: got 0.5"):
+        result.members(0.5)

@@ -187,3 +187,16 @@ def test_initial_landmark_replaces_the_shared_ones():
         assert all(lm.time > first.time for lm in chosen[1:])
         before = landmarks.for_strategy(strategy)
         assert len(chosen) - 1 == sum(lm.time > first.time for lm in before)
+
+
+def test_bad_distributions_and_thresholds():
+    with pytest.raises(ValueError, match="mean"):
+        Gaussian([np.nan], [[1.0]])
+    p = Categorical([1.0, 1e-14])
+    assert kl_divergence(p, p) == 0.0
+    ds = branching_dataset()
+    clusters = cluster_strategies(ds, k=2)
+    with pytest.raises(ValueError, match="threshold: got nan"):
+        find_critical_states(
+            ds, clusters, [corridor_policy(1.0), corridor_policy(-1.0)], threshold=np.nan
+        )

@@ -135,3 +135,11 @@ def test_one_trajectory_cluster_and_task_without_discretisation_are_refused():
     by_task = find_landmarks(ds, clusters, discretize=task).to_frame()
     by_fn = find_landmarks(ds, clusters, discretize=task.discretize).to_frame()
     assert by_task.equals(by_fn)
+
+
+def test_clusters_and_coverage_must_be_what_they_say():
+    ds = synthetic_dataset(n_per_strategy=5, n_strategies=2)
+    with pytest.raises(ValueError, match="clusters: got str"):
+        find_landmarks(ds, "x")
+    with pytest.raises(ValueError, match="min_coverage: got '0.9'"):
+        find_landmarks(ds, cluster_strategies(ds, k=2), min_coverage="0.9")

@@ -121,3 +121,18 @@ def test_shipped_profiles_load():
     for name in ("smoke", "paper"):
         _, runs = driver.load_profile(name)
         assert runs
+
+
+def test_a_cell_past_its_timeout_fails_the_run(sandbox):
+    write_notebook(driver.NOTEBOOKS / "slow.ipynb", "import time\ntime.sleep(30)")
+    (driver.PROFILES / "slow.yaml").write_text(
+        "runs:\n  - {name: slow, notebook: slow.ipynb, cell_timeout: 2}\n"
+    )
+    (outcome,) = driver.run_profile("slow", output_dir=sandbox / "out", progress=False)
+    assert not outcome.ok and outcome.seconds < 25
+    assert "Timeout" in outcome.error or "timed out" in outcome.error.lower()
+    (driver.PROFILES / "bad.yaml").write_text(
+        "runs:\n  - {notebook: good.ipynb, cell_timeout: 0}\n"
+    )
+    with pytest.raises(ValueError, match="cell_timeout"):
+        driver.load_profile("bad")

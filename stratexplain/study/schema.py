@@ -189,6 +189,15 @@ def study_schema() -> pd.DataFrame:
     )
 
 
+def _plain(value: Any) -> Any:
+    """A cell value as people write it: 30, not np.float64(30.0)."""
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and value.is_integer():
+        return int(value)
+    return value if not isinstance(value, str) else repr(value)
+
+
 def reverse_code(
     items: pd.DataFrame, columns: Sequence[str], likert_range: tuple[int, int] = LIKERT_RANGE
 ) -> pd.DataFrame:
@@ -219,7 +228,16 @@ def reverse_code(
         raise _fail("columns", missing, "columns of items")
     out = items.copy()
     for c in columns:
-        out[c] = lo + hi - out[c]
+        values = pd.to_numeric(out[c], errors="coerce")
+        bad = values.notna() & ((values < lo) | (values > hi)) | (values.isna() & out[c].notna())
+        if bad.any():
+            row = bad.idxmax()
+            raise _fail(
+                f"items: row {row}, column {c!r}",
+                _plain(items.loc[row, c]),
+                f"a Likert answer in {lo}..{hi}",
+            )
+        out[c] = lo + hi - values
     return out
 
 

@@ -72,3 +72,15 @@ def test_fluency_reliability_per_task():
     rel = fluency_reliability(synthetic_study_data(seed=0))
     assert rel["task"].tolist() == ["maze", "socialnav"]
     assert list(rel.columns) == ["task", "n", "k", "alpha", "ci_low", "ci_high", "ci_level"]
+
+
+def test_answers_outside_the_likert_range_are_refused():
+    import pandas as pd
+
+    from stratexplain.study import cronbach_alpha
+
+    items = pd.DataFrame({"a": [1, 2, 3, 4], "b": [2, 3, 30, 5], "c": [1, 3, 4, 5]})
+    with pytest.raises(
+        ValueError, match=r"row 2, column 'b'.*got 30; expected a Likert answer in 1..7"
+    ):
+        cronbach_alpha(items, reverse=["b"], likert_range=(1, 7))
