@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import textwrap
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -18,13 +19,16 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from stratexplain._io import atomic_path
-from stratexplain.landmarks import Landmark
+from stratexplain._validation import check_int
+from stratexplain.landmarks import Landmark, align_landmarks
 
 __all__ = [
+    "StrategyVideo",
     "landmark_figure",
     "landmark_video_frames",
     "render_frame",
     "rollout_frames",
+    "strategy_video",
     "write_video",
 ]
 
@@ -159,6 +163,7 @@ def landmark_video_frames(
     freeze_seconds: float = 10.0,
     title: str | None = None,
     progress: bool = False,
+    frames: Sequence[np.ndarray] | None = None,
     **frame_options: Any,
 ) -> list[np.ndarray]:
     """The landmark video (Sec. IV-E): the rollout, frozen on each landmark with its caption.
@@ -177,6 +182,9 @@ def landmark_video_frames(
         Frames per second of the video the frames are meant for.
     freeze_seconds : float
         How long the video stays on each landmark (10 s in the paper).
+    frames : sequence of ndarray, optional
+        The rollout's frames already rendered (:func:`rollout_frames` with the same ``title``
+        and options), one per state; they are reused instead of drawn again.
     """
     from tqdm.auto import tqdm
 
@@ -192,13 +200,21 @@ def landmark_video_frames(
         raise ValueError(f"fps: got {fps}; expected a positive number of frames per second")
     if freeze_seconds < 0:
         raise ValueError(f"freeze_seconds: got {freeze_seconds}; expected a non-negative duration")
+    if frames is not None and len(frames) != len(trajectory):
+        raise ValueError(
+            f"frames: got {len(frames)}; expected one per state of the trajectory ({len(trajectory)})"
+        )
     hold = max(int(round(freeze_seconds * fps)), 1)
     at_step: dict[int, list[int]] = {}
     for i, s in enumerate(steps):
         at_step.setdefault(s, []).append(i)
+    plain = frames
     frames = []
     for t in tqdm(range(len(trajectory)), desc="frames", disable=not progress, leave=False):
-        frames.append(render_frame(task, trajectory[t], title=title, **frame_options))
+        if plain is None:
+            frames.append(render_frame(task, trajectory[t], title=title, **frame_options))
+        else:
+            frames.append(plain[t])
         for i in at_step.get(t, []):
             text = captions[i] if captions is not None else ""
             caption = f"Landmark {i + 1}: {text}" if text else f"Landmark {i + 1}"
@@ -256,3 +272,79 @@ def write_video(frames: Sequence[np.ndarray], path: str | os.PathLike, fps: floa
         else:
             imageio.mimsave(tmp, data, format="GIF", duration=1000.0 / fps, loop=0)
     return path
+
+
+@dataclass(frozen=True, eq=False)
+class StrategyVideo:
+    """The two videos of one strategy, as frames.
+
+    Attributes
+    ----------
+    frames : list of ndarray
+        The rollout video (the baseline of Sec. IV-D): one frame per shown state.
+    landmark_frames : list of ndarray
+        The landmark video (Sec. IV-E): the same rollout, frozen on each landmark.
+    landmark_steps : ndarray of int
+        The frame index (in ``frames``) at which each landmark is shown.
+    """
+
+    frames: list[np.ndarray]
+    landmark_frames: list[np.ndarray]
+    landmark_steps: np.ndarray
+
+
+def strategy_video(
+    task: Any,
+    trajectory: np.ndarray,
+    landmarks: Sequence[Landmark],
+    captions: Sequence[str] | None = None,
+    fps: float = 4.0,
+    freeze_seconds: float = 10.0,
+    frame_stride: int = 1,
+    title: str | None = None,
+) -> StrategyVideo:
+    """The rollout video and the landmark video of one strategy's representative trajectory.
+
+    The landmarks are placed on the trajectory with
+    :func:`~stratexplain.landmarks.align_landmarks` (using ``task.discretize``); with
+    ``frame_stride > 1`` only every ``frame_stride``-th state becomes a frame and each landmark
+    moves to the nearest of those.
+
+    Parameters
+    ----------
+    task : Task
+        Draws the states and discretises them.
+    trajectory : array of shape (T, n)
+    landmarks : sequence of Landmark
+        The strategy's landmarks, in order.
+    captions : sequence of str, optional
+        One per landmark.
+    fps, freeze_seconds
+        See :func:`landmark_video_frames`.
+    frame_stride : int
+        Keep every ``frame_stride``-th state (long rollouts).
+    title : str, optional
+        The title of every frame. Both videos share it (and their frames are drawn once): they
+        differ only in the landmark video's pauses, as the two conditions of the study do.
+
+    Returns
+    -------
+    StrategyVideo
+    """
+    stride = check_int("frame_stride", frame_stride, low=1)
+    trajectory = np.asarray(trajectory)
+    steps = align_landmarks(trajectory, list(landmarks), discretize=task.discretize)
+    shown = trajectory[::stride]
+    steps = np.minimum(np.round(steps / stride).astype(int), len(shown) - 1)
+    plain = rollout_frames(task, shown, title=title)
+    frozen = landmark_video_frames(
+        task,
+        shown,
+        steps,
+        captions=captions,
+        fps=fps,
+        freeze_seconds=freeze_seconds,
+        title=title,
+        frames=plain,
+    )
+    return StrategyVideo(plain, frozen, steps)

@@ -15,15 +15,17 @@ with a Boltzmann-rational likelihood whose reward is the negative distance trave
 evidence (:func:`update_belief`).
 
 This module holds what does not depend on a task: the belief, the landmark pointer, episode
-results and their summaries. The maze's planner, likelihood and simulated people are in
-:mod:`stratexplain.tasks.maze_partner`; social navigation's in
-:mod:`stratexplain.tasks.socialnav_partner`.
+results and their summaries (:func:`summarize_episodes`, :func:`success_rate_table`,
+:func:`partner_metrics`); their figures are in :mod:`stratexplain.partner_figures`. The maze's
+robot, likelihood and simulated people are in :mod:`stratexplain.tasks.maze.robot`,
+:mod:`stratexplain.tasks.maze.people` and :mod:`stratexplain.tasks.maze.episodes`; social
+navigation's in :mod:`stratexplain.tasks.socialnav.partner`.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -40,7 +42,9 @@ __all__ = [
     "check_floor",
     "advance_landmark",
     "bayes_update",
+    "partner_metrics",
     "steps_until_identified",
+    "success_rate_table",
     "summarize_episodes",
     "uniform_belief",
     "update_belief",
@@ -320,10 +324,22 @@ class PartnerEpisode:
         }
 
 
+def _records(episodes: Sequence[PartnerEpisode] | pd.DataFrame) -> pd.DataFrame:
+    frame = (
+        episodes
+        if isinstance(episodes, pd.DataFrame)
+        else pd.DataFrame([e.to_record() for e in episodes])
+    )
+    if frame.empty:
+        raise _fail("episodes", "no episodes", "at least one episode")
+    return frame
+
+
 def summarize_episodes(
     episodes: Sequence[PartnerEpisode] | pd.DataFrame,
     within: int | None = None,
     by: Sequence[str] = ("explained", "partner"),
+    names: Mapping[int, str] | None = None,
 ) -> pd.DataFrame:
     """Success rate, steps to finish, identification and adherence per group of episodes.
 
@@ -335,6 +351,8 @@ def summarize_episodes(
         step ``within`` on.
     by : sequence of str
         The record columns to group by.
+    names : mapping of int to str, optional
+        Strategy names: add a column ``strategy``, the name of ``explained``, right after it.
 
     Returns
     -------
@@ -345,13 +363,7 @@ def summarize_episodes(
         identified episodes), ``identified_within`` (with ``within``) and ``adherence`` (share of
         games that followed the explained strategy).
     """
-    frame = (
-        episodes
-        if isinstance(episodes, pd.DataFrame)
-        else pd.DataFrame([e.to_record() for e in episodes])
-    )
-    if frame.empty:
-        raise _fail("episodes", "no episodes", "at least one episode")
+    frame = _records(episodes)
     rows = []
     for key, group in frame.groupby(list(by), sort=True):
         key = key if isinstance(key, tuple) else (key,)
@@ -374,4 +386,103 @@ def summarize_episodes(
                 ((group["identified_at"].notna()) & (group["identified_at"] <= within)).mean()
             )
         rows.append(row)
-    return pd.DataFrame(rows)
+    table = pd.DataFrame(rows)
+    if names is not None and "explained" in table:
+        table.insert(
+            table.columns.get_loc("explained") + 1, "strategy", table["explained"].map(names)
+        )
+    return table
+
+
+def success_rate_table(
+    episodes: Sequence[PartnerEpisode] | pd.DataFrame,
+    names: Mapping[int, str],
+    partners: Sequence[str] | None = None,
+) -> pd.DataFrame:
+    """The success rate of every explained strategy (rows) with every kind of partner (columns).
+
+    Parameters
+    ----------
+    episodes : sequence of PartnerEpisode, or the DataFrame of their records
+    names : mapping of int to str
+        The strategies' names, in the order of the rows (e.g. ``{0: "HJ1-RJ2", ...}``).
+    partners : sequence of str, optional
+        The kinds of partner, in the order of the columns (default: sorted).
+
+    Returns
+    -------
+    DataFrame
+        Index ``strategy`` (the names), columns ``partner``.
+
+    Examples
+    --------
+    >>> records = pd.DataFrame({"explained": [0, 0, 1], "partner": ["a", "a", "a"],
+    ...                         "success": [True, False, True]})
+    >>> success_rate_table(records, {0: "S0", 1: "S1"})["a"].tolist()
+    [0.5, 1.0]
+    """
+    frame = _records(episodes)
+    frame = frame.assign(strategy=frame["explained"].map(names))
+    table = frame.pivot_table(index="strategy", columns="partner", values="success", aggfunc="mean")
+    columns = sorted(table.columns) if partners is None else list(partners)
+    return table[columns].loc[list(names.values())]
+
+
+def partner_metrics(
+    episodes: Sequence[PartnerEpisode] | pd.DataFrame,
+    names: Mapping[int, str],
+    partners: Sequence[str] | None = None,
+    within: int = 10,
+    reference: str = "follower",
+) -> dict[str, Any]:
+    """The key numbers of a sweep of partner games, as JSON-ready values.
+
+    Parameters
+    ----------
+    episodes : sequence of PartnerEpisode, or the DataFrame of their records
+    names : mapping of int to str
+        The strategies' names.
+    partners : sequence of str, optional
+        The kinds of partner (see :func:`success_rate_table`).
+    within : int
+        The step by which the belief should have found the reference partner's strategy.
+    reference : str
+        The kind of partner whose identification is reported on its own (the noisy follower of
+        the explained strategy).
+
+    Returns
+    -------
+    dict
+        ``n_games``; ``success_rate`` and ``success_rate_by_strategy_partner`` (name -> partner ->
+        rate); ``steps_mean`` (over successful games), ``steps_max`` (over all) and
+        ``steps_mean_by_partner``; ``identify_within`` (= ``within``);
+        ``<reference>_identified_within`` (share of the reference partner's games whose belief
+        was right for good by step ``within``) and ``<reference>_identified_q90`` (the 90 %
+        quantile of its steps until then); ``identified_median_by_partner``,
+        ``identified_rate_by_partner`` and ``adherence_by_partner``.
+        Rates of an empty group are NaN.
+    """
+    frame = _records(episodes)
+    success = success_rate_table(frame, names, partners)
+    done = frame[frame["success"]]
+    ref = frame[frame["partner"] == reference]
+    by_partner = frame.groupby("partner")
+    return {
+        "n_games": len(frame),
+        "success_rate": float(frame["success"].mean()),
+        "success_rate_by_strategy_partner": {
+            name: {p: float(success.loc[name, p]) for p in success.columns}
+            for name in names.values()
+        },
+        "steps_mean": float(done["steps"].mean()),
+        "steps_max": int(frame["steps"].max()),
+        "steps_mean_by_partner": done.groupby("partner")["steps"].mean().to_dict(),
+        "identify_within": within,
+        f"{reference}_identified_within": float(
+            (ref["identified_at"].notna() & (ref["identified_at"] <= within)).mean()
+        ),
+        f"{reference}_identified_q90": float(ref["identified_at"].quantile(0.9)),
+        "identified_median_by_partner": by_partner["identified_at"].median().to_dict(),
+        "identified_rate_by_partner": by_partner["identified"].mean().to_dict(),
+        "adherence_by_partner": by_partner["adhered"].mean().to_dict(),
+    }

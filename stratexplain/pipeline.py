@@ -15,7 +15,7 @@ from stratexplain.critical import CriticalStates, find_critical_states, with_ini
 from stratexplain.data import TrajectoryDataset
 from stratexplain.landmarks import StrategyLandmarks, find_landmarks
 
-__all__ = ["DEFAULT_STATE_CLUSTERS", "TaskLandmarks", "task_landmarks"]
+__all__ = ["DEFAULT_STATE_CLUSTERS", "TaskLandmarks", "strategy_names", "task_landmarks"]
 
 DEFAULT_STATE_CLUSTERS = 8
 """``k_i`` for a task that does not name its own ``n_landmark_clusters``."""
@@ -101,3 +101,18 @@ def task_landmarks(
     )
     anchored = with_initial_landmarks(found, critical, dataset, clusters, discretize=task)
     return TaskLandmarks(anchored, found, critical, int(k_i))
+
+
+def strategy_names(task: Any, dataset: TrajectoryDataset, clusters: Any) -> list[str]:
+    """Readable names of the strategy clusters: the task's ``strategy_names`` or "Strategy i".
+
+    A task may offer ``strategy_names(dataset, clusters) -> list[str]`` (the maze names a cluster
+    after the strategy its representative game followed); otherwise clusters are numbered from 1.
+    """
+    namer = getattr(task, "strategy_names", None)
+    if callable(namer):
+        names = list(namer(dataset, clusters))
+        if len(names) != clusters.k:
+            raise ValueError(f"strategy_names: got {len(names)} names; expected {clusters.k}")
+        return [str(n) for n in names]
+    return [f"Strategy {i + 1}" for i in range(clusters.k)]

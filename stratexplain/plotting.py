@@ -1,6 +1,9 @@
-"""Figures of the strategy clustering: the silhouette curve and the t-SNE scatter."""
+"""Figures of the strategy clustering (silhouette curve, t-SNE scatter) and of critical states."""
 
 from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -10,7 +13,7 @@ from matplotlib.lines import Line2D
 from stratexplain.clustering import StrategyClusters
 from stratexplain.style import strategy_color
 
-__all__ = ["plot_silhouette", "plot_strategy_scatter"]
+__all__ = ["plot_criticality", "plot_silhouette", "plot_strategy_scatter"]
 
 _TRUE_MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*")
 
@@ -107,4 +110,38 @@ def plot_strategy_scatter(
     ax.set_xlabel("t-SNE 1")
     ax.set_ylabel("t-SNE 2")
     ax.legend(handles=handles, frameon=False, fontsize=8, loc="best")
+    return ax
+
+
+def plot_criticality(critical: Any, names: Sequence[str], ax: Axes | None = None) -> Axes:
+    """Criticality along each strategy's representative trajectory, with the threshold.
+
+    Parameters
+    ----------
+    critical : CriticalStates
+        From :func:`~stratexplain.critical.find_critical_states`; its ``scores`` table has
+        ``strategy``, ``step``, ``time`` and ``criticality`` columns.
+    names : sequence of str
+        A name per strategy, for the legend.
+    ax : Axes, optional
+
+    Returns
+    -------
+    Axes
+        One curve per strategy (its colour), a dot at each strategy's initial landmark and a
+        dotted line at the threshold ``t``.
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 3))
+    for c, group in critical.scores.groupby("strategy"):
+        ax.plot(group["time"], group["criticality"], color=strategy_color(c), label=names[c])
+        first = group[group["step"] == critical.initial_steps[c]]
+        ax.plot(first["time"], first["criticality"], "o", color=strategy_color(c), mec="black")
+    ax.axhline(
+        critical.threshold, color="gray", ls=":", label=f"threshold t = {critical.threshold:.2f}"
+    )
+    ax.set_xlabel("normalised time of the representative trajectory")
+    ax.set_ylabel("mean pairwise KL")
+    ax.set_title("Strategy criticality (dots: initial landmarks)")
+    ax.legend(frameon=False, fontsize=7, ncol=2)
     return ax

@@ -13,7 +13,9 @@ from stratexplain.partner import (
     advance_landmark,
     boltzmann_probabilities,
     check_beta,
+    partner_metrics,
     steps_until_identified,
+    success_rate_table,
     summarize_episodes,
     uniform_belief,
     update_belief,
@@ -145,6 +147,61 @@ def test_summarize_episodes():
     )
     with pytest.raises(ValueError, match="^episodes: got no episodes"):
         summarize_episodes([])
+
+
+def _sweep() -> list[PartnerEpisode]:
+    return [
+        _episode("follower", 0, 0, True, 30, 4),
+        _episode("follower", 0, 0, True, 40, 12),
+        _episode("follower", 1, 1, True, 20, 2),
+        _episode("follower", 1, 0, False, 150, None),
+        _episode("random", 0, 1, True, 36, 6),
+        _episode("random", 1, 1, True, 24, None),
+    ]
+
+
+def test_summarize_episodes_names_the_strategies():
+    table = summarize_episodes(_sweep(), names={0: "first", 1: "second"})
+    assert list(table.columns[:3]) == ["explained", "strategy", "partner"]
+    assert table["strategy"].tolist() == ["first", "first", "second", "second"]
+    assert "strategy" not in summarize_episodes(_sweep()).columns
+
+
+def test_success_rate_table_by_hand():
+    table = success_rate_table(_sweep(), {1: "second", 0: "first"}, partners=["random", "follower"])
+    assert table.index.tolist() == ["second", "first"] and table.index.name == "strategy"
+    assert table.columns.tolist() == ["random", "follower"]
+    # Strategy 1: the follower won 1 of 2 games, the random partner 1 of 1.
+    assert table.loc["second", "follower"] == 0.5 and table.loc["second", "random"] == 1.0
+    assert table.loc["first", "follower"] == 1.0 and table.loc["first", "random"] == 1.0
+    assert success_rate_table(_sweep(), {0: "first"}).columns.tolist() == ["follower", "random"]
+
+
+def test_partner_metrics_by_hand():
+    m = partner_metrics(_sweep(), {0: "first", 1: "second"}, ["follower", "random"], within=5)
+    assert m["n_games"] == 6
+    assert m["success_rate"] == pytest.approx(5 / 6)
+    assert m["success_rate_by_strategy_partner"] == {
+        "first": {"follower": 1.0, "random": 1.0},
+        "second": {"follower": 0.5, "random": 1.0},
+    }
+    # Successful games took 30, 40, 20, 36 and 24 steps; the longest game of all took 150.
+    assert m["steps_mean"] == pytest.approx(30.0) and m["steps_max"] == 150
+    assert m["steps_mean_by_partner"] == {"follower": 30.0, "random": 30.0}
+    assert m["identify_within"] == 5
+    # Followers were identified at 4, 12, 2 and never: 2 of 4 by step 5; the 90 % quantile of
+    # (2, 4, 12) is 4 + 0.8 * (12 - 4) = 10.4.
+    assert m["follower_identified_within"] == 0.5
+    assert m["follower_identified_q90"] == pytest.approx(10.4)
+    assert m["identified_median_by_partner"] == {"follower": 4.0, "random": 6.0}
+    assert m["identified_rate_by_partner"] == {"follower": 0.75, "random": 0.5}
+    # Adherence: realised == explained; the follower's lost game realised nothing, the random
+    # partner played 1 when told 0.
+    assert m["adherence_by_partner"] == {"follower": 0.75, "random": 0.5}
+    # Another reference partner names its own keys.
+    assert "random_identified_within" in partner_metrics(
+        _sweep(), {0: "a", 1: "b"}, reference="random"
+    )
 
 
 @pytest.mark.notebook

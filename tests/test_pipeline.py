@@ -30,8 +30,24 @@ def test_maze_pipeline_puts_the_critical_state_first():
         assert all(("H" in t and "R" in t) for t in texts[1:])
 
 
+class Wordless:
+    """The synthetic task without its words: only data, a discretisation and drawings."""
+
+    name = "wordless"
+    agents = ("A", "B")
+
+    def __init__(self) -> None:
+        self._task = get_task("synthetic", n_strategies=2)
+
+    def dataset(self, n, seed=0):
+        return self._task.dataset(n, seed=seed)
+
+    def discretize(self, states):
+        return self._task.discretize(states)
+
+
 def test_task_without_policies_or_words_still_gets_landmarks():
-    task = get_task("synthetic", n_strategies=2)
+    task = Wordless()
     games = task.dataset(20, seed=0)
     clusters = cluster_strategies(games, k=2)
     result = task_landmarks(task, games, clusters)
@@ -39,5 +55,11 @@ def test_task_without_policies_or_words_still_gets_landmarks():
     assert result.n_state_clusters == DEFAULT_STATE_CLUSTERS
     captions = landmark_captions(result.landmarks, task)
     assert captions[0][:2] == ["Landmark 1", "Landmark 2"]
+    # With words, the same landmarks are told: the step to each later landmark.
+    spoken = landmark_captions(result.landmarks, task._task)
+    assert spoken[0][0] == "Where the strategies part"
+    assert spoken[0][1] == task._task.narrate(
+        result.landmarks.for_strategy(0)[0].state, result.landmarks.for_strategy(0)[1].state
+    )
     with pytest.raises(ValueError, match="n_state_clusters"):
         task_landmarks(task, games, clusters, n_state_clusters=0)

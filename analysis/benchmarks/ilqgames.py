@@ -6,7 +6,11 @@ amortised time per game for batches of perturbed games (default 1, 10, 100 and 5
 the mean over ``--singles`` games solved one at a time) and the batching speedup against batch 1
 measured in the same process, as a table; the largest batch with one worker thread against the
 default workers; and where one iteration's time goes. Every time is also
-given as a ratio to the C++ reference (about 20 ms per solve, median, single thread)::
+given as a ratio to the C++ reference (about 20 ms per solve, median, single thread).
+
+This is where the solver's speed figures come from (compile times, milliseconds per game, the
+speed-ups of batching and of worker threads, the cost of each part of an iteration); they depend
+on the CPU and on its load, so measure them on the machine in question::
 
     python -m analysis.benchmarks.ilqgames [--batches 1 10 100 500] [--slots 16] [--workers 2]
         [--skip-cache-check] [--skip-workers-check]
@@ -30,6 +34,9 @@ import jax.numpy as jnp
 import numpy as np
 
 from stratexplain import ilqgames
+from stratexplain.ilqgames.batch import _default_workers
+from stratexplain.ilqgames.iteration import _fresh_state, _iterate, _lq_about
+from stratexplain.ilqgames.solver import _game
 from stratexplain.tasks import socialnav as sn
 
 REFERENCE_MS = 20.0  # C++ reference, median per solve of the nominal game, single thread
@@ -38,18 +45,20 @@ _CHILD = """
 import json, sys, time
 start = time.perf_counter()
 import jax, jax.numpy as jnp
-from stratexplain import ilqgames
+from stratexplain.ilqgames.batch import _default_workers
+from stratexplain.ilqgames.iteration import _fresh_state
+from stratexplain.ilqgames.solver import _compiled, _game
 from stratexplain.tasks import socialnav as sn
-slots = -(-int(sys.argv[1]) // ilqgames._default_workers())  # slots per worker thread
+slots = -(-int(sys.argv[1]) // _default_workers())  # slots per worker thread
 imported = time.perf_counter() - start
 dynamics, costs, terminal = sn.game_functions()
-game = ilqgames._game(dynamics, costs, terminal, sn.CONTROL_DIMS, 100, 12, sn.SOLVER_OPTIONS)
-fns = ilqgames._compiled(game)
+game = _game(dynamics, costs, terminal, sn.CONTROL_DIMS, 100, 12, sn.SOLVER_OPTIONS)
+fns = _compiled(game)
 x0 = jnp.asarray(sn.NOMINAL.x0, jnp.float32)
 us0 = jnp.zeros((100, 6), jnp.float32)
 out = {"import": imported}
 t = time.perf_counter(); fns.one.lower(x0, us0).compile(); out["one"] = time.perf_counter() - t
-state = jax.vmap(lambda x, u: ilqgames._fresh_state(x, u, sn.CONTROL_DIMS))(
+state = jax.vmap(lambda x, u: _fresh_state(x, u, sn.CONTROL_DIMS))(
     jnp.broadcast_to(x0, (slots, 12)), jnp.broadcast_to(us0, (slots, 100, 6)))
 t = time.perf_counter(); fns.advance.lower(state, 1).compile(); out["advance"] = time.perf_counter() - t
 t = time.perf_counter(); fns.totals.lower(state[1], state[2]).compile(); out["totals"] = time.perf_counter() - t
@@ -83,9 +92,7 @@ def _pieces(x0: np.ndarray, batch: int) -> dict[str, float]:
     """Milliseconds per game of each part of one iteration, for a vmapped batch."""
     dynamics, costs, terminal = sn.game_functions()
     horizon = sn.NOMINAL.horizon
-    game = ilqgames._game(
-        dynamics, costs, terminal, sn.CONTROL_DIMS, horizon, 12, sn.SOLVER_OPTIONS
-    )
+    game = _game(dynamics, costs, terminal, sn.CONTROL_DIMS, horizon, 12, sn.SOLVER_OPTIONS)
     ks = jnp.arange(horizon)
     x0 = jnp.asarray(x0[:batch], jnp.float32)
     us = jnp.zeros((batch, horizon, 6), jnp.float32)
@@ -96,7 +103,7 @@ def _pieces(x0: np.ndarray, batch: int) -> dict[str, float]:
     xs = jax.jit(jax.vmap(roll))(x0, us)
     lin = jax.jit(jax.vmap(lambda a, b: ilqgames.linearize(dynamics, a[:-1], b, ks)))
     quad = jax.jit(jax.vmap(lambda a, b: [ilqgames.quadratize(g, a[:-1], b, ks) for g in costs]))
-    lq = jax.jit(jax.vmap(lambda a, b: ilqgames._lq_about(game, a, b)))
+    lq = jax.jit(jax.vmap(lambda a, b: _lq_about(game, a, b)))
     P, alpha = lq(xs, us)
 
     def trial(x, a, b, p, al):  # noqa: ANN001, ANN202
@@ -105,8 +112,8 @@ def _pieces(x0: np.ndarray, batch: int) -> dict[str, float]:
         )
 
     tr = jax.jit(jax.vmap(trial))
-    it = jax.jit(jax.vmap(lambda s: ilqgames._iterate(game, s)))
-    state = jax.vmap(lambda x, u: ilqgames._fresh_state(x, u, sn.CONTROL_DIMS))(x0, us)
+    it = jax.jit(jax.vmap(lambda s: _iterate(game, s)))
+    state = jax.vmap(lambda x, u: _fresh_state(x, u, sn.CONTROL_DIMS))(x0, us)
     state = it(state)  # the first operating point and the LQ game about it
     jax.block_until_ready(it(state))
 
@@ -205,7 +212,7 @@ def main(argv: list[str] | None = None) -> int:
 
     if not args.skip_workers_check:
         big = games[: max(args.batches)]
-        workers = args.workers or ilqgames._default_workers()
+        workers = args.workers or _default_workers()
         timing: dict[int, list[float]] = {}
         for w in (1, workers, 1, workers):  # alternated, against drift in the machine's load
             sn.solve_games(big[: args.slots + 1], slots=args.slots, workers=w)

@@ -13,8 +13,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from stratexplain.tasks.maze_env import MazeEnv
-from stratexplain.tasks.maze_game import initial_state, step
+from stratexplain.tasks.maze.env import MazeEnv
+from stratexplain.tasks.maze.game import initial_state, step
 
 
 def time_pure_steps(actions: np.ndarray, max_steps: int) -> float:

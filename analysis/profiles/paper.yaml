@@ -40,19 +40,19 @@ runs:
       backend: template
       n_trajectories: 200
       k_max: 8
-  - name: explanation_text_socialnav
-    notebook: explanation_text.ipynb
-    parameters:
-      task: socialnav
-      backend: template
-      n_trajectories: 500
-      k_max: 8
   - name: socialnav_strategies
     notebook: socialnav_strategies.ipynb
     parameters:
       n_games: 500
       scale: 0.3
       latent: positions
+      k_max: 8
+  - name: explanation_text_socialnav
+    notebook: explanation_text.ipynb
+    parameters:
+      task: socialnav
+      backend: template
+      n_trajectories: 500
       k_max: 8
   - name: robot_partner
     notebook: robot_partner.ipynb

@@ -1,8 +1,9 @@
 """Textual explanations (paper Sec. IV-C, appendix B): prompts, narrators, a response cache.
 
-- :mod:`~stratexplain.narration.prompts`: each task's game description and landmark description
-  prompts, generated from the task's constants;
-- :mod:`~stratexplain.narration.narrator`: the deterministic template narrator;
+- :mod:`~stratexplain.narration.prompts`: the game description and landmark description prompts,
+  framed around what the task says (``game_description``, ``describe_state``);
+- :mod:`~stratexplain.narration.narrator`: the word limit and what every task's template narrator
+  shares (``task.narrate`` writes the text);
 - :mod:`~stratexplain.narration.backends`: the ``template`` backend and the ``openai`` backend for
   any OpenAI-compatible chat endpoint;
 - :mod:`~stratexplain.narration.cache`: the on-disk response cache;
@@ -12,8 +13,11 @@
 
 Examples
 --------
+Nothing here knows a particular task: every function takes the task as a value.
+
 >>> from stratexplain.narration import explain_states
->>> explain_states([[2, 3, 0, 7, 5, 0], [1, 4, 0, 3, 8, 1]], task="maze").texts[0]
+>>> from stratexplain.tasks import get_task
+>>> explain_states([[2, 3, 0, 7, 5, 0], [1, 4, 0, 3, 8, 1]], get_task("maze")).texts[0]
 'H moves up to upper button; R moves up and right, collecting upper jewel.'
 """
 
@@ -42,19 +46,12 @@ from stratexplain.narration.explanation import (
     landmark_captions,
 )
 from stratexplain.narration.figures import plot_explanation
-from stratexplain.narration.narrator import (
-    MAX_WORDS,
-    narrate,
-    narrate_maze,
-    narrate_socialnav,
-    word_count,
-)
+from stratexplain.narration.narrator import MAX_WORDS, fit_clauses, narrate, sentence, word_count
 from stratexplain.narration.prompts import (
     LANDMARK_INSTRUCTION,
-    MazeWords,
-    SocialNavWords,
-    TaskWords,
-    task_words,
+    game_description_prompt,
+    has_words,
+    landmark_prompt,
 )
 
 __all__ = [
@@ -69,25 +66,24 @@ __all__ = [
     "EmptyResponseError",
     "Explanation",
     "MalformedResponseError",
-    "MazeWords",
     "NarrationError",
     "OfflineCacheMiss",
     "OpenAIBackend",
     "RefusalError",
     "ResponseCache",
-    "SocialNavWords",
-    "TaskWords",
     "TemplateBackend",
     "Turn",
     "explain",
     "explain_states",
     "explanations_frame",
+    "fit_clauses",
+    "game_description_prompt",
+    "has_words",
     "landmark_captions",
+    "landmark_prompt",
     "make_backend",
     "narrate",
-    "narrate_maze",
-    "narrate_socialnav",
     "plot_explanation",
-    "task_words",
+    "sentence",
     "word_count",
 ]

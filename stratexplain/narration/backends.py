@@ -1,10 +1,11 @@
 """Who answers the landmark prompts: the template narrator or an OpenAI-compatible chat model.
 
 A backend answers one :class:`Turn` (a landmark pair: its prompt and its two states) given the
-task's words and the conversation so far. Two ship:
+task (:class:`~stratexplain.tasks.base.Task`) and the conversation so far. Two ship:
 
 - ``"template"`` (:class:`TemplateBackend`, the default): the deterministic narrator of
-  :mod:`stratexplain.narration.narrator`; offline, no cache needed;
+  task (``task.narrate``, checked by :func:`~stratexplain.narration.narrator.narrate`); offline,
+  no cache needed;
 - ``"openai"`` (:class:`OpenAIBackend`): any OpenAI-compatible chat-completions endpoint (OpenAI,
   a local Ollama, vLLM or llama.cpp server) through the ``openai`` client. As in the paper, the
   system prompt is the game description and each landmark pair is one user turn of a continuing
@@ -32,7 +33,7 @@ import numpy as np
 
 from stratexplain.narration.cache import ResponseCache
 from stratexplain.narration.narrator import MAX_WORDS, narrate
-from stratexplain.narration.prompts import TaskWords
+from stratexplain.narration.prompts import game_description_prompt
 
 __all__ = [
     "BACKENDS",
@@ -130,7 +131,7 @@ class Backend(Protocol):
     name: str
     model: str | None
 
-    def answer(self, words: TaskWords, history: History, turn: Turn) -> str:
+    def answer(self, task: Any, history: History, turn: Turn) -> str:
         """The text for ``turn``, given the conversation so far."""
         ...
 
@@ -145,10 +146,11 @@ class TemplateBackend:
 
     Examples
     --------
-    >>> from stratexplain.narration.prompts import MazeWords
+    >>> from stratexplain.narration.prompts import landmark_prompt
+    >>> from stratexplain.tasks import get_task
+    >>> maze = get_task("maze")
     >>> b, c = np.array([2, 3, 0, 7, 5, 0]), np.array([1, 4, 0, 3, 8, 1])
-    >>> words = MazeWords()
-    >>> TemplateBackend().answer(words, [], Turn(words.landmark_prompt(b, c), b, c))
+    >>> TemplateBackend().answer(maze, [], Turn(landmark_prompt(maze, b, c), b, c))
     'H moves up to upper button; R moves up and right, collecting upper jewel.'
     """
 
@@ -161,9 +163,9 @@ class TemplateBackend:
     def __repr__(self) -> str:
         return f"TemplateBackend(max_words={self.max_words})"
 
-    def answer(self, words: TaskWords, history: History, turn: Turn) -> str:
+    def answer(self, task: Any, history: History, turn: Turn) -> str:
         """The narrator's text for the two states of ``turn`` (the history is not needed)."""
-        return narrate(words, turn.state_b, turn.state_c, max_words=self.max_words)
+        return narrate(task, turn.state_b, turn.state_c, max_words=self.max_words)
 
 
 def _env_flag(name: str) -> bool | None:
@@ -284,7 +286,7 @@ class OpenAIBackend:
         out.append({"role": "user", "content": prompt})
         return out
 
-    def answer(self, words: TaskWords, history: History, turn: Turn) -> str:
+    def answer(self, task: Any, history: History, turn: Turn) -> str:
         """The model's text for ``turn`` (from the cache when it has it).
 
         Raises
@@ -295,7 +297,7 @@ class OpenAIBackend:
         EmptyResponseError, MalformedResponseError
             The request failed; nothing is cached.
         """
-        messages = self.messages(words.game_description(), history, turn.prompt)
+        messages = self.messages(game_description_prompt(task), history, turn.prompt)
         key = ResponseCache.key(
             self.name, self.model, messages, self.temperature, max_tokens=self.max_tokens
         )
@@ -305,7 +307,7 @@ class OpenAIBackend:
         if self.offline:
             raise OfflineCacheMiss(
                 f"{self.name} backend (model {self.model!r}): no cached answer in {self.cache.path} "
-                f"for this {words.task} prompt, and the backend is offline. To fill the cache, run once "
+                f"for this {getattr(task, 'name', type(task).__name__)} prompt, and the backend is offline. To fill the cache, run once "
                 f"online: give base_url (or set OPENAI_BASE_URL) and offline=False (or "
                 f"STRATEXPLAIN_OFFLINE=0); or use backend='template'."
             )

@@ -9,7 +9,8 @@ turn per landmark pair, in temporal order.
 Examples
 --------
 >>> import numpy as np
->>> ex = explain_states([np.array([2, 3, 0, 7, 5, 0]), np.array([1, 4, 0, 3, 8, 1])], task="maze")
+>>> from stratexplain.tasks import get_task
+>>> ex = explain_states([np.array([2, 3, 0, 7, 5, 0]), np.array([1, 4, 0, 3, 8, 1])], get_task("maze"))
 >>> ex.texts
 ('H moves up to upper button; R moves up and right, collecting upper jewel.',)
 """
@@ -26,7 +27,7 @@ import pandas as pd
 from stratexplain.landmarks import Landmark, StrategyLandmarks
 from stratexplain.narration.backends import Backend, Turn, make_backend
 from stratexplain.narration.narrator import word_count
-from stratexplain.narration.prompts import TaskWords, task_words
+from stratexplain.narration.prompts import game_description_prompt, has_words, landmark_prompt
 
 __all__ = ["Explanation", "explain", "explain_states", "explanations_frame", "landmark_captions"]
 
@@ -142,13 +143,17 @@ class Explanation:
         return pd.DataFrame(rows, columns=FRAME_COLUMNS)
 
 
+def _task_name(task: Any) -> str:
+    return str(getattr(task, "name", type(task).__name__))
+
+
 def _conversation(
-    states: Sequence[np.ndarray], words: TaskWords, backend: Backend
+    states: Sequence[np.ndarray], task: Any, backend: Backend
 ) -> tuple[tuple[str, ...], tuple[str, ...]]:
     prompts, texts, history = [], [], []
     for b, c in zip(states[:-1], states[1:], strict=True):
-        prompt = words.landmark_prompt(b, c)
-        text = backend.answer(words, tuple(history), Turn(prompt, b, c))
+        prompt = landmark_prompt(task, b, c)
+        text = backend.answer(task, tuple(history), Turn(prompt, b, c))
         prompts.append(prompt)
         texts.append(text)
         history.append((prompt, text))
@@ -157,7 +162,7 @@ def _conversation(
 
 def explain_states(
     states: Sequence[Any],
-    task: str | TaskWords = "maze",
+    task: Any,
     backend: str | Backend = "template",
     strategy: int = 0,
     landmarks: Sequence[Landmark] | None = None,
@@ -169,8 +174,9 @@ def explain_states(
     ----------
     states : sequence of state vectors
         The landmark states, in temporal order.
-    task : str or TaskWords
-        ``"maze"``, ``"socialnav"`` or a words object.
+    task : Task
+        The task (its ``game_description``, ``describe_state`` and, for the template backend,
+        ``narrate``).
     backend : str or Backend
         ``"template"`` (default) or ``"openai"``, or a backend object.
     strategy : int
@@ -184,7 +190,6 @@ def explain_states(
     -------
     Explanation
     """
-    words = task_words(task)
     engine = make_backend(backend, **backend_options)
     arrays = tuple(np.asarray(s) for s in states)
     if len(arrays) < 2:
@@ -193,23 +198,23 @@ def explain_states(
         )
     if landmarks is not None and len(landmarks) != len(arrays):
         raise ValueError(f"landmarks: got {len(landmarks)}; expected one per state ({len(arrays)})")
-    prompts, texts = _conversation(arrays, words, engine)
+    prompts, texts = _conversation(arrays, task, engine)
     return Explanation(
         strategy=int(strategy),
         landmarks=tuple(landmarks) if landmarks is not None else (None,) * len(arrays),
         states=arrays,
         prompts=prompts,
         texts=texts,
-        game_description=words.game_description(),
+        game_description=game_description_prompt(task),
         backend=engine.name,
         model=engine.model,
-        task=words.task,
+        task=_task_name(task),
     )
 
 
 def explain(
     landmarks: StrategyLandmarks | Mapping[int, Sequence[Landmark]],
-    task: str | TaskWords = "maze",
+    task: Any,
     backend: str | Backend = "template",
     start: Any | None = None,
     **backend_options: Any,
@@ -220,8 +225,8 @@ def explain(
     ----------
     landmarks : StrategyLandmarks or mapping of strategy -> landmarks
         The strategy landmarks (:func:`~stratexplain.landmarks.find_landmarks`).
-    task : str or TaskWords
-        ``"maze"``, ``"socialnav"`` or a words object.
+    task : Task
+        The task whose words the prompts are made of.
     backend : str or Backend
         ``"template"`` (default, deterministic and offline) or ``"openai"`` (any
         OpenAI-compatible chat endpoint, with a response cache), or a backend object.
@@ -240,14 +245,14 @@ def explain(
     --------
     >>> from stratexplain.clustering import cluster_strategies
     >>> from stratexplain.landmarks import find_landmarks
-    >>> from stratexplain.tasks.maze_demos import demonstrations
-    >>> ds = demonstrations(n=8, seed=0)
+    >>> from stratexplain.tasks import get_task
+    >>> maze = get_task("maze")
+    >>> ds = maze.dataset(8, seed=0)
     >>> found = find_landmarks(ds, cluster_strategies(ds, k=4, k_range=range(2, 8)), n_state_clusters=4, min_coverage=1.0)
-    >>> [ex.strategy for ex in explain(found)]
+    >>> [ex.strategy for ex in explain(found, maze)]
     [0, 1, 2, 3]
     """
     engine = make_backend(backend, **backend_options)
-    words = task_words(task)
     if isinstance(landmarks, StrategyLandmarks):
         per_strategy = {s: landmarks.for_strategy(s) for s in landmarks.strategies}
     elif isinstance(landmarks, Mapping):
@@ -266,7 +271,7 @@ def explain(
             chosen.insert(0, None)
         if len(states) < 2:
             continue
-        prompts, texts = _conversation(states, words, engine)
+        prompts, texts = _conversation(states, task, engine)
         out.append(
             Explanation(
                 strategy=int(strategy),
@@ -274,10 +279,10 @@ def explain(
                 states=tuple(states),
                 prompts=prompts,
                 texts=texts,
-                game_description=words.game_description(),
+                game_description=game_description_prompt(task),
                 backend=engine.name,
                 model=engine.model,
-                task=words.task,
+                task=_task_name(task),
             )
         )
     return out
@@ -301,14 +306,14 @@ def landmark_captions(
     """A caption per landmark of every strategy: the text of the step that led to it.
 
     The first landmark gets ``first``; every later one the narration of the pair
-    (previous landmark, this landmark). For a task without words (prompts) the captions are
-    numbered ("Landmark 2", ...).
+    (previous landmark, this landmark). For a task that cannot be put into words (no
+    ``game_description``/``describe_state``, or no ``narrate`` for the template backend) the
+    captions are numbered ("Landmark 2", ...).
 
     Parameters
     ----------
     landmarks : StrategyLandmarks
-    task : Task, str or TaskWords
-        A task object (its ``name`` picks the words), a task name, or a words object.
+    task : Task
     backend : str or Backend
         As for :func:`explain`; the template narrator by default.
     first : str
@@ -319,18 +324,14 @@ def landmark_captions(
     dict of int to list of str
         One caption per landmark, in order.
     """
-    name = getattr(task, "name", task)
-    try:
-        words = task_words(name if isinstance(name, str) else task)
-    except ValueError:
-        words = None
-    captions: dict[int, list[str]] = {}
+    engine = make_backend(backend, **backend_options)
+    speaks = has_words(task) and (
+        engine.name != "template" or callable(getattr(task, "narrate", None))
+    )
     texts: dict[int, tuple[str, ...]] = {}
-    if words is not None:
-        texts = {
-            ex.strategy: ex.texts
-            for ex in explain(landmarks, task=words, backend=backend, **backend_options)
-        }
+    if speaks:
+        texts = {ex.strategy: ex.texts for ex in explain(landmarks, task, backend=engine)}
+    captions: dict[int, list[str]] = {}
     for strategy in landmarks.strategies:
         n = len(landmarks.for_strategy(strategy))
         said = texts.get(strategy)

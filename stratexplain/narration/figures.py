@@ -53,9 +53,10 @@ def plot_explanation(
     --------
     >>> import numpy as np
     >>> from stratexplain.narration import explain_states
-    >>> from stratexplain.tasks import maze
-    >>> ex = explain_states([np.array([2, 3, 0, 7, 5, 0]), np.array([1, 4, 0, 3, 8, 1])])
-    >>> fig = plot_explanation(ex, maze.TASK.draw_state)
+    >>> from stratexplain.tasks import get_task
+    >>> maze = get_task("maze")
+    >>> ex = explain_states([np.array([2, 3, 0, 7, 5, 0]), np.array([1, 4, 0, 3, 8, 1])], maze)
+    >>> fig = plot_explanation(ex, maze.draw_state)
     >>> len(fig.axes)  # a panel per landmark, and a caption under each
     4
     """

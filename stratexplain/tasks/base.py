@@ -1,8 +1,21 @@
-"""The task interface: what the generic pipeline needs from a collaborative task.
+"""The task interface: everything task-specific that the generic pipeline needs.
 
-A task is any object with these attributes and methods (a :class:`typing.Protocol`, so a user's
-own task needs no base class). Later stages use more of it: landmarks need :meth:`discretize`,
-figures and videos :meth:`draw_state`, explanations the ``describe_*`` methods.
+A task is any object with the attributes and methods of :class:`Task` (a :class:`typing.Protocol`,
+so a user's own task needs no base class). Each stage of the pipeline uses a part of it:
+
+============================  ==========================================================
+stage                         what it calls
+============================  ==========================================================
+data, strategy clusters       ``dataset(n, seed)``
+landmarks (Sec. IV-B)         ``discretize(states)``; optional ``n_landmark_clusters``
+critical states (App. A)      optional ``strategy_policies(dataset, clusters)``
+figures and videos            ``draw_state(state, ax)``, ``draw_trajectory(trajectory, ax)``
+text (Sec. IV-C, App. B)      ``game_description()``, ``describe_state(state)``,
+                              ``narrate(state_b, state_c)`` (the offline template narrator)
+tables                        optional ``strategy_names(dataset, clusters)``
+============================  ==========================================================
+
+:func:`stratexplain.testing.check_task` checks an object against this interface.
 """
 
 from __future__ import annotations
@@ -13,8 +26,9 @@ import numpy as np
 from matplotlib.axes import Axes
 
 from stratexplain.data import TrajectoryDataset
+from stratexplain.pipeline import strategy_names
 
-__all__ = ["Task", "strategy_names"]
+__all__ = ["OPTIONAL_METHODS", "Task", "strategy_names"]
 
 
 @runtime_checkable
@@ -48,17 +62,27 @@ class Task(Protocol):
         """Draw a whole trajectory (the agents' paths) on ``ax``."""
         ...
 
+    def game_description(self) -> str:
+        """The game in words: the system prompt of the text explanations (paper appendix B)."""
+        ...
 
-def strategy_names(task: Any, dataset: TrajectoryDataset, clusters: Any) -> list[str]:
-    """Readable names of the strategy clusters: the task's ``strategy_names`` or "Strategy i".
+    def describe_state(self, state: np.ndarray) -> str:
+        """One joint state in words; the landmark prompts are built from these."""
+        ...
 
-    A task may offer ``strategy_names(dataset, clusters) -> list[str]`` (the maze names a cluster
-    after the strategy its representative game followed); otherwise clusters are numbered from 1.
-    """
-    namer = getattr(task, "strategy_names", None)
-    if callable(namer):
-        names = list(namer(dataset, clusters))
-        if len(names) != clusters.k:
-            raise ValueError(f"strategy_names: got {len(names)} names; expected {clusters.k}")
-        return names
-    return [f"Strategy {i + 1}" for i in range(clusters.k)]
+    def narrate(self, state_b: np.ndarray, state_c: np.ndarray) -> str:
+        """What happened between two landmark states, in under 15 words (the template narrator)."""
+        ...
+
+
+OPTIONAL_METHODS: tuple[str, ...] = ("strategy_names", "strategy_policies")
+"""Methods a task may offer beyond :class:`Task`:
+
+- ``strategy_names(dataset, clusters) -> list[str]``: a readable name per strategy cluster;
+- ``strategy_policies(dataset, clusters) -> list[callable]``: per cluster, the policy
+  ``pi(. | s, z_i)`` as a function ``(trajectory, t) -> distribution``, for strategy-critical
+  states (:mod:`stratexplain.critical`).
+
+and the attribute ``n_landmark_clusters`` (int): the default number of state clusters per
+strategy for landmarks.
+"""

@@ -2,7 +2,13 @@
 
 Two agents, ``"A"`` and ``"B"``, cross the plane and swap sides; each strategy sends them round its
 own pair of waypoints. Small enough to read in a minute, it shows what a user's own task needs to
-provide to run through the pipeline.
+provide to run through the pipeline: data, a discretisation, drawings and words.
+
+Examples
+--------
+>>> task = SyntheticTask()
+>>> task.narrate([-2.0, 0.0, 2.0, 0.0], [0.0, 1.5, 0.0, -1.5])
+'A moves up and right; B moves down and left.'
 """
 
 from __future__ import annotations
@@ -50,6 +56,33 @@ class SyntheticTask:
     def discretize(self, states: np.ndarray) -> np.ndarray:
         """Snap every position to the centre of its grid cell."""
         return (np.floor(np.asarray(states, dtype=float) / self.cell) + 0.5) * self.cell
+
+    def game_description(self) -> str:
+        """The game in words: the plane, the agents' starts and goals."""
+        return (
+            "Two agents, A and B, move on an open plane; positions are (x, y), x to the right and "
+            "y up. A starts at (-2.0, 0.0) and B at (2.0, 0.0); they swap sides, each ending where "
+            "the other started, and pass each other on the way."
+        )
+
+    def describe_state(self, state: np.ndarray) -> str:
+        """Where each agent is."""
+        xy = np.asarray(state, dtype=float).reshape(len(self.agents), 2)
+        return " ".join(
+            f"{a} is at ({x:.1f}, {y:.1f})." for a, (x, y) in zip(self.agents, xy, strict=True)
+        )
+
+    def narrate(self, state_b: np.ndarray, state_c: np.ndarray) -> str:
+        """The direction each agent moved between two states (moves under ``cell`` are ignored)."""
+        b = np.asarray(state_b, dtype=float).reshape(len(self.agents), 2)
+        c = np.asarray(state_c, dtype=float).reshape(len(self.agents), 2)
+        clauses = []
+        for a, (dx, dy) in zip(self.agents, c - b, strict=True):
+            ways = [w for w, d in (("up", dy), ("down", -dy)) if d > self.cell]
+            ways += [w for w, d in (("right", dx), ("left", -dx)) if d > self.cell]
+            clauses.append(f"{a} moves {' and '.join(ways)}" if ways else f"{a} stays")
+        text = "; ".join(clauses)
+        return text[0].upper() + text[1:] + "."
 
     def draw_state(self, state: np.ndarray, ax: Axes, **options: Any) -> Axes:
         """Both agents as coloured discs on the plane."""

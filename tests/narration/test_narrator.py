@@ -1,273 +1,69 @@
-"""The template narrator: short texts that name the right players, directions and objects."""
+"""What every task's template narrator shares: the word limit, counting words, fitting clauses."""
 
 from __future__ import annotations
 
-import itertools
-import math
-import re
-
-import numpy as np
 import pytest
 
-from stratexplain.clustering import cluster_strategies
-from stratexplain.landmarks import find_landmarks
-from stratexplain.narration import (
-    MazeWords,
-    SocialNavWords,
-    narrate,
-    narrate_maze,
-    narrate_socialnav,
-    word_count,
-)
-from stratexplain.tasks import maze
-
-LIMIT = 15  # the prompt asks for fewer than 15 words
-
-# Upper/lower by the layout's rows, independently of the narrator's own naming.
-WHERE = {}
-for kind, cells in (
-    ("jewel", maze.LAYOUT.jewels),
-    ("door", maze.LAYOUT.doors),
-    ("button", maze.LAYOUT.buttons),
-    ("exit", maze.LAYOUT.exits),
-):
-    top = min(cells)
-    for i, c in enumerate(cells, start=1):
-        WHERE[kind, i] = ("upper" if c == top else "lower", c)
-PLACE = re.compile(r"\b(upper|lower) (button|exit|doorway|door|pocket|jewel)\b")
-DIRECTION = re.compile(r"\b(up|down|left|right)\b")
+from stratexplain.narration import MAX_WORDS, fit_clauses, narrate, sentence, word_count
 
 
-def expected_directions(b: tuple[int, int], c: tuple[int, int]) -> set[str]:
-    dr, dc = c[0] - b[0], c[1] - b[1]
-    return {
-        w for w, on in (("up", dr < 0), ("down", dr > 0), ("left", dc < 0), ("right", dc > 0)) if on
-    }
+def test_words_are_runs_of_letters_and_digits():
+    assert word_count("H moves up to upper button; R waits.") == 8
+    assert word_count("J1 isn't D2") == 3
+    assert MAX_WORDS == 14
 
 
-def place_cells(where: str, kind: str) -> set[tuple[int, int]]:
-    kind = {"doorway": "door", "pocket": "jewel"}.get(kind, kind)
-    return {cell for (k, _), (w, cell) in WHERE.items() if k == kind and w == where}
-
-
-def check_maze_text(b_vec, c_vec, text: str) -> None:
-    """Fail unless ``text`` is a true, short account of going from state b to state c."""
-    b, c = maze.state_from_vector(np.asarray(b_vec)), maze.state_from_vector(np.asarray(c_vec))
-    assert len(text.split()) < LIMIT and len(re.findall(r"[\w']+", text)) < LIMIT, text
-    assert text.endswith(".")
-    clauses = text.rstrip(".").split("; ")
-    assert [cl.split()[0] for cl in clauses] == ["H", "R"], text
-    for agent, clause in zip(maze.AGENTS, clauses, strict=True):
-        start, end = b.position(agent), c.position(agent)
-        said = set(DIRECTION.findall(clause))
-        true = expected_directions(start, end)
-        assert said <= true, (text, agent, true)
-        collected = c.jewel(agent) if c.jewel(agent) != b.jewel(agent) else 0
-        if not true:
-            assert re.search(r"\b(stays|waits|collects)\b", clause), text
-        elif not said:
-            assert re.search(r"\b(collects|goes to|enters|reaches)\b", clause), text
-        # Every place it names is where the player ends, or next to it (or the jewel it collected).
-        for where, kind in PLACE.findall(clause):
-            if kind == "jewel" and collected and WHERE["jewel", collected][0] == where:
-                continue
-            if re.search(rf"\blea(ves|ving) {where} {kind}\b", clause):
-                assert start in place_cells(where, kind), (text, agent, where, kind)
-                continue
-            near = {
-                x for x in place_cells(where, kind) if abs(x[0] - end[0]) + abs(x[1] - end[1]) <= 1
-            }
-            assert near, (text, agent, where, kind)
-        # What it must name.
-        if collected:
-            assert re.search(
-                rf"\bcollect(s|ing)? {WHERE['jewel', collected][0]} jewel\b", clause
-            ), text
-        for kind in ("button", "exit"):
-            for i in (1, 2):
-                where, cell = WHERE[kind, i]
-                if end == cell and (start != cell or kind == "button"):
-                    assert f"{where} {kind}" in clause, text
-
-
-def test_the_papers_example_pair():
-    # Appendix B, in our coordinates (the paper counts from 1): B has R at (7, 5) and H at (2, 3);
-    # C has H on the button at (1, 4) and R at (3, 8), holding a jewel.
-    b = [2, 3, 0, 7, 5, 0]
-    c = [1, 4, 0, 3, 8, 1]
-    text = narrate_maze(b, c)
-    assert text == "H moves up to upper button; R moves up and right, collecting upper jewel."
-    check_maze_text(b, c, text)
-
-
-@pytest.fixture(scope="module")
-def demo_landmarks():
-    ds = maze.TASK.dataset(24, seed=0)
-    clusters = cluster_strategies(ds, k=4, seed=0)
-    found = find_landmarks(
-        ds, clusters, discretize=maze.TASK.discretize, n_state_clusters=8, min_coverage=0.9
+def test_fit_clauses_shortens_as_little_as_it_can():
+    long_a, short_a = "A walks all the way up to the top of the hill", "A climbs"
+    long_b, short_b = "B waits at the bottom for a while", "B waits"
+    assert fit_clauses([[long_a, short_a], [long_b, short_b]], max_words=30) == sentence(
+        [long_a, long_b]
     )
-    return ds, clusters, found
-
-
-def test_every_landmark_pair_of_every_demonstrated_strategy(demo_landmarks):
-    ds, clusters, found = demo_landmarks
-    followed = maze.cluster_strategies_followed(clusters, ds)
-    assert set(followed) == set(maze.Strategy), "the four clusters are the four strategies"
-    n_pairs = 0
-    for s in found.strategies:
-        states = found.states(s)
-        assert len(states) >= 3
-        for b, c in itertools.pairwise(states):
-            check_maze_text(b, c, narrate_maze(b, c))
-            n_pairs += 1
-    assert n_pairs >= 12
-
-
-def planner_game(strategy: maze.Strategy) -> np.ndarray:
-    state, states = maze.initial_state(), [maze.state_to_vector(maze.initial_state())]
-    for _ in range(100):
-        plans = maze.plan(strategy, state)
-        result = maze.step(state, (plans["H"].action, plans["R"].action))
-        state = result.state
-        states.append(maze.state_to_vector(state))
-        if result.success:
-            return np.array(states)
-    raise AssertionError(f"the planner did not finish {strategy.short_name}")
-
-
-@pytest.mark.parametrize("strategy", list(maze.Strategy), ids=lambda s: s.short_name)
-def test_planner_games_are_told_event_by_event(strategy):
-    game = planner_game(strategy)
-    events = maze.trajectory_events(game)
-    times = [0, *sorted({t for t, _, _ in events})]
-    for k, t in enumerate(times[:-1]):
-        for u in times[k + 1 : k + 3]:  # the next event, and the one after (two things happen)
-            check_maze_text(game[t], game[u], narrate_maze(game[t], game[u]))
-    # Who collects which jewel, in the strategy's order, is said by the narrator.
-    (j_a, who_a, holder_a), _ = strategy.order
-    t_a = next(t for t, agent, name in events if name == f"J{j_a}")
-    text = narrate_maze(game[0], game[t_a])
-    where = WHERE["jewel", j_a][0]
-    assert re.search(rf"\b{who_a} [^;]*collect\w* {where} jewel", text), text
-
-
-def test_random_state_pairs_stay_short_and_true():
-    rng = np.random.default_rng(0)
-    free = sorted(maze.LAYOUT.free_cells)
-    for _ in range(300):
-        vectors = []
-        for _ in range(2):
-            h, r = rng.choice(len(free), size=2, replace=False)
-            vectors.append([*free[h], 0, *free[r], 0])
-        b, c = vectors
-        jewels = rng.permutation([0, 1, 2])[:2]
-        c[2], c[5] = int(jewels[0]), int(jewels[1])
-        check_maze_text(b, c, narrate_maze(b, c))
-
-
-def test_waiting_and_identical_states():
-    assert (
-        narrate_maze([1, 4, 0, 4, 8, 0], [1, 4, 0, 3, 8, 1])
-        == "H stays on upper button; R moves up to collect upper jewel."
+    # 11 + 8 words do not fit 14: the later clause is shortened first, then the earlier one.
+    assert fit_clauses([[long_a, short_a], [long_b, short_b]], max_words=14) == sentence(
+        [long_a, short_b]
     )
-    assert narrate_maze([2, 3, 0, 7, 5, 0], [2, 3, 0, 7, 5, 0]) == "H and R stay where they are."
+    assert fit_clauses([[long_a, short_a], [long_b, short_b]], max_words=8) == "A climbs; B waits."
+    # Nothing fits: the last clauses are left out.
+    assert fit_clauses([[short_a], [short_b]], max_words=2) == "A climbs."
 
 
-def test_leaving_a_button_is_said():
-    assert (
-        narrate_maze([2, 3, 0, 8, 6, 0], [2, 3, 0, 7, 6, 0])
-        == "H stays; R moves up, leaving lower button."
-    )
+class Chatty:
+    name = "chatty"
+
+    def __init__(self, words: int) -> None:
+        self.words = words
+
+    def narrate(self, state_b, state_c) -> str:
+        return " ".join(["word"] * self.words) + "."
 
 
-def test_collecting_and_coming_back_is_told_in_order():
-    text = narrate_maze([3, 8, 0, 1, 4, 0], [5, 6, 1, 2, 2, 0])
-    assert text.startswith("H collects upper jewel, then moves down"), text
+class Silent:
+    name = "silent"
+
+    def narrate(self, state_b, state_c) -> str:
+        return ""
 
 
-def test_narrate_dispatches_on_the_task():
-    assert narrate(MazeWords(), [2, 3, 0, 7, 5, 0], [1, 4, 0, 3, 8, 1]).startswith("H moves up")
-    with pytest.raises(ValueError, match="vector"):
-        narrate_maze([2, 3, 0], [1, 4, 0, 3, 8, 1])
+class Obliging:
+    name = "obliging"
+
+    def narrate(self, state_b, state_c, max_words: int = 14) -> str:
+        return " ".join(["word"] * max_words) + "."
 
 
-# -- social navigation, on hand-made states ----------------------------------------------------------
-
-NAV = SocialNavWords(
-    starts=((-3.0, 0.0), (-0.1, 3.0), (0.1, -3.0)), goals=((3.0, 0.0), (-0.1, -3.0), (0.1, 3.0)),
-    headings=(0.0, -math.pi / 2, math.pi / 2), speeds=(0.05, 0.1, 0.1),
-    min_distance=1.2, speed_range=(-0.05, 2.0), horizon=10.0,
-)  # fmt: skip
-E, S, N = 0.0, -math.pi / 2, math.pi / 2
+def test_narrate_checks_the_tasks_text():
+    assert narrate(Chatty(14), 0, 1) == " ".join(["word"] * 14) + "."
+    with pytest.raises(ValueError, match=r"chatty\.narrate: got 15 words .*expected at most 14"):
+        narrate(Chatty(15), 0, 1)
+    with pytest.raises(ValueError, match=r"silent\.narrate: got ''; expected a non-empty"):
+        narrate(Silent(), 0, 1)
 
 
-def nav_state(*agents: tuple[float, float, float, float]) -> np.ndarray:
-    return np.array(agents, dtype=float).reshape(-1)
+def test_narrate_passes_the_limit_to_a_task_that_takes_it():
+    assert word_count(narrate(Obliging(), 0, 1, max_words=5)) == 5
 
 
-@pytest.mark.parametrize(
-    ("b", "c", "expected"),
-    [
-        (  # agent 1 crosses first, to its left (north); 2 and 3 slow down for it
-            nav_state((-1.5, 0, 0.6, E), (-0.1, 1.5, 0.6, S), (0.1, -1.5, 0.6, N)),
-            nav_state((0.8, 0.4, 0.6, E), (-0.4, 0.5, 0.2, S), (0.3, -0.9, 0.3, N)),
-            "Agent 1 goes first, swerving left; agents 2 and 3 slow down and yield.",
-        ),
-        (  # 2 and 3 cross first, passing each other with each on the other's left; 1 waits
-            nav_state((-1.5, 0, 0.5, E), (-0.1, 1.0, 0.6, S), (0.1, -1.0, 0.6, N)),
-            nav_state((-1.4, 0, 0.1, E), (-0.3, -1.0, 0.6, S), (0.3, 1.0, 0.6, N)),
-            "Agents 2 and 3 go first, passing on the left; agent 1 yields.",
-        ),
-        (  # the mirror image: they pass on the right
-            nav_state((-1.5, 0, 0.5, E), (-0.1, 1.0, 0.6, S), (0.1, -1.0, 0.6, N)),
-            nav_state((-1.4, 0, 0.5, E), (0.3, -1.0, 0.6, S), (-0.3, 1.0, 0.6, N)),
-            "Agents 2 and 3 go first, passing on the right; agent 1 yields.",
-        ),
-        (  # 1 then 2 cross; 3 slows down
-            nav_state((-1.0, 0, 0.6, E), (-0.1, 1.0, 0.6, S), (0.1, -2.5, 0.6, N)),
-            nav_state((1.5, 0, 0.6, E), (-0.1, -0.5, 0.6, S), (0.1, -2.3, 0.2, N)),
-            "Agent 1 goes first; agent 2 follows; agent 3 slows down and yields.",
-        ),
-        (  # 2 and 3 cross first, passing each other on the right; 1 crosses after them
-            nav_state((-1.2, 0, 0.6, E), (-0.1, 0.5, 0.6, S), (0.1, -0.5, 0.6, N)),
-            nav_state((0.5, 0, 0.6, E), (0.3, -1.8, 0.6, S), (-0.3, 1.8, 0.6, N)),
-            "Agents 2 and 3 go first, passing on the right; agent 1 follows.",
-        ),
-        (  # nobody crosses yet: 1 swerves right (south), 2 and 3 speed up
-            nav_state((-3, 0, 0.05, E), (-0.1, 3, 0.1, S), (0.1, -3, 0.1, N)),
-            nav_state((-2, -0.3, 0.5, E), (-0.1, 2, 0.5, S), (0.1, -2, 0.5, N)),
-            "Agent 1 swerves right; agents 2 and 3 speed up.",
-        ),
-        (  # after the crossing: everyone heads to its goal
-            nav_state((1.0, 0, 0.5, E), (-0.1, -1, 0.5, S), (0.1, 1, 0.5, N)),
-            nav_state((2.5, 0, 0.5, E), (-0.1, -2.5, 0.5, S), (0.1, 2.5, 0.5, N)),
-            "Agents 1, 2 and 3 head to their goals.",
-        ),
-    ],
-)
-def test_socialnav_who_goes_first_who_yields_and_the_side(b, c, expected):
-    assert narrate_socialnav(b, c, words=NAV) == expected
-    assert word_count(expected) < LIMIT
-
-
-def test_socialnav_random_pairs_are_short_and_name_agents():
-    rng = np.random.default_rng(1)
-    for _ in range(200):
-        b = nav_state(
-            *[
-                (*rng.uniform(-3, 3, 2), rng.uniform(0, 1), rng.uniform(-math.pi, math.pi))
-                for _ in range(3)
-            ]
-        )
-        c = nav_state(
-            *[
-                (*rng.uniform(-3, 3, 2), rng.uniform(0, 1), rng.uniform(-math.pi, math.pi))
-                for _ in range(3)
-            ]
-        )
-        text = narrate_socialnav(b, c, words=NAV)
-        assert 0 < word_count(text) < LIMIT and len(text.split()) < LIMIT, text
-        assert re.search(r"\b[Aa]gents? [123]\b", text), text
-        for d in re.findall(r"\b[123]\b", text):
-            assert d in "123"
+def test_a_task_without_a_narrator_is_a_clear_error():
+    with pytest.raises(ValueError, match="without narrate"):
+        narrate(object(), 0, 1)

@@ -14,14 +14,15 @@ from stratexplain.narration import (
     BackendTimeout,
     EmptyResponseError,
     MalformedResponseError,
-    MazeWords,
     OfflineCacheMiss,
     OpenAIBackend,
     RefusalError,
     ResponseCache,
     explain_states,
+    landmark_prompt,
     make_backend,
 )
+from stratexplain.tasks import maze
 from tests.narration.conftest import fake_answer
 
 STATES = [np.array(s) for s in ([2, 3, 0, 7, 5, 0], [1, 4, 0, 3, 8, 1], [5, 1, 0, 8, 6, 1])]
@@ -35,12 +36,15 @@ def backend(cache_path, **options) -> OpenAIBackend:
 def test_requests_continue_one_conversation_and_answers_are_cached(chat_server, tmp_path):
     cache = tmp_path / "cache.json"
     ex = explain_states(
-        STATES, backend=backend(cache, base_url=chat_server.url("ok"), offline=False), strategy=2
+        STATES,
+        maze.TASK,
+        backend=backend(cache, base_url=chat_server.url("ok"), offline=False),
+        strategy=2,
     )
-    words = MazeWords()
+    words = maze.TASK
     prompts = [
-        words.landmark_prompt(STATES[0], STATES[1]),
-        words.landmark_prompt(STATES[1], STATES[2]),
+        landmark_prompt(words, STATES[0], STATES[1]),
+        landmark_prompt(words, STATES[1], STATES[2]),
     ]
     assert ex.prompts == tuple(prompts)
     assert (ex.backend, ex.model, ex.strategy) == ("openai", "fake-model", 2)
@@ -64,7 +68,7 @@ def test_requests_continue_one_conversation_and_answers_are_cached(chat_server, 
 
     # Again: every answer from the cache, no request.
     again = explain_states(
-        STATES, backend=backend(cache, base_url=chat_server.url("ok"), offline=False)
+        STATES, maze.TASK, backend=backend(cache, base_url=chat_server.url("ok"), offline=False)
     )
     assert again.texts == ex.texts and len(chat_server.requests) == 2
 
@@ -72,16 +76,16 @@ def test_requests_continue_one_conversation_and_answers_are_cached(chat_server, 
     chat_server.stop()
     offline = backend(cache)
     assert offline.offline
-    assert explain_states(STATES, backend=offline).texts == ex.texts
+    assert explain_states(STATES, maze.TASK, backend=offline).texts == ex.texts
     online = backend(cache, base_url=chat_server.url("ok"), offline=False)
-    assert explain_states(STATES, backend=online).texts == ex.texts
+    assert explain_states(STATES, maze.TASK, backend=online).texts == ex.texts
     assert online.cache.hits == 2 and online.cache.misses == 0
 
 
 def test_a_cache_miss_offline_is_a_clear_error(tmp_path):
     b = backend(tmp_path / "cache.json")
     with pytest.raises(OfflineCacheMiss) as err:
-        explain_states(STATES, backend=b)
+        explain_states(STATES, maze.TASK, backend=b)
     message = str(err.value)
     for part in (
         "openai backend",
@@ -103,7 +107,7 @@ def test_the_environment_configures_endpoint_key_model_and_offline(
     monkeypatch.setenv("OPENAI_MODEL", "env-model")
     b = OpenAIBackend(cache=tmp_path / "cache.json")
     assert not b.offline and b.model == "env-model"
-    explain_states(STATES[:2], backend=b)
+    explain_states(STATES[:2], maze.TASK, backend=b)
     (request,) = chat_server.requests
     assert request["authorization"] == "Bearer from-env" and request["body"]["model"] == "env-model"
 
@@ -111,7 +115,7 @@ def test_the_environment_configures_endpoint_key_model_and_offline(
     b = OpenAIBackend(cache=tmp_path / "other.json")
     assert b.offline
     with pytest.raises(OfflineCacheMiss):
-        explain_states(STATES[:2], backend=b)
+        explain_states(STATES[:2], maze.TASK, backend=b)
     assert len(chat_server.requests) == 1
 
     monkeypatch.setenv("STRATEXPLAIN_OFFLINE", "perhaps")
@@ -123,13 +127,14 @@ def test_the_token_limit_is_part_of_the_request_and_the_key(chat_server, tmp_pat
     path = tmp_path / "c.json"
     explain_states(
         STATES[:2],
+        maze.TASK,
         backend=backend(path, base_url=chat_server.url("ok"), offline=False, max_tokens=None),
     )
     assert "max_tokens" not in chat_server.requests[0]["body"]
     with pytest.raises(OfflineCacheMiss):  # another limit: another request
-        explain_states(STATES[:2], backend=backend(path, max_tokens=50))
+        explain_states(STATES[:2], maze.TASK, backend=backend(path, max_tokens=50))
     assert (
-        explain_states(STATES[:2], backend=backend(path, max_tokens=None))
+        explain_states(STATES[:2], maze.TASK, backend=backend(path, max_tokens=None))
         .texts[0]
         .startswith("Turn 1")
     )
@@ -139,7 +144,7 @@ def test_a_local_server_needs_no_key(chat_server, tmp_path):
     b = OpenAIBackend(
         "local", base_url=chat_server.url("ok"), cache=tmp_path / "c.json", offline=False
     )
-    explain_states(STATES[:2], backend=b)
+    explain_states(STATES[:2], maze.TASK, backend=b)
     assert chat_server.requests[0]["authorization"] == "Bearer not-needed"
 
 
@@ -165,7 +170,7 @@ def test_failures_are_clear_errors_and_never_reach_the_cache(
     b = backend(path, base_url=chat_server.url(mode), offline=False, timeout=0.3)
     start = time.perf_counter()
     with pytest.raises(error, match=match) as err:
-        explain_states(STATES[:2], backend=b)
+        explain_states(STATES[:2], maze.TASK, backend=b)
     assert time.perf_counter() - start < 2.0
     assert f"openai backend (model 'fake-model' at {chat_server.url(mode)})" in str(err.value)
     assert chat_server.count(mode) == 1, "one request, no retries"
@@ -182,7 +187,7 @@ def test_retries_are_bounded_by_max_retries(chat_server, tmp_path):
         tmp_path / "c.json", base_url=chat_server.url("error500"), offline=False, max_retries=1
     )
     with pytest.raises(BackendHTTPError):
-        explain_states(STATES[:2], backend=b)
+        explain_states(STATES[:2], maze.TASK, backend=b)
     assert chat_server.count("error500") == 2
 
 
@@ -194,7 +199,7 @@ def test_an_unreachable_server_is_a_connection_error(tmp_path):
         tmp_path / "c.json", base_url=f"http://127.0.0.1:{port}/v1", offline=False, timeout=1.0
     )
     with pytest.raises(BackendConnectionError, match="cannot connect"):
-        explain_states(STATES[:2], backend=b)
+        explain_states(STATES[:2], maze.TASK, backend=b)
     assert not (tmp_path / "c.json").exists()
 
 
@@ -202,10 +207,12 @@ def test_after_a_failure_a_working_server_fills_the_cache(chat_server, tmp_path)
     path = tmp_path / "c.json"
     with pytest.raises(BackendHTTPError):
         explain_states(
-            STATES[:2], backend=backend(path, base_url=chat_server.url("error500"), offline=False)
+            STATES[:2],
+            maze.TASK,
+            backend=backend(path, base_url=chat_server.url("error500"), offline=False),
         )
     ex = explain_states(
-        STATES[:2], backend=backend(path, base_url=chat_server.url("ok"), offline=False)
+        STATES[:2], maze.TASK, backend=backend(path, base_url=chat_server.url("ok"), offline=False)
     )
     assert ex.texts[0].startswith("Turn 1 of fake-model") and len(ResponseCache(path)) == 1
 

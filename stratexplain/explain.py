@@ -1,0 +1,297 @@
+"""One call that explains a task's strategies end to end (paper Sec. IV).
+
+:func:`explain_strategies` runs every stage on a task's dataset: strategy clusters (Sec. IV-A),
+landmarks with the strategy-critical state first where the task offers strategy policies
+(Sec. IV-B, appendix A) and a text for each landmark pair (Sec. IV-C). The result,
+:class:`StrategyExplanations`, draws the landmark figure (Fig. 1 and 3) and writes the video
+(Sec. IV-D) and the landmark video (Sec. IV-E) of every strategy with :meth:`~StrategyExplanations.save`.
+
+The function takes the task as a value: any object with the interface of
+:class:`~stratexplain.tasks.base.Task` works, a user's own included.
+
+Examples
+--------
+>>> from stratexplain.tasks import get_task
+>>> toy = get_task("synthetic", n_strategies=3)
+>>> result = explain_strategies(toy, toy.dataset(30, seed=0), seed=0)
+>>> result.clusters.k, list(result.texts.columns)
+(3, ['strategy', 'order', 'text'])
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import matplotlib.pyplot as plt
+import pandas as pd
+from matplotlib.figure import Figure
+
+from stratexplain._io import atomic_write_text
+from stratexplain._validation import check_choice, check_int, check_number
+from stratexplain.clustering import StrategyClusters, cluster_strategies
+from stratexplain.critical import CriticalStates
+from stratexplain.data import TrajectoryDataset
+from stratexplain.landmarks import StrategyLandmarks
+from stratexplain.media import StrategyVideo, landmark_figure, strategy_video, write_video
+from stratexplain.narration import Backend, Explanation, explain, landmark_captions, make_backend
+from stratexplain.narration.prompts import has_words
+from stratexplain.outputs import Outputs
+from stratexplain.pipeline import strategy_names, task_landmarks
+
+__all__ = ["StrategyExplanations", "explain_strategies"]
+
+VIDEO_FORMATS = ("mp4", "gif")
+
+
+@dataclass(frozen=True, eq=False)
+class StrategyExplanations:
+    """Everything the pipeline says about a task's strategies.
+
+    Attributes
+    ----------
+    task : Task
+        The task explained.
+    dataset : TrajectoryDataset
+        Its trajectories.
+    clusters : StrategyClusters
+        The strategy clusters (Sec. IV-A).
+    landmarks : StrategyLandmarks
+        Every strategy's landmarks in temporal order, the strategy-critical state first where the
+        task has ``strategy_policies``.
+    found : StrategyLandmarks
+        The landmarks as Definition 1 finds them, before the critical state is put first.
+    critical : CriticalStates or None
+        The strategy-critical states; None when the task has no ``strategy_policies``.
+    names : list of str
+        A readable name per strategy (the task's ``strategy_names`` or "Strategy i").
+    explanations : list of Explanation
+        The text explanation of every strategy with at least two landmarks; empty when the task
+        has no words.
+    captions : dict of int to list of str
+        A caption per landmark (the text of the step that led to it).
+    """
+
+    task: Any
+    dataset: TrajectoryDataset
+    clusters: StrategyClusters
+    landmarks: StrategyLandmarks
+    found: StrategyLandmarks
+    critical: CriticalStates | None
+    names: list[str]
+    explanations: list[Explanation]
+    captions: dict[int, list[str]]
+    n_state_clusters: int = field(default=0)
+
+    @property
+    def texts(self) -> pd.DataFrame:
+        """One row per landmark reached by a text: ``strategy``, ``order`` (of the landmark the
+        step leads to) and ``text``."""
+        rows = [
+            {"strategy": ex.strategy, "order": to_order, "text": text}
+            for ex in self.explanations
+            for to_order, text in zip(ex.orders[1:], ex.texts, strict=True)
+        ]
+        return pd.DataFrame(rows, columns=["strategy", "order", "text"])
+
+    def landmark_table(self) -> pd.DataFrame:
+        """The landmarks (:meth:`StrategyLandmarks.to_frame`) with ``strategy_name`` and ``caption``."""
+        table = self.landmarks.to_frame()
+        table.insert(1, "strategy_name", [self.names[int(s)] for s in table["strategy"]])
+        table["caption"] = [
+            self.captions[int(s)][int(o) - 1]
+            for s, o in zip(table["strategy"], table["order"], strict=True)
+        ]
+        return table
+
+    def figure(self, strategy: int, **options: Any) -> Figure:
+        """The landmark figure of one strategy: its landmarks numbered and captioned."""
+        chosen = self.landmarks.for_strategy(strategy)
+        title = options.pop("title", f"{self.names[strategy]}: {len(chosen)} landmarks")
+        return landmark_figure(
+            self.task, chosen, captions=self.captions[strategy], title=title, **options
+        )
+
+    def video(
+        self,
+        strategy: int,
+        fps: float = 4.0,
+        freeze_seconds: float = 10.0,
+        frame_stride: int = 1,
+    ) -> StrategyVideo:
+        """The rollout video and landmark video of one strategy's representative trajectory."""
+        rep = self.dataset.trajectories[int(self.clusters.representatives[strategy])]
+        return strategy_video(
+            self.task,
+            rep,
+            self.landmarks.for_strategy(strategy),
+            captions=self.captions[strategy],
+            fps=fps,
+            freeze_seconds=freeze_seconds,
+            frame_stride=frame_stride,
+            title=self.names[strategy],
+        )
+
+    def save(
+        self,
+        directory: str | Path,
+        name: str | None = None,
+        videos: bool = True,
+        fps: float = 4.0,
+        freeze_seconds: float = 10.0,
+        frame_stride: int = 1,
+        video_format: str = "mp4",
+        figure_formats: Iterable[str] = ("png",),
+    ) -> dict[str, list[Path]]:
+        """Write the landmark figure, video and landmark video of every strategy, and the tables.
+
+        The layout is that of :class:`~stratexplain.outputs.Outputs` with run name ``name``
+        (default: the task's name): ``figures/<name>__landmarks_strategy<i>.png``,
+        ``media/<name>__video_strategy<i>.mp4``, ``media/<name>__landmark_video_strategy<i>.mp4``,
+        ``tables/<name>__landmarks.csv``, ``__texts.csv``, ``__clusters.csv`` (and
+        ``__critical_states.csv`` when there are critical states), plus
+        ``<name>__summary.json``. Every file is written atomically.
+
+        Returns
+        -------
+        dict
+            The written paths by kind (``figures``, ``media``, ``tables``).
+        """
+        check_number("fps", fps, low=0, low_open=True)
+        check_number("freeze_seconds", freeze_seconds, low=0)
+        check_int("frame_stride", frame_stride, low=1)
+        check_choice("video_format", video_format, VIDEO_FORMATS)
+        out = Outputs(directory, name or str(getattr(self.task, "name", "task")))
+        written: dict[str, list[Path]] = {"figures": [], "media": [], "tables": []}
+        for s in range(self.clusters.k):
+            fig = self.figure(s)
+            written["figures"].append(
+                out.figure(fig, f"landmarks_strategy{s + 1}", formats=tuple(figure_formats))
+            )
+            plt.close(fig)
+            if videos:
+                video = self.video(
+                    s, fps=fps, freeze_seconds=freeze_seconds, frame_stride=frame_stride
+                )
+                for label, frames in (
+                    ("video", video.frames),
+                    ("landmark_video", video.landmark_frames),
+                ):
+                    path = out.media_path(f"{label}_strategy{s + 1}", f".{video_format}")
+                    written["media"].append(write_video(frames, path, fps=fps))
+        written["tables"].append(out.table(self.landmark_table(), "landmarks"))
+        written["tables"].append(out.table(self.texts, "texts"))
+        written["tables"].append(out.table(self.clusters.silhouette, "clusters"))
+        if self.critical is not None:
+            written["tables"].append(out.table(self.critical.summary(), "critical_states"))
+        summary = {
+            "task": str(getattr(self.task, "name", "task")),
+            "n_trajectories": len(self.dataset),
+            "k": self.clusters.k,
+            "strategy_names": self.names,
+            "landmarks_per_strategy": [
+                len(self.landmarks.for_strategy(s)) for s in range(self.clusters.k)
+            ],
+            "texts": {str(ex.strategy): list(ex.texts) for ex in self.explanations},
+        }
+        atomic_write_text(
+            Path(directory) / f"{out.run_name}__summary.json",
+            json.dumps(summary, indent=2, sort_keys=True) + "\n",
+        )
+        return written
+
+
+def explain_strategies(
+    task: Any,
+    dataset: TrajectoryDataset,
+    k: int | None = None,
+    seed: int = 0,
+    *,
+    k_range: Iterable[int] | None = None,
+    min_cluster_size: int = 2,
+    standardize: bool = False,
+    pca: int | float | None = None,
+    n_state_clusters: int | None = None,
+    min_coverage: float = 0.95,
+    critical_quantile: float = 0.9,
+    backend: str | Backend = "template",
+    start_state: Any | None = None,
+    **backend_options: Any,
+) -> StrategyExplanations:
+    """Cluster a task's strategies, find their landmarks and put them into words (Sec. IV).
+
+    Parameters
+    ----------
+    task : Task
+        The task (see :class:`~stratexplain.tasks.base.Task`); a task without
+        ``game_description``/``describe_state`` gets landmarks without text.
+    dataset : TrajectoryDataset
+        The task's trajectories and their latent strategy vectors.
+    k : int, optional
+        Number of strategy clusters; None chooses it by silhouette analysis.
+    seed : int
+        Seed of every random choice (k-means, state clusters).
+    k_range, min_cluster_size, standardize, pca
+        See :func:`~stratexplain.clustering.cluster_strategies`; ``min_cluster_size``
+        defaults to 2, the fewest trajectories a strategy needs for landmarks.
+    n_state_clusters, min_coverage, critical_quantile
+        See :func:`~stratexplain.pipeline.task_landmarks`.
+    backend : str or Backend
+        Who writes the text: ``"template"`` (the task's ``narrate``, offline) or ``"openai"``.
+    start_state : state vector, optional
+        A state put before each strategy's first landmark in the text (e.g. the start state).
+    **backend_options
+        Options of the backend (``model``, ``base_url``, ``cache``, ...).
+
+    Returns
+    -------
+    StrategyExplanations
+    """
+    if not isinstance(dataset, TrajectoryDataset):
+        raise ValueError(
+            f"dataset: got {type(dataset).__name__}; expected a TrajectoryDataset "
+            "(e.g. task.dataset(n, seed))"
+        )
+    seed = check_int("seed", seed, low=0)
+    clusters = cluster_strategies(
+        dataset,
+        k=k,
+        k_range=k_range,
+        seed=seed,
+        standardize=standardize,
+        pca=pca,
+        min_cluster_size=min_cluster_size,
+    )
+    found = task_landmarks(
+        task,
+        dataset,
+        clusters,
+        n_state_clusters=n_state_clusters,
+        min_coverage=min_coverage,
+        critical_quantile=critical_quantile,
+        seed=seed,
+    )
+    names = strategy_names(task, dataset, clusters)
+    engine = make_backend(backend, **backend_options)
+    speaks = has_words(task) and (
+        engine.name != "template" or callable(getattr(task, "narrate", None))
+    )
+    explanations = (
+        explain(found.landmarks, task, backend=engine, start=start_state) if speaks else []
+    )
+    captions = landmark_captions(found.landmarks, task, backend=engine)
+    return StrategyExplanations(
+        task=task,
+        dataset=dataset,
+        clusters=clusters,
+        landmarks=found.landmarks,
+        found=found.found,
+        critical=found.critical,
+        names=names,
+        explanations=explanations,
+        captions=captions,
+        n_state_clusters=found.n_state_clusters,
+    )

@@ -1,0 +1,162 @@
+"""Figures and tables of the robot partner's games with simulated people (paper Sec. VII-B).
+
+What does not depend on a task: steps to finish and when the belief found the person's strategy,
+over a sweep of games (:func:`plot_steps_and_identification`), and the belief over one game
+(:func:`plot_belief_over_time`). The tasks' own figures are in
+:mod:`stratexplain.tasks.maze.partner_figures` and :mod:`stratexplain.tasks.socialnav.partner_figures`.
+
+Strategies are coloured by :func:`stratexplain.style.strategy_color` of their index, the same in
+every figure.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
+
+from stratexplain._validation import fail as _fail
+from stratexplain.partner import PartnerEpisode
+from stratexplain.style import agent_color, strategy_color
+
+__all__ = ["LINE_STYLES", "plot_belief_over_time", "plot_steps_and_identification"]
+
+LINE_STYLES: dict[str, str] = {"follower": "-", "random": "--", "switcher": "-.", "pauser": ":"}
+"""The line style of each kind of simulated person (any other kind: solid)."""
+
+
+def plot_steps_and_identification(
+    records: pd.DataFrame,
+    names: Mapping[int, str],
+    partners: Sequence[str],
+    within: int,
+) -> Figure:
+    """Two panels over a sweep of games: steps to finish, and when the belief was right for good.
+
+    Left, a box plot of the steps of the successful games for every kind of partner, one box per
+    explained strategy in its colour; the title gives the overall success rate. Right, for every
+    kind of partner, the share of its games whose belief's top strategy was the one played from
+    step ``t`` to the end (:func:`stratexplain.partner.steps_until_identified`), with guides at
+    90 % and at step ``within``.
+
+    Parameters
+    ----------
+    records : DataFrame
+        One row per game (:meth:`~stratexplain.partner.PartnerEpisode.to_record`): ``partner``,
+        ``explained``, ``success``, ``steps`` and ``identified_at``.
+    names : mapping of int to str
+        The explained strategies to show and their names (the legend).
+    partners : sequence of str
+        The kinds of partner, in order along the x axis.
+    within : int
+        The step of the vertical guide; the right panel runs to ``max(2 * within, 30)``.
+
+    Returns
+    -------
+    Figure
+    """
+    strategies = list(names)
+    if not strategies:
+        raise _fail("names", "no strategies", "at least one strategy")
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
+    ax = axes[0]
+    width = 0.8 / len(strategies)
+    for j, s in enumerate(strategies):
+        data = [
+            records[
+                (records["partner"] == p) & (records["explained"] == int(s)) & records["success"]
+            ]["steps"]
+            for p in partners
+        ]
+        pos = np.arange(len(partners)) + (j - (len(strategies) - 1) / 2) * width
+        parts = ax.boxplot(
+            data, positions=pos, widths=width * 0.9, patch_artist=True, showfliers=False
+        )
+        for box in parts["boxes"]:
+            box.set(facecolor=strategy_color(int(s)), alpha=0.75)
+        for line in parts["medians"]:
+            line.set(color="black")
+        ax.plot([], [], "s", color=strategy_color(int(s)), label=names[s])
+    ax.set_xticks(range(len(partners)), list(partners))
+    ax.set_ylabel("steps to finish")
+    ax.set_title(
+        f"Steps to finish (success {records['success'].mean():.0%} of {len(records)} games)"
+    )
+    ax.legend(fontsize=8, ncol=2)
+    ax = axes[1]
+    horizon = np.arange(0, max(2 * within, 30) + 1)
+    for p in partners:
+        at = records[records["partner"] == p]["identified_at"]
+        ax.plot(
+            horizon,
+            [(at <= t).mean() for t in horizon],
+            label=p,
+            lw=1.8,
+            color="black",
+            ls=LINE_STYLES.get(p, "-"),
+        )
+    ax.axhline(0.9, color="gray", ls=":", lw=1)
+    ax.axvline(within, color="gray", ls=":", lw=1)
+    ax.set_xlabel("step")
+    ax.set_ylabel("share of games with the belief right for good")
+    ax.set_title("When the belief finds the person's strategy")
+    ax.legend(fontsize=8)
+    return fig
+
+
+def plot_belief_over_time(
+    episode: PartnerEpisode,
+    names: Mapping[int, str],
+    events: Sequence[tuple[int, str, str]] = (),
+    title: str | None = None,
+) -> Figure:
+    """The robot's belief over the strategies at every step of one game, and what it followed.
+
+    The upper panel has one line per strategy, a dashed line in the agent's colour at every event
+    and a dotted black line at the step from which the belief was right for good; the bar below
+    shows, step by step, the colour of the strategy the robot followed.
+
+    Parameters
+    ----------
+    episode : PartnerEpisode
+    names : mapping of int to str
+        Each strategy's name, by its index in the belief.
+    events : sequence of (int, str, str)
+        ``(step, agent, text)`` to mark, e.g. ``(12, "H", "H takes J1")``.
+    title : str, optional
+        Default: who was told which strategy, what it played and how long the game took.
+
+    Returns
+    -------
+    Figure
+    """
+    fig, (ax, bar) = plt.subplots(
+        2, 1, figsize=(7, 3.8), sharex=True, gridspec_kw={"height_ratios": [5, 0.6]}
+    )
+    steps = np.arange(len(episode.beliefs))
+    for s, name in names.items():
+        ax.plot(steps, episode.beliefs[:, int(s)], color=strategy_color(int(s)), lw=2, label=name)
+    for t, agent, text in events:
+        ax.axvline(t, color=agent_color(agent), ls="--", lw=1)
+        ax.text(t + 0.3, 1.02, text, fontsize=8, color=agent_color(agent))
+    if episode.identified_at is not None:
+        ax.axvline(episode.identified_at, color="black", ls=":", lw=1)
+    ax.set_ylim(0, 1.1)
+    ax.set_ylabel("belief")
+    if title is None:
+        title = (
+            f"{episode.partner} told {names[episode.explained]}, played "
+            f"{names[episode.played]}; finished in {episode.steps} steps"
+        )
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=8, loc="center right")
+    for t, s in enumerate(episode.followed):
+        bar.axvspan(t, t + 1, color=strategy_color(int(s)), lw=0)
+    bar.set_yticks([])
+    bar.set_ylabel("robot", rotation=0, ha="right", va="center")
+    bar.set_xlabel("step")
+    bar.set_xlim(0, len(episode.beliefs) - 1)
+    return fig

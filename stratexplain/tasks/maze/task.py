@@ -1,0 +1,149 @@
+"""The collaborative maze as the pipeline sees it: :class:`MazeTask` and the paper's :data:`TASK`.
+
+:class:`MazeTask` implements the :class:`~stratexplain.tasks.base.Task` interface on top of the
+maze's modules: demonstrations for data, event-weighted features for landmarks, the strategy
+planner's policies for critical states, and pictures of states and games.
+
+Examples
+--------
+>>> ds = TASK.dataset(8, seed=0)
+>>> ds.agents, ds.state_columns[:3]
+(('H', 'R'), ('H.row', 'H.col', 'H.jewel'))
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from matplotlib.axes import Axes
+
+from stratexplain.clustering import StrategyClusters
+from stratexplain.critical import Categorical
+from stratexplain.data import TrajectoryDataset
+from stratexplain.tasks.maze.demos import demonstrations
+from stratexplain.tasks.maze.draw import draw_state, draw_trajectory
+from stratexplain.tasks.maze.env import MazeEnv
+from stratexplain.tasks.maze.features import landmark_features
+from stratexplain.tasks.maze.game import AGENTS, LAYOUT, STATE_COLUMNS, MazeLayout, MazeState
+from stratexplain.tasks.maze.planner import Strategy, strategy_of
+from stratexplain.tasks.maze.policies import strategy_policies
+
+__all__ = ["TASK", "MazeTask", "cluster_strategies_followed"]
+
+
+def cluster_strategies_followed(
+    clusters: StrategyClusters, dataset: TrajectoryDataset
+) -> list[Strategy | None]:
+    """The strategy each cluster's representative game followed (read from its jewel pickups).
+
+    Parameters
+    ----------
+    clusters : StrategyClusters
+    dataset : TrajectoryDataset
+        The maze games the clusters were found in.
+
+    Returns
+    -------
+    list of Strategy or None
+        One per cluster; None for a representative that did not collect both jewels.
+    """
+    return [strategy_of(dataset.trajectories[int(i)]) for i in clusters.representatives]
+
+
+class MazeTask:
+    """The collaborative maze as a :class:`~stratexplain.tasks.base.Task`.
+
+    Parameters
+    ----------
+    layout : MazeLayout
+        The maze (default: the paper's).
+    """
+
+    name = "maze"
+    agents: tuple[str, ...] = AGENTS
+    state_columns: tuple[str, ...] = STATE_COLUMNS
+    strategies: tuple[Strategy, ...] = tuple(Strategy)
+
+    def __init__(self, layout: MazeLayout = LAYOUT) -> None:
+        self.layout = layout
+
+    def __repr__(self) -> str:
+        return "MazeTask()"
+
+    def dataset(self, n: int, seed: int = 0, **options: Any) -> TrajectoryDataset:
+        """``n`` successful human-like games; see :func:`~stratexplain.tasks.maze.demos.demonstrations` for the options."""
+        return demonstrations(n=n, seed=seed, layout=self.layout, **options)
+
+    n_landmark_clusters: int = 10
+    """The default number of state clusters ``k_i`` per strategy for landmarks."""
+
+    def discretize(self, states: np.ndarray) -> np.ndarray:
+        """Event-weighted features for landmarks, see :func:`~stratexplain.tasks.maze.features.landmark_features`.
+
+        The exact discretisation (state plus door flags) is
+        :func:`~stratexplain.tasks.maze.features.discretize`.
+        """
+        return landmark_features(states, self.layout)
+
+    def strategy_policies(
+        self, dataset: TrajectoryDataset, clusters: StrategyClusters, beta: float = 2.0
+    ) -> list[Callable[[np.ndarray, int], Categorical]]:
+        """The strategy planner's Boltzmann policies, one per cluster (for critical states).
+
+        See :func:`~stratexplain.tasks.maze.policies.strategy_policies`.
+        """
+        return strategy_policies(dataset, clusters, beta=beta, layout=self.layout)
+
+    def draw_state(
+        self, state: np.ndarray | MazeState, ax: Axes | None = None, **options: Any
+    ) -> Axes:
+        """See :func:`~stratexplain.tasks.maze.draw.draw_state`."""
+        return draw_state(state, ax=ax, layout=self.layout, **options)
+
+    def draw_trajectory(
+        self, trajectory: np.ndarray, ax: Axes | None = None, **options: Any
+    ) -> Axes:
+        """See :func:`~stratexplain.tasks.maze.draw.draw_trajectory`."""
+        return draw_trajectory(trajectory, ax=ax, layout=self.layout, **options)
+
+    def game_description(self) -> str:
+        """The game in words, the system prompt of the text explanations (paper appendix B).
+
+        See :meth:`~stratexplain.tasks.maze.words.MazeWords.game_description`.
+        """
+        from stratexplain.tasks.maze.words import MazeWords
+
+        return MazeWords(self.layout).game_description()
+
+    def describe_state(self, state: np.ndarray | MazeState) -> str:
+        """One joint state in words, see :meth:`~stratexplain.tasks.maze.words.MazeWords.describe_state`."""
+        from stratexplain.tasks.maze.words import MazeWords
+
+        return MazeWords(self.layout).describe_state(state)
+
+    def narrate(self, state_b: np.ndarray | MazeState, state_c: np.ndarray | MazeState) -> str:
+        """What happened between two landmark states, see :func:`~stratexplain.tasks.maze.words.narrate_maze`."""
+        from stratexplain.tasks.maze.words import MazeWords, narrate_maze
+
+        return narrate_maze(state_b, state_c, words=MazeWords(self.layout))
+
+    def strategy_names(self, dataset: TrajectoryDataset, clusters: StrategyClusters) -> list[str]:
+        """Each strategy cluster named after the strategy its representative game followed.
+
+        For example ``"H: J1, then R: J2"``; ``"Strategy i"`` (1-based) for a cluster whose
+        representative did not collect both jewels.
+        """
+        return [
+            s.label if s is not None else f"Strategy {i + 1}"
+            for i, s in enumerate(cluster_strategies_followed(clusters, dataset))
+        ]
+
+    def make_env(self, max_steps: int = 100, render_mode: str | None = None) -> MazeEnv:
+        """A fresh PettingZoo environment of this maze."""
+        return MazeEnv(max_steps=max_steps, render_mode=render_mode, layout=self.layout)
+
+
+TASK = MazeTask()
+"""The paper's maze task."""

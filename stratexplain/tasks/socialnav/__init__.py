@@ -1,0 +1,107 @@
+"""Social navigation (paper Sec. VII): three unicycle agents cross paths to their goals.
+
+Trajectories are local feedback Nash equilibria from our ILQGames solver
+(:mod:`stratexplain.ilqgames`), one per perturbed initial condition. One module per job:
+
+* :mod:`~stratexplain.tasks.socialnav.game`: the scenario (:data:`NOMINAL`), the unicycle
+  dynamics and the players' costs (:func:`game_functions`);
+* :mod:`~stratexplain.tasks.socialnav.dataset`: perturbed starts, batched solves, datasets of
+  solved games with their latent strategies (:func:`solve_dataset`);
+* :mod:`~stratexplain.tasks.socialnav.metrics`: closest approach, passing sides, speeds;
+* :mod:`~stratexplain.tasks.socialnav.draw`: agents, goals and paths on the plane;
+* :mod:`~stratexplain.tasks.socialnav.policies`: the strategies' Gaussian policies, for
+  strategy-critical states;
+* :mod:`~stratexplain.tasks.socialnav.partner`: robots that roll out an explained strategy, with
+  simulated people, and their adherence;
+* :mod:`~stratexplain.tasks.socialnav.words`: the game and its states in words, and the template
+  narrator (who goes first, who yields, the passing side);
+* :mod:`~stratexplain.tasks.socialnav.task`: :class:`SocialNavigation`, the
+  :class:`~stratexplain.tasks.base.Task`.
+
+Examples
+--------
+>>> task = SocialNavigation()
+>>> task.name, task.agents, task.scenario.x0.shape
+('socialnav', ('1', '2', '3'), (12,))
+"""
+
+from __future__ import annotations
+
+from stratexplain.tasks.socialnav.dataset import (
+    LATENTS,
+    PERTURBATION_STD,
+    SOLVER_OPTIONS,
+    perturbed_initial_states,
+    solve_dataset,
+    solve_games,
+)
+from stratexplain.tasks.socialnav.game import (
+    AGENTS,
+    CONTROL_DIM,
+    CONTROL_DIMS,
+    FEATURES,
+    N_AGENTS,
+    NOMINAL,
+    STATE_COLUMNS,
+    STATE_DIM,
+    Scenario,
+    game_functions,
+    unicycle_dynamics,
+)
+from stratexplain.tasks.socialnav.metrics import (
+    PAIRS,
+    min_pairwise_distance,
+    passing_sides,
+    speeds,
+)
+from stratexplain.tasks.socialnav.partner import (
+    PARTNER_TYPES,
+    NavigationGame,
+    StrategyPolicy,
+    assign_cluster,
+    cluster_policies,
+    play_navigation,
+    simulate_navigation,
+    unicycle_step,
+)
+from stratexplain.tasks.socialnav.policies import feedback_action, strategy_policies
+from stratexplain.tasks.socialnav.task import SocialNavigation
+from stratexplain.tasks.socialnav.words import SocialNavWords, compass, narrate_socialnav
+
+__all__ = [
+    "SocialNavWords",
+    "compass",
+    "narrate_socialnav",
+    "AGENTS",
+    "CONTROL_DIM",
+    "CONTROL_DIMS",
+    "FEATURES",
+    "LATENTS",
+    "NOMINAL",
+    "N_AGENTS",
+    "PAIRS",
+    "PARTNER_TYPES",
+    "PERTURBATION_STD",
+    "SOLVER_OPTIONS",
+    "STATE_COLUMNS",
+    "STATE_DIM",
+    "NavigationGame",
+    "Scenario",
+    "SocialNavigation",
+    "StrategyPolicy",
+    "assign_cluster",
+    "cluster_policies",
+    "feedback_action",
+    "game_functions",
+    "min_pairwise_distance",
+    "passing_sides",
+    "perturbed_initial_states",
+    "play_navigation",
+    "simulate_navigation",
+    "solve_dataset",
+    "solve_games",
+    "speeds",
+    "strategy_policies",
+    "unicycle_dynamics",
+    "unicycle_step",
+]

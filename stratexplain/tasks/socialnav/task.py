@@ -1,0 +1,139 @@
+"""The social navigation task (paper Sec. VII) behind the :class:`~stratexplain.tasks.base.Task`
+interface: datasets of solved games, the grid of landmarks, drawing, the strategies' policies.
+
+Examples
+--------
+>>> task = SocialNavigation()
+>>> task.name, task.agents, task.scenario.x0.shape
+('socialnav', ('1', '2', '3'), (12,))
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from matplotlib.axes import Axes
+
+from stratexplain import ilqgames
+from stratexplain._validation import fail as _fail
+from stratexplain.data import TrajectoryDataset
+from stratexplain.narration.narrator import MAX_WORDS
+from stratexplain.tasks.socialnav import draw
+from stratexplain.tasks.socialnav.dataset import solve_dataset, solve_games
+from stratexplain.tasks.socialnav.game import (
+    AGENTS,
+    N_AGENTS,
+    NOMINAL,
+    STATE_COLUMNS,
+    STATE_DIM,
+    Scenario,
+)
+from stratexplain.tasks.socialnav.policies import strategy_policies
+from stratexplain.tasks.socialnav.words import SocialNavWords, narrate_socialnav
+
+__all__ = ["SocialNavigation"]
+
+
+@dataclass(frozen=True)
+class SocialNavigation:
+    """The social navigation task (implements :class:`~stratexplain.tasks.base.Task`).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The game (default :data:`~stratexplain.tasks.socialnav.game.NOMINAL`).
+    resolution : float
+        Grid cell size (m) of :meth:`discretize`.
+    solver_options : dict
+        Overrides of :data:`~stratexplain.tasks.socialnav.dataset.SOLVER_OPTIONS`.
+    perturbation_scale : float
+        The ``scale`` of the initial-state perturbations of :meth:`dataset` (the paper profile's
+        0.3, where the games fall into clear passing modes).
+    n_landmark_clusters : int
+        The default number of state clusters ``k_i`` per strategy for landmarks.
+    """
+
+    scenario: Scenario = NOMINAL
+    resolution: float = 0.5
+    solver_options: dict[str, Any] = field(default_factory=dict)
+    perturbation_scale: float = 0.3
+    n_landmark_clusters: int = 8
+    name: str = "socialnav"
+    agents: tuple[str, ...] = AGENTS
+
+    def dataset(
+        self, n: int, seed: int = 0, latent: str = "positions", **options: Any
+    ) -> TrajectoryDataset:
+        """``n`` solved perturbed games, see
+        :func:`~stratexplain.tasks.socialnav.dataset.solve_dataset` (``options`` go there).
+
+        The perturbations have this task's ``perturbation_scale`` unless ``scale`` is given.
+        """
+        options.setdefault("scale", self.perturbation_scale)
+        return solve_dataset(
+            n=n,
+            seed=seed,
+            latent=latent,
+            scenario=self.scenario,
+            **{**self.solver_options, **options},
+        )
+
+    def words(self) -> SocialNavWords:
+        """This scenario in words (:class:`~stratexplain.tasks.socialnav.words.SocialNavWords`)."""
+        return SocialNavWords(scenario=self.scenario)
+
+    def game_description(self) -> str:
+        """The game description prompt: the plane, each agent's start and goal, the rules."""
+        return self.words().game_description()
+
+    def describe_state(self, state: np.ndarray) -> str:
+        """Where each agent is, where it heads and how fast."""
+        return self.words().describe_state(state)
+
+    def narrate(self, state_b: np.ndarray, state_c: np.ndarray, max_words: int = MAX_WORDS) -> str:
+        """Who goes first, who yields and the passing side, see
+        :func:`~stratexplain.tasks.socialnav.words.narrate_socialnav`."""
+        return narrate_socialnav(state_b, state_c, words=self.words(), max_words=max_words)
+
+    def strategy_policies(
+        self, dataset: TrajectoryDataset, clusters: Any, action_std: float = 0.5
+    ) -> list[Callable[[np.ndarray, int], Any]]:
+        """Each cluster's feedback strategy with Gaussian action noise (for critical states).
+
+        See :func:`~stratexplain.tasks.socialnav.policies.strategy_policies`.
+        """
+        return strategy_policies(dataset, clusters, action_std=action_std)
+
+    def solve(self, x0: np.ndarray | None = None, **options: Any) -> ilqgames.Solution:
+        """Solve the game from ``x0`` (default the nominal initial state; (B, 12) for a batch)."""
+        x0 = self.scenario.x0 if x0 is None else x0
+        return solve_games(x0, scenario=self.scenario, **{**self.solver_options, **options})
+
+    def discretize(self, states: np.ndarray) -> np.ndarray:
+        """Agents' positions on a grid of ``resolution`` metres: (T, 12) -> (T, 6) integer cells."""
+        states = np.asarray(states, dtype=float)
+        if states.ndim != 2 or states.shape[1] != len(STATE_COLUMNS):
+            raise _fail(
+                "states", f"an array of shape {states.shape}", f"shape (T, {len(STATE_COLUMNS)})"
+            )
+        pos = states.reshape(len(states), N_AGENTS, STATE_DIM)[..., :2].reshape(len(states), -1)
+        return np.floor(pos / self.resolution).astype(int)
+
+    def draw_state(self, state: np.ndarray, ax: Axes | None = None, **options: Any) -> Axes:
+        """The agents as triangles (pointing along their headings) and their goals as diamonds.
+
+        See :func:`~stratexplain.tasks.socialnav.draw.draw_state`.
+        """
+        return draw.draw_state(state, self.scenario.goal_array, ax=ax, **options)
+
+    def draw_trajectory(
+        self, trajectory: np.ndarray, ax: Axes | None = None, **options: Any
+    ) -> Axes:
+        """Paths of the agents, triangles at their starts, diamonds at their goals (Fig. 7, right).
+
+        See :func:`~stratexplain.tasks.socialnav.draw.draw_trajectory`.
+        """
+        return draw.draw_trajectory(trajectory, self.scenario.goal_array, ax=ax, **options)

@@ -1,0 +1,42 @@
+"""Batches of games: the same results as one game at a time, deterministic, one Solution of all."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from stratexplain.ilqgames import Solution, feedback_policy, solve
+from tests.ilqgames.problems import WALKERS, X0_WALKERS
+
+
+def test_batch_equals_one_by_one():
+    dynamics, costs = WALKERS
+    batch = solve(dynamics, costs, X0_WALKERS, (2, 2), 20)
+    assert batch.batch_size == 3 and batch.xs.shape == (3, 21, 8) and batch.P.shape == (3, 20, 4, 8)
+    for b in range(3):
+        one = solve(dynamics, costs, X0_WALKERS[b], (2, 2), 20)
+        got = batch.game(b)
+        assert bool(got.converged) == bool(one.converged)
+        assert int(got.iterations) == int(one.iterations)
+        for name in ("xs", "us", "P", "alpha", "player_costs"):
+            np.testing.assert_allclose(
+                getattr(got, name), getattr(one, name), rtol=1e-4, atol=1e-4, err_msg=name
+            )
+
+
+def test_same_inputs_give_identical_outputs():
+    dynamics, costs = WALKERS
+    first = solve(dynamics, costs, X0_WALKERS, (2, 2), 20)
+    second = solve(dynamics, costs, X0_WALKERS, (2, 2), 20)
+    for a, b in zip(first, second, strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_solution_accessors():
+    dynamics, costs = WALKERS
+    sol = solve(dynamics, costs, X0_WALKERS, (2, 2), 20)
+    assert isinstance(sol, Solution) and sol.reason == ["converged"] * 3
+    with pytest.raises(ValueError, match="index"):
+        sol.game(5)
+    with pytest.raises(ValueError, match="solution"):
+        feedback_policy(sol)
