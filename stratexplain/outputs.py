@@ -10,7 +10,13 @@ Every notebook takes two parameters, ``output_dir`` (the profile's output folder
       media/<run_name>__<name>.<ext>
       metrics/<run_name>.json     the key metrics, read by the tests and the README
 
-Every file is written atomically.
+Every file is written atomically. Under the batch driver (``python -m analysis.run``),
+``output_dir`` is a staging folder of the run: the driver moves what the run wrote into the
+profile's folder only when the run succeeds, replacing the run's previous outputs (the files of
+``<kind>/<run_name>__*`` and ``metrics/<run_name>.json``), and moves the previous ones to
+``attic/<run_name>/`` when it fails. So a notebook writes every output through :class:`Outputs`
+(or at least under ``output_dir`` with the ``<run_name>__`` prefix), and anything meant to
+outlive a run (a cache) under the ``cache_dir`` the driver passes instead.
 """
 
 from __future__ import annotations

@@ -1,10 +1,16 @@
 """An on-disk cache of chat responses, so that generated text can be reproduced offline.
 
 The cache is one JSON file. Each entry is keyed by the SHA-256 of the request: the backend, the
-model, the temperature (and other settings such as the token limit) and every message of the conversation up to and including the new prompt
-(the system prompt, earlier prompts and answers). An entry keeps the model, the prompt and the
-response text. The file is rewritten atomically on every new entry (a failed write leaves the
-previous file untouched), and entries are only added after a successful, non-empty answer.
+model, the temperature (and other settings such as the token limit) and every message of the
+conversation up to and including the new prompt (the system prompt, earlier prompts and answers).
+An entry keeps the model, the prompt and the response text. The file is rewritten atomically on
+every new entry (a failed write leaves the previous file untouched), and entries are only added
+after a successful, non-empty answer.
+
+Several processes may share one cache file: a :meth:`ResponseCache.put` holds an exclusive
+``fcntl`` lock on a lock file beside the cache (``.<name>.lock``) while it re-reads the file,
+adds its entry and replaces the file, so no writer loses another's entry. Readers need no lock
+(the file is only ever replaced whole).
 
 Examples
 --------
@@ -20,14 +26,20 @@ True
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 from stratexplain._io import atomic_write_text
+
+try:  # POSIX; elsewhere writers are not serialised (one process per cache file)
+    import fcntl
+except ImportError:  # pragma: no cover
+    fcntl = None  # type: ignore[assignment]
 
 __all__ = ["CACHE_FORMAT", "CacheError", "ResponseCache"]
 
@@ -102,18 +114,40 @@ class ResponseCache:
         self.hits += 1
         return entry["response"]
 
+    @property
+    def lock_path(self) -> Path:
+        """The lock file that serialises writers: ``.<name>.lock`` beside the cache."""
+        return self.path.with_name(f".{self.path.name}.lock")
+
+    @contextlib.contextmanager
+    def _locked(self) -> Iterator[None]:
+        """Hold the exclusive writer lock (blocks until other writers are done)."""
+        if fcntl is None:  # pragma: no cover
+            yield
+            return
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        with open(self.lock_path, "a+b") as handle:
+            fcntl.flock(handle.fileno(), fcntl.LOCK_EX)
+            try:
+                yield
+            finally:
+                fcntl.flock(handle.fileno(), fcntl.LOCK_UN)
+
     def put(self, key: str, response: str, **info: Any) -> None:
         """Store ``response`` under ``key`` (with ``info``: backend, model, prompt) and save.
 
-        Entries written meanwhile by another process are kept: the file is re-read first.
+        Entries written meanwhile by other objects or processes are kept: under the writer lock,
+        the file is re-read, the entry added and the file replaced.
         """
         if not isinstance(response, str) or not response.strip():
             raise ValueError(f"response: got {response!r}; expected a non-empty string")
-        entries = dict(self._read())
-        entries.update(self._entries)
-        entries[key] = {**{k: v for k, v in info.items() if v is not None}, "response": response}
-        document = {"format": CACHE_FORMAT, "entries": dict(sorted(entries.items()))}
-        atomic_write_text(self.path, json.dumps(document, indent=1, ensure_ascii=False) + "\n")
+        entry = {**{k: v for k, v in info.items() if v is not None}, "response": response}
+        with self._locked():
+            entries = dict(self._entries)
+            entries.update(self._read())
+            entries[key] = entry
+            document = {"format": CACHE_FORMAT, "entries": dict(sorted(entries.items()))}
+            atomic_write_text(self.path, json.dumps(document, indent=1, ensure_ascii=False) + "\n")
         self._entries = entries
 
     def _read(self) -> dict[str, dict[str, Any]]:

@@ -7,55 +7,114 @@ pooled-error Bonferroni post hoc.
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Iterator, Sequence
+from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from stratexplain.study._checks import check_column, check_data
 from stratexplain.study.outliers import outlier_table, remove_outliers_iqr
 from stratexplain.study.parametric import one_way_anova
 from stratexplain.study.posthoc import posthoc_bonferroni
-from stratexplain.study.schema import MEASURES, TASKS, measure_conditions
+from stratexplain.study.schema import CONDITIONS, MEASURES, TASKS, measure_conditions
 
 __all__ = ["analyse_measures", "clean_measures", "compare_with_reported", "posthoc_measures"]
 
 
+def _selection(name: str, value: Any, allowed: Sequence[str]) -> list[str]:
+    """``value`` (None, one name or several) as a list of names from ``allowed``."""
+    if value is None:
+        return list(allowed)
+    items = [value] if isinstance(value, str) else list(value)
+    if not items:
+        raise ValueError(f"{name}: got []; expected one or more of {list(allowed)}")
+    for item in items:
+        if item not in allowed:
+            raise ValueError(f"{name}: got {item!r}; expected among {list(allowed)}")
+    return items
+
+
+def _check_values(data: pd.DataFrame, column: str, allowed: Sequence[str]) -> None:
+    """Every cell of ``column`` is one of ``allowed`` (the first that is not is named)."""
+    known = set(allowed)
+    for row, value in data[column].items():
+        if not isinstance(value, str) or value not in known:
+            if isinstance(value, np.generic):
+                value = value.item()
+            raise ValueError(
+                f"data: row {row}, column {column!r}: got {value!r}; expected one of {list(allowed)}"
+            )
+
+
 def _check_selection(
-    data: pd.DataFrame, measures, tasks, between: str
+    data: pd.DataFrame,
+    measures: str | Sequence[str] | None,
+    tasks: str | Sequence[str] | None,
+    between: str,
 ) -> tuple[list[str], list[str]]:
+    """Check data and the selection against the schema before any row is left out."""
     check_data(data)
     check_column(data, between, "between")
     check_column(data, "task", "data")
-    measures = (
-        list(MEASURES)
-        if measures is None
-        else ([measures] if isinstance(measures, str) else list(measures))
-    )
+    if len(data) == 0:
+        raise ValueError("data: got an empty table; expected one row per participant and task")
+    _check_values(data, "task", TASKS)
+    _check_values(data, between, CONDITIONS)
+    measures = _selection("measures", measures, list(MEASURES))
     for m in measures:
-        if m not in MEASURES:
-            raise ValueError(f"measures: got {m!r}; expected among {list(MEASURES)}")
         check_column(data, m, "measures")
+        values = pd.to_numeric(data[m], errors="coerce")
+        bad = values.isna() & data[m].notna()
+        if bad.any() or pd.api.types.is_bool_dtype(data[m]):
+            row = bad.idxmax() if bad.any() else data.index[0]
+            value = data.loc[row, m]
+            value = value.item() if isinstance(value, np.generic) else value
+            raise ValueError(
+                f"data: row {row}, column {m!r}: got {value!r}; expected a number or an empty cell"
+            )
     present = [t for t in TASKS if t in set(data["task"])]
-    tasks = present if tasks is None else ([tasks] if isinstance(tasks, str) else list(tasks))
+    tasks = present if tasks is None else _selection("tasks", tasks, list(TASKS))
     for t in tasks:
         if t not in present:
             raise ValueError(f"tasks: got {t!r}; expected among the tasks in data {present}")
     return measures, tasks
 
 
+@contextlib.contextmanager
+def _about(task: str, measure: str) -> Iterator[None]:
+    """Name the task and measure in a ValueError raised by one analysis."""
+    try:
+        yield
+    except ValueError as err:
+        raise ValueError(f"task {task!r}, measure {measure!r}: {err}") from None
+
+
 def _steps(
-    data: pd.DataFrame, measures, tasks, between: str, outliers: bool, k: float
+    data: pd.DataFrame,
+    measures: str | Sequence[str] | None,
+    tasks: str | Sequence[str] | None,
+    between: str,
+    outliers: bool,
+    k: float,
 ) -> Iterator[tuple[str, str, pd.DataFrame, pd.DataFrame]]:
     """(task, measure, cleaned long data, outlier table) for each analysis."""
     measures, tasks = _check_selection(data, measures, tasks, between)
     for task in tasks:
         for measure in measures:
-            part = data.loc[
-                (data["task"] == task) & data[between].isin(measure_conditions(measure))
-            ]
+            conditions = measure_conditions(measure)
+            part = data.loc[(data["task"] == task) & data[between].isin(conditions)]
+            part = part.assign(**{measure: pd.to_numeric(part[measure], errors="coerce")})
             part = part.loc[part[measure].notna()]
-            fences = outlier_table(part, measure, by=between, k=k)
-            cleaned = remove_outliers_iqr(part, measure, by=between, k=k) if outliers else part
+            with _about(task, measure):
+                if part.empty:
+                    raise ValueError(
+                        f"data: got no values in the conditions {list(conditions)}; expected "
+                        "values in at least two of them"
+                    )
+                fences = outlier_table(part, measure, by=between, k=k)
+                cleaned = remove_outliers_iqr(part, measure, by=between, k=k) if outliers else part
             if not outliers:
                 fences["n_outliers"] = 0
             yield task, measure, cleaned, fences
@@ -137,6 +196,14 @@ def analyse_measures(
         ``n_<condition>``, ...), ``min_p_bonf`` and ``posthoc_significant`` (the pairs with
         p_bonf < 0.05, worded like the paper's claims in ``reported_statistics.csv``).
 
+    Raises
+    ------
+    ValueError
+        Before any row is left out: on a task or condition in ``data`` that the schema does not
+        know (naming the row and listing the allowed values), on an unknown or empty selection of
+        ``measures`` or ``tasks`` (listing the allowed ones), or on a measure cell that is not a
+        number. An analysis that cannot run (e.g. one condition left) names its task and measure.
+
     See Also
     --------
     posthoc_measures : the post hoc tables of the same analyses.
@@ -150,8 +217,9 @@ def analyse_measures(
     """
     rows = []
     for task, measure, cleaned, fences in _steps(data, measures, tasks, between, outliers, k):
-        aov = one_way_anova(cleaned, dv=measure, between=between).iloc[0].to_dict()
-        post = posthoc_bonferroni(cleaned, dv=measure, between=between)
+        with _about(task, measure):
+            aov = one_way_anova(cleaned, dv=measure, between=between).iloc[0].to_dict()
+            post = posthoc_bonferroni(cleaned, dv=measure, between=between)
         spec = MEASURES[measure]
         rows.append({
             "task": task, "measure": measure, "hypothesis": spec["hypothesis"],
@@ -186,7 +254,8 @@ def posthoc_measures(
     """
     frames = []
     for task, measure, cleaned, _ in _steps(data, measures, tasks, between, outliers, k):
-        post = posthoc_bonferroni(cleaned, dv=measure, between=between)
+        with _about(task, measure):
+            post = posthoc_bonferroni(cleaned, dv=measure, between=between)
         post.insert(0, "measure", measure)
         post.insert(0, "task", task)
         frames.append(post)

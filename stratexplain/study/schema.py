@@ -17,6 +17,9 @@ new_partner_duration        float     P3    seconds to finish the game with a ne
 fluency_1 ... fluency_7     int       P1    the seven Likert items of the fluency scale
 subjective_fluency          float     P1    optional: the fluency score; computed from the
                                             items (mean after reverse-coding) when absent
+synthetic                   bool      --    optional: ``True`` on every row of data drawn by
+                                            :func:`~stratexplain.study.synthetic_study_data`
+                                            (the marker a loaded file is judged by)
 ==========================  ========  ====  =================================================
 
 Empty cells are missing values; they leave a participant out of that measure only. The fluency
@@ -47,6 +50,7 @@ __all__ = [
     "LIKERT_RANGE",
     "MEASURES",
     "STUDY_DESIGN",
+    "SYNTHETIC_COLUMN",
     "TASKS",
     "fluency_score",
     "load_study_data",
@@ -113,6 +117,10 @@ STUDY_DESIGN: dict[str, dict[str, int]] = {
 }
 
 _MEASURED = tuple(m for m in MEASURES if m != "subjective_fluency")
+
+SYNTHETIC_COLUMN = "synthetic"
+"""The column that marks synthetic data: ``True`` on every row (written by the generator)."""
+_TRUE, _FALSE = ("true", "1", "1.0", "yes"), ("false", "0", "0.0", "no")
 
 
 def _fail(name: str, value: Any, expected: str) -> ValueError:
@@ -183,6 +191,10 @@ def study_schema() -> pd.DataFrame:
     rows.append(
         ("subjective_fluency", "float", False, f"{lo}..{hi} or empty", "P1",
          MEASURES["subjective_fluency"]["description"] + "; computed when absent")
+    )  # fmt: skip
+    rows.append(
+        (SYNTHETIC_COLUMN, "bool", False, "True or False, the same on every row", "",
+         "marks data drawn by synthetic_study_data; absent or False for study data")
     )  # fmt: skip
     return pd.DataFrame(
         rows, columns=["column", "dtype", "required", "allowed", "part", "description"]
@@ -275,15 +287,17 @@ def validate_study_data(
     -------
     pandas.DataFrame
         A copy with measures and items as floats, ``subjective_fluency`` added when absent, and the
-        ``attrs`` of ``data`` (e.g. ``attrs["synthetic"]``) kept.
+        ``attrs`` of ``data`` kept. When ``data`` has the ``synthetic`` column, it is read as
+        booleans and sets ``attrs["synthetic"]``.
 
     Raises
     ------
     ValueError
         On a missing column, an unknown task or condition, an empty participant, a value that is
-        not a number, a negative measure, a Likert answer outside ``likert_range`` or not whole, or
-        a participant listed twice for one task. The message names the row (the index label of
-        ``data``) and the column.
+        not a number, a negative measure, a Likert answer outside ``likert_range`` or not whole, a
+        participant listed twice for one task, or a ``synthetic`` column that is not the same
+        boolean on every row. The message names the row (the index label of ``data``) and the
+        column.
 
     Examples
     --------
@@ -374,7 +388,33 @@ def validate_study_data(
         )  # fmt: skip
     if "subjective_fluency" not in out.columns:
         out["subjective_fluency"] = fluency_score(out, likert_range=likert_range)
+    if SYNTHETIC_COLUMN in out.columns:
+        flags = []
+        for row, value in out[SYNTHETIC_COLUMN].items():
+            flag = _flag(value)
+            if flag is None:
+                raise row_error(row, SYNTHETIC_COLUMN, value, "True or False")
+            flags.append(flag)
+        if len(set(flags)) > 1:
+            pos = flags.index(not flags[0])
+            raise row_error(
+                out.index[pos], SYNTHETIC_COLUMN, flags[pos],
+                f"{flags[0]}, as on the first row (synthetic or not, all rows alike)",
+            )  # fmt: skip
+        out[SYNTHETIC_COLUMN] = np.array(flags, dtype=bool)
+        out.attrs["synthetic"] = bool(flags[0]) if flags else False
     return out
+
+
+def _flag(value: Any) -> bool | None:
+    """A cell of the ``synthetic`` column as a bool (None when it is not one)."""
+    if isinstance(value, bool | np.bool_):
+        return bool(value)
+    if isinstance(value, int | float | np.integer | np.floating) and value in (0, 1):
+        return bool(value)
+    if isinstance(value, str) and value.strip().lower() in (*_TRUE, *_FALSE):
+        return value.strip().lower() in _TRUE
+    return None
 
 
 def load_study_data(
@@ -383,22 +423,26 @@ def load_study_data(
     """Read study data from a CSV file in the schema and validate it.
 
     Rows are indexed from 0 (the first data row after the header), so a validation error's row
-    ``i`` is line ``i + 2`` of the file. A file whose name contains ``synthetic`` is marked
-    ``attrs["synthetic"] = True``.
+    ``i`` is line ``i + 2`` of the file. Whether the data is synthetic is read from the file's
+    content, never its name: ``attrs["synthetic"]`` is the value of its ``synthetic`` column
+    (written by :func:`~stratexplain.study.synthetic_study_data`), False without one.
 
     Examples
     --------
     >>> import tempfile, pathlib
     >>> from stratexplain.study import synthetic_study_data
-    >>> path = pathlib.Path(tempfile.mkdtemp()) / "study_synthetic.csv"
-    >>> synthetic_study_data(seed=1).to_csv(path, index=False)
-    >>> data = load_study_data(path)
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> synthetic_study_data(seed=1).to_csv(folder / "drawn.csv", index=False)
+    >>> data = load_study_data(folder / "drawn.csv")
     >>> len(data), data.attrs["synthetic"]
     (86, True)
+    >>> data.drop(columns="synthetic").to_csv(folder / "synthetic_named.csv", index=False)
+    >>> load_study_data(folder / "synthetic_named.csv").attrs["synthetic"]
+    False
     """
     path = os.fspath(path)
     if not os.path.isfile(path):
         raise _fail("path", path, "an existing CSV file of study data")
     frame = pd.read_csv(path, dtype={"participant": str, "task": str, "condition": str})
-    frame.attrs["synthetic"] = "synthetic" in os.path.basename(path).lower()
+    frame.attrs["synthetic"] = False
     return validate_study_data(frame, likert_range=likert_range)

@@ -4,16 +4,23 @@ The paper's per-participant data is not public. :func:`synthetic_study_data` dra
 synthetic data set in the study schema with the paper's group sizes and group means and spreads
 that are parameters (the defaults of :func:`default_synthetic_model` are chosen so that the
 effects resemble the reported ones). Nothing drawn here is study data: participant ids start with
-``synthetic_`` and ``attrs["synthetic"]`` is ``True``.
+``synthetic_``, every row has ``synthetic = True`` (the column travels with the data into a CSV
+file, so :func:`~stratexplain.study.load_study_data` knows a drawn file from study data by its
+content) and ``attrs["synthetic"]`` is ``True``. :func:`save_synthetic_study_data` writes the
+shipped ``data/study_synthetic_seed0.csv``.
 """
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
+from stratexplain._io import atomic_path
 from stratexplain.study.schema import (
     CONDITIONS,
     FLUENCY_COLUMNS,
@@ -21,12 +28,19 @@ from stratexplain.study.schema import (
     LIKERT_RANGE,
     MEASURES,
     STUDY_DESIGN,
+    SYNTHETIC_COLUMN,
     TASKS,
     measure_conditions,
     validate_study_data,
 )
 
-__all__ = ["N_STRATEGIES", "default_synthetic_model", "is_synthetic", "synthetic_study_data"]
+__all__ = [
+    "N_STRATEGIES",
+    "default_synthetic_model",
+    "is_synthetic",
+    "save_synthetic_study_data",
+    "synthetic_study_data",
+]
 
 #: Strategies per task; part 1 and part 2 together play each once (one game per strategy).
 N_STRATEGIES: dict[str, int] = {"maze": 4, "socialnav": 3}
@@ -106,7 +120,8 @@ def synthetic_study_data(
     -------
     pandas.DataFrame
         Validated study data (see :func:`~stratexplain.study.study_schema`), one row per
-        participant and task, ``attrs["synthetic"] = True`` and ``attrs["seed"] = seed``.
+        participant and task, the column ``synthetic`` (``True`` on every row),
+        ``attrs["synthetic"] = True`` and ``attrs["seed"] = seed``.
         Participants keep their id and condition across tasks (``synthetic_p01``, ...);
         ``strategy_adherence`` is empty for ``no_explanation``.
 
@@ -182,11 +197,44 @@ def synthetic_study_data(
     frame = frame[["participant", "task", "condition",
                    *[m for m in MEASURES if m != "subjective_fluency"], *FLUENCY_COLUMNS]]  # fmt: skip
     frame.attrs = {"synthetic": True, "seed": int(seed)}
-    return validate_study_data(frame, likert_range=likert_range)
+    clean = validate_study_data(frame, likert_range=likert_range)
+    clean[SYNTHETIC_COLUMN] = True
+    return clean
+
+
+def save_synthetic_study_data(path: str | os.PathLike, seed: int = 0, **options: Any) -> Path:
+    """Draw :func:`synthetic_study_data` and write it as CSV (atomically); returns the path.
+
+    Numbers are written with 10 significant digits. The ``synthetic`` column marks the file as
+    synthetic whatever its name; the shipped ``data/study_synthetic_seed0.csv`` is
+    ``save_synthetic_study_data("data/study_synthetic_seed0.csv", seed=0)``.
+
+    Parameters
+    ----------
+    path : path-like
+        The CSV file to write.
+    seed : int
+        Passed on to :func:`synthetic_study_data`, with ``options``.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from stratexplain.study import load_study_data
+    >>> path = save_synthetic_study_data(pathlib.Path(tempfile.mkdtemp()) / "study.csv", seed=2)
+    >>> load_study_data(path).attrs["synthetic"]
+    True
+    """
+    data = synthetic_study_data(seed=seed, **options)
+    with atomic_path(path) as tmp:
+        data.to_csv(tmp, index=False, float_format="%.10g")
+    return Path(path)
 
 
 def is_synthetic(data: pd.DataFrame) -> bool:
-    """Whether ``data`` is marked synthetic (``attrs["synthetic"]`` or ``synthetic_`` participant ids).
+    """Whether ``data`` is marked synthetic by its content.
+
+    Marked are: ``attrs["synthetic"]``, a ``synthetic`` column that is True, or participant ids
+    starting with ``synthetic`` (as the generator writes them). A file's name plays no part.
 
     Examples
     --------
@@ -194,6 +242,8 @@ def is_synthetic(data: pd.DataFrame) -> bool:
     True
     """
     if data.attrs.get("synthetic"):
+        return True
+    if SYNTHETIC_COLUMN in data and data[SYNTHETIC_COLUMN].astype(bool).any():
         return True
     return (
         "participant" in data and data["participant"].astype(str).str.startswith("synthetic").any()

@@ -1,9 +1,11 @@
-"""The response cache: keys, hits and misses, atomic writes, unreadable files."""
+"""The response cache: keys, hits and misses, atomic writes, concurrent writers, unreadable files."""
 
 from __future__ import annotations
 
 import json
+import multiprocessing
 import os
+import time
 
 import pytest
 
@@ -12,6 +14,11 @@ from stratexplain.narration import CacheError, ResponseCache
 from stratexplain.narration.cache import CACHE_FORMAT
 
 MESSAGES = [{"role": "system", "content": "game"}, {"role": "user", "content": "pair 1"}]
+
+
+def files(folder):
+    """The files of ``folder`` other than the writers' lock file."""
+    return sorted(n for n in os.listdir(folder) if n != ".cache.json.lock")
 
 
 def test_key_depends_on_backend_model_temperature_and_every_message():
@@ -94,7 +101,7 @@ def test_a_failing_write_leaves_the_old_cache_intact(tmp_path, monkeypatch):
         cache.put("b" * 64, "new answer")
     monkeypatch.undo()
     assert path.read_bytes() == before
-    assert sorted(os.listdir(tmp_path)) == ["cache.json"], "no temporary file left behind"
+    assert files(tmp_path) == ["cache.json"], "no temporary file left behind"
     assert ResponseCache(path).get("b" * 64) is None
 
 
@@ -113,7 +120,7 @@ def test_a_write_interrupted_half_way_leaves_the_old_cache_intact(tmp_path, monk
         ResponseCache(path).put("b" * 64, "new answer")
     monkeypatch.undo()
     assert path.read_bytes() == before
-    assert sorted(os.listdir(tmp_path)) == ["cache.json"]
+    assert files(tmp_path) == ["cache.json"]
 
 
 @pytest.mark.parametrize(
@@ -133,3 +140,42 @@ def test_unreadable_cache_files_are_errors_not_overwritten(tmp_path, content, ma
     with pytest.raises(CacheError, match=match):
         ResponseCache(path)
     assert path.read_text() == content
+
+
+N_PER_WRITER = 150
+
+
+def write_entries(path: str, writer: int, start, done) -> None:
+    """A writer process: wait for the other, then add N_PER_WRITER entries one by one."""
+    cache = ResponseCache(path)
+    start.wait(timeout=60)
+    for i in range(N_PER_WRITER):
+        cache.put(f"{writer}-{i:03d}".ljust(64, "0"), f"answer {writer}.{i}", prompt=f"p{i}")
+    done.put(writer)
+
+
+def test_two_processes_writing_at_once_lose_no_entry(tmp_path):
+    path = tmp_path / "cache.json"
+    ResponseCache(path).put("0" * 64, "written before")
+    context = multiprocessing.get_context("spawn")  # no fork of a threaded test process
+    start, done = context.Barrier(2), context.Queue()
+    writers = [
+        context.Process(target=write_entries, args=(str(path), w, start, done)) for w in (1, 2)
+    ]
+    for p in writers:
+        p.start()
+    deadline = time.monotonic() + 120
+    for p in writers:
+        p.join(timeout=max(0.0, deadline - time.monotonic()))
+    alive = [p for p in writers if p.is_alive()]
+    for p in alive:
+        p.kill()
+    assert not alive, "writers still running after 120 s (deadlock?)"
+    assert [p.exitcode for p in writers] == [0, 0]
+    entries = json.loads(path.read_text())["entries"]
+    expected = {"0" * 64} | {
+        f"{w}-{i:03d}".ljust(64, "0") for w in (1, 2) for i in range(N_PER_WRITER)
+    }
+    assert set(entries) == expected, f"{len(expected - set(entries))} entries lost"
+    assert entries["2-007".ljust(64, "0")]["response"] == "answer 2.7"
+    assert files(tmp_path) == ["cache.json"]

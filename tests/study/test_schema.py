@@ -12,6 +12,7 @@ from stratexplain.study import (
     MEASURES,
     STUDY_DESIGN,
     fluency_score,
+    is_synthetic,
     load_study_data,
     study_design,
     study_schema,
@@ -102,15 +103,15 @@ def test_a_given_fluency_score_must_be_on_the_scale(good):
         validate_study_data(bad)
 
 
-def test_load_reports_rows_and_marks_synthetic(tmp_path, good):
-    path = tmp_path / "study_synthetic.csv"
+def test_load_reports_rows_and_reads_the_synthetic_marker(tmp_path, good):
+    path = tmp_path / "study.csv"  # the name says nothing: the content marks it synthetic
     good.to_csv(path, index=False)
     loaded = load_study_data(path)
-    assert loaded.attrs["synthetic"] is True
+    assert loaded.attrs["synthetic"] is True and loaded["synthetic"].all()
     pd.testing.assert_frame_equal(
         loaded.reset_index(drop=True), good.reset_index(drop=True), check_dtype=False
     )
-    real = tmp_path / "study.csv"
+    real = tmp_path / "real.csv"
     frame = pd.read_csv(path)
     frame.loc[9, "fluency_1"] = 9
     frame.to_csv(real, index=False)
@@ -118,6 +119,36 @@ def test_load_reports_rows_and_marks_synthetic(tmp_path, good):
         load_study_data(real)
     with pytest.raises(ValueError, match="path: got"):
         load_study_data(tmp_path / "absent.csv")
+
+
+def real_study(good):
+    """Study data as a lab would collect it: its own ids, no synthetic marker."""
+    ids = {p: f"P{i:03d}" for i, p in enumerate(good["participant"].unique())}
+    return good.drop(columns="synthetic").assign(participant=good["participant"].map(ids))
+
+
+@pytest.mark.parametrize("name", ["study_synthetic.csv", "synthetic.csv", "SYNTHETIC_pilot.csv"])
+def test_a_real_file_named_synthetic_is_not_marked_synthetic(tmp_path, good, name):
+    path = tmp_path / name
+    real_study(good).to_csv(path, index=False)
+    loaded = load_study_data(path)
+    assert loaded.attrs["synthetic"] is False
+    assert not is_synthetic(loaded)
+
+
+def test_the_synthetic_column_must_be_one_boolean(tmp_path, good):
+    real = real_study(good)
+    marked = real.assign(synthetic=False)
+    assert validate_study_data(marked).attrs.get("synthetic") is False
+    mixed = real.assign(synthetic=[True] * 10 + [False] * (len(real) - 10))
+    with pytest.raises(
+        ValueError, match=r"row 10, column 'synthetic': got False; expected True, as on the first"
+    ):
+        validate_study_data(mixed)
+    odd = real.assign(synthetic="maybe")
+    odd.to_csv(tmp_path / "odd.csv", index=False)
+    with pytest.raises(ValueError, match=r"row 0, column 'synthetic': got 'maybe'; expected True"):
+        load_study_data(tmp_path / "odd.csv")
 
 
 def test_schema_documents_every_column():

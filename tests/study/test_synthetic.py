@@ -12,6 +12,7 @@ from stratexplain.study import (
     default_synthetic_model,
     is_synthetic,
     load_study_data,
+    save_synthetic_study_data,
     synthetic_study_data,
     validate_study_data,
 )
@@ -58,9 +59,14 @@ def test_labelled_synthetic_and_valid():
     assert np.isin(data[list(FLUENCY_COLUMNS)].to_numpy(), np.arange(1, 8)).all()
 
 
-def test_the_shipped_synthetic_file_is_seed_0():
+def test_the_shipped_synthetic_file_is_seed_0(tmp_path):
     shipped = load_study_data(DATA / "study_synthetic_seed0.csv")
-    assert is_synthetic(shipped)
+    assert shipped.attrs["synthetic"] is True and is_synthetic(shipped)
+    # marked by its content: under any name it loads as synthetic, and it is what the generator
+    # writes, byte for byte
+    regenerated = save_synthetic_study_data(tmp_path / "copy.csv", seed=0)
+    assert regenerated.read_bytes() == (DATA / "study_synthetic_seed0.csv").read_bytes()
+    assert load_study_data(regenerated).attrs["synthetic"] is True
     pd.testing.assert_frame_equal(
         shipped, synthetic_study_data(seed=0), check_dtype=False, check_exact=False, rtol=1e-9
     )
