@@ -7,6 +7,7 @@ from collections.abc import Sequence
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+import seaborn as sns
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
@@ -32,7 +33,7 @@ def plot_measure(
 ) -> Axes:
     """Box plots of ``dv`` by condition, the paper's way.
 
-    Each condition gets its colour (:data:`stratexplain.style.CONDITION_COLORS`); the median is a
+    The boxes are seaborn's (:func:`seaborn.boxplot`). Each condition gets its colour (:data:`stratexplain.style.CONDITION_COLORS`); the median is a
     black line, the mean a dotted gray line, every observation a point (jittered sideways), and each
     pair with ``p_bonf < threshold`` in ``posthoc`` a bracket marked ``*`` (p < 0.05) or ``**``
     (p < 0.01).
@@ -77,27 +78,27 @@ def plot_measure(
     if ax is None:
         _, ax = plt.subplots(figsize=(3.6, 3.0))
     values = [frame.loc[frame[between] == c, dv].to_numpy(dtype=float) for c in names]
-    positions = np.arange(1, len(names) + 1)
-    boxes = ax.boxplot(
-        values, positions=positions, widths=0.6, patch_artist=True, showfliers=False,
-        showmeans=True, meanline=True,
+    positions = np.arange(len(names))  # seaborn's category positions
+    palette = {n: CONDITION_COLORS.get(n, "#999999") for n in names}
+    sns.boxplot(
+        data=frame, x=between, y=dv, order=names, hue=between, hue_order=names, palette=palette,
+        legend=False, saturation=1.0, width=0.6, showfliers=False, showmeans=True, meanline=True, ax=ax,
+        boxprops={"alpha": 0.55, "edgecolor": "0.25"},
         medianprops={"color": "black", "linewidth": 1.6},
         meanprops={"color": "0.45", "linestyle": ":", "linewidth": 1.6},
         whiskerprops={"color": "0.25"}, capprops={"color": "0.25"},
     )  # fmt: skip
-    for patch, name in zip(boxes["boxes"], names, strict=True):
-        patch.set_facecolor(CONDITION_COLORS.get(name, "#999999"))
-        patch.set_alpha(0.55)
-        patch.set_edgecolor("0.25")
+    # The points with our own seeded jitter (seaborn's stripplot draws from the global RNG).
     rng = np.random.default_rng(seed)
     for pos, vals, name in zip(positions, values, names, strict=True):
         jitter = rng.uniform(-0.14, 0.14, size=len(vals))
-        ax.scatter(pos + jitter, vals, s=14, color=CONDITION_COLORS.get(name, "#999999"),
+        ax.scatter(pos + jitter, vals, s=14, color=palette[name],
                    edgecolor="0.15", linewidth=0.5, zorder=3)  # fmt: skip
     ax.set_xticks(
         positions, [CONDITION_LABELS.get(n, str(n)) for n in names], rotation=20, ha="right"
     )
-    ax.set_xlim(0.4, len(names) + 0.6)
+    ax.set_xlabel("")
+    ax.set_xlim(-0.6, len(names) - 0.4)
     finite = (
         np.concatenate([v for v in values if v.size])
         if any(v.size for v in values)
