@@ -16,9 +16,21 @@ pytestmark = pytest.mark.notebook
 @pytest.mark.parametrize("run_name", smoke_run_names())
 def test_smoke_run_succeeds_and_writes_metrics(smoke, run_name):
     metrics = smoke.metrics(run_name)
-    assert metrics, f"{run_name} recorded no metrics"
-    assert (smoke.output_dir / f"{run_name}.ipynb").is_file()
-    json.dumps(metrics)
+    on_disk = json.loads((smoke.output_dir / "metrics" / f"{run_name}.json").read_text())
+    assert on_disk == metrics
+    # The executed notebook ran every code cell, without an error, on the profile's parameters.
+    nb = nbformat.read(smoke.output_dir / f"{run_name}.ipynb", as_version=4)
+    code = [c for c in nb.cells if c.cell_type == "code"]
+    assert all(c.execution_count is not None for c in code), "a cell did not run"
+    errors = [o for c in code for o in c.get("outputs", []) if o.get("output_type") == "error"]
+    assert errors == []
+    (run,) = [r for r in load_profile("smoke")[1] if r.name == run_name]
+    injected = nb.metadata["papermill"]["parameters"]
+    for name, value in run.parameters.items():
+        assert injected[name] == value, name
+    assert injected["run_name"] == run_name and injected["profile"] == "smoke"
+    if "seed" in metrics:
+        assert metrics["seed"] == injected["seed"]
 
 
 def test_every_notebook_is_in_both_profiles():
