@@ -7,7 +7,7 @@ nearest to the centre), whose rollout is the video explanation baseline (Sec. IV
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,7 +20,13 @@ from sklearn.preprocessing import StandardScaler
 
 from stratexplain.data import TrajectoryDataset
 
-__all__ = ["StrategyClusters", "cluster_strategies", "embed_tsne", "prepare_latents"]
+__all__ = [
+    "StrategyClusters",
+    "cluster_strategies",
+    "embed_tsne",
+    "k_over_seeds",
+    "prepare_latents",
+]
 
 
 @dataclass(frozen=True, eq=False)
@@ -41,7 +47,8 @@ class StrategyClusters:
         For each cluster, the index of the member trajectory nearest to its centre.
     silhouette : DataFrame
         One row per k tried: ``k``, ``silhouette`` (mean silhouette score), ``inertia``,
-        ``min_size`` (the smallest cluster) and ``selected`` (the chosen k).
+        ``min_size`` (the smallest cluster), ``eligible`` (its smallest cluster is large enough
+        to be chosen) and ``selected`` (the chosen k).
     sample_silhouette : ndarray, shape (l,)
         The silhouette value of every trajectory at the chosen k.
     features : ndarray, shape (l, d)
@@ -180,6 +187,7 @@ def cluster_strategies(
     pca: int | float | None = None,
     n_init: int = 10,
     min_cluster_size: int = 1,
+    min_cluster_fraction: float = 0.05,
 ) -> StrategyClusters:
     """Cluster latent strategy vectors with k-means, choosing k by silhouette analysis.
 
@@ -203,6 +211,10 @@ def cluster_strategies(
         With ``k=None``, only a k whose every cluster has at least this many trajectories may be
         chosen (landmarks need 2 per strategy); the table's ``min_size`` column shows each k's
         smallest cluster.
+    min_cluster_fraction : float
+        With ``k=None``, nor a k whose smallest cluster holds less than this fraction of the
+        trajectories (default 5%: a handful of odd trajectories is not a strategy of its own);
+        0 turns the rule off. The table's ``eligible`` column says which k passed both rules.
 
     Returns
     -------
@@ -244,6 +256,15 @@ def cluster_strategies(
         raise ValueError(
             f"min_cluster_size: got {min_cluster_size!r}; expected an integer in [1, {n // 2}]"
         )
+    if (
+        isinstance(min_cluster_fraction, bool)
+        or not isinstance(min_cluster_fraction, int | float | np.number)
+        or not 0.0 <= min_cluster_fraction <= 0.5
+    ):
+        raise ValueError(
+            f"min_cluster_fraction: got {min_cluster_fraction!r}; expected a fraction in [0, 0.5]"
+        )
+    smallest = max(int(min_cluster_size), int(np.ceil(min_cluster_fraction * n - 1e-9)))
     ks = list(range(2, min(8, n - 1) + 1)) if k_range is None else list(k_range)
     if k is not None:
         k = _check_k(k, n, "k")
@@ -274,13 +295,14 @@ def cluster_strategies(
             }
         )
     table = pd.DataFrame(rows, columns=["k", "silhouette", "inertia", "min_size"])
+    table["eligible"] = table["silhouette"].notna() & (table["min_size"] >= smallest)
     if k is None:
-        valid = table.dropna(subset=["silhouette"])
-        valid = valid[valid["min_size"] >= min_cluster_size]
+        valid = table[table["eligible"]]
         if valid.empty:
             raise ValueError(
-                f"latents: no k in {ks} gives distinct clusters of at least min_cluster_size = "
-                f"{min_cluster_size} trajectories; expected more (or more distinct) latent vectors"
+                f"latents: no k in {ks} gives distinct clusters of at least {smallest} "
+                f"trajectories (min_cluster_size = {min_cluster_size}, min_cluster_fraction = "
+                f"{min_cluster_fraction}); expected more (or more distinct) latent vectors"
             )
         k = int(valid.loc[valid["silhouette"].idxmax(), "k"])
     if k not in fits:
@@ -313,6 +335,71 @@ def cluster_strategies(
         feature_centers=feature_centers,
         seed=seed,
     )
+
+
+def k_over_seeds(
+    make_latents: Callable[[int], np.ndarray | TrajectoryDataset],
+    seeds: Iterable[int],
+    k_range: Iterable[int] | None = None,
+    min_cluster_size: int = 1,
+    min_cluster_fraction: float = 0.05,
+    **options: object,
+) -> pd.DataFrame:
+    """The k that silhouette analysis picks for datasets of several seeds, with and without the size rule.
+
+    For each seed, ``make_latents(seed)`` makes a dataset (or latent vectors), and
+    :func:`cluster_strategies` clusters it with the same ``seed``; the k it picks, and the k the
+    best silhouette would give without ``min_cluster_fraction`` (the same sweep), are recorded.
+
+    Parameters
+    ----------
+    make_latents : callable
+        ``seed -> TrajectoryDataset or array``.
+    seeds : iterable of int
+    k_range, min_cluster_size, min_cluster_fraction, **options
+        As for :func:`cluster_strategies`.
+
+    Returns
+    -------
+    DataFrame
+        One row per seed: ``seed``, ``n``, ``k`` (picked), ``min_size`` (its smallest cluster),
+        ``silhouette`` (its score), ``k_without_fraction`` and ``min_size_without_fraction`` (the
+        k of the best silhouette when the fraction rule is off, and its smallest cluster).
+
+    Examples
+    --------
+    >>> from stratexplain.data import synthetic_dataset
+    >>> table = k_over_seeds(lambda s: synthetic_dataset(10, 3, seed=s), range(2))
+    >>> table["k"].tolist()
+    [3, 3]
+    """
+    rows = []
+    for seed in seeds:
+        latents = make_latents(int(seed))
+        result = cluster_strategies(
+            latents,
+            k_range=k_range,
+            seed=int(seed),
+            min_cluster_size=min_cluster_size,
+            min_cluster_fraction=min_cluster_fraction,
+            **options,  # type: ignore[arg-type]
+        )
+        table = result.silhouette
+        chosen = table[table["selected"]].iloc[0]
+        free = table[table["silhouette"].notna() & (table["min_size"] >= min_cluster_size)]
+        best = free.loc[free["silhouette"].idxmax()]
+        rows.append(
+            {
+                "seed": int(seed),
+                "n": len(result.labels),
+                "k": result.k,
+                "min_size": int(chosen["min_size"]),
+                "silhouette": float(chosen["silhouette"]),
+                "k_without_fraction": int(best["k"]),
+                "min_size_without_fraction": int(best["min_size"]),
+            }
+        )
+    return pd.DataFrame(rows)
 
 
 def embed_tsne(

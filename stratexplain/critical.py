@@ -1,20 +1,30 @@
 """Strategy-critical states (paper, appendix A).
 
-A state is strategy-critical when the strategy-conditioned policies disagree there: the mean pairwise
-KL divergence between the action distributions :math:`\\pi(\\cdot \\mid s, z_i)` of the ``k`` strategy
-clusters exceeds a threshold ``t``,
+A state is strategy-critical when the strategy-conditioned policies disagree there: the mean
+pairwise KL divergence between the action distributions :math:`\\pi(\\cdot \\mid s, z_i)` of the
+strategy clusters exceeds a threshold ``t``,
 
-.. math:: \\frac{1}{k^2} \\sum_{i, j} D_{KL}\\big(\\pi(\\cdot \\mid s, z_i) \\,\\|\\, \\pi(\\cdot \\mid s, z_j)\\big) > t.
+.. math:: \\frac{1}{k_s^2} \\sum_{i, j} D_{KL}\\big(\\pi(\\cdot \\mid s, z_i) \\,\\|\\, \\pi(\\cdot \\mid s, z_j)\\big) > t.
 
-Such states are where the strategies branch; along each strategy's representative trajectory the
-first of them (the last state the strategies still share) becomes its initial landmark.
+The policies come from :mod:`stratexplain.policies`: estimated from each cluster's own
+trajectories (the empirical action frequencies at each discretised state, smoothed, for a task
+with discrete actions; a Gaussian of the cluster's actions there for continuous ones), or a
+task's closed-form ``strategy_policies``. A state is scored only where at least two clusters have
+data, and the sum runs over those ``k_s`` clusters (the paper's ``k`` when every cluster has data
+there). ``t`` is an absolute divergence in nats, :data:`DEFAULT_THRESHOLD` unless given.
 
-A task provides the policies through ``strategy_policies(dataset, clusters)``: one callable per
-strategy cluster, mapping ``(state, step)`` to a :class:`Categorical` or a :class:`Gaussian`.
+Such states are where the strategies branch. A strategy's critical state, its first landmark
+(appendix A: "we use these strategy-critical states to determine the initial strategy
+landmark"), is found among the critical states its trajectories pass through while they still
+share states with other strategies (before each first reaches a state where no other cluster has
+data): the one that most of them pass through, the later one on a tie (appendix A: "the last
+possible common state between different strategies"). A strategy without such a state has no
+critical state; its landmarks start at the first of Definition 1 (:func:`with_initial_landmarks`).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
@@ -22,14 +32,28 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from stratexplain._validation import check_int
+from stratexplain._validation import fail as _fail
 from stratexplain.clustering import StrategyClusters
 from stratexplain.data import TrajectoryDataset
 from stratexplain.landmarks import Landmark, StrategyLandmarks, as_discretization
+from stratexplain.policies import (
+    DEFAULT_SMOOTHING,
+    Categorical,
+    Distribution,
+    Gaussian,
+    StatePolicies,
+    StrategyPolicy,
+    closed_form_policies,
+    task_policies,
+)
 
 __all__ = [
+    "DEFAULT_THRESHOLD",
     "Categorical",
     "CriticalStates",
     "Gaussian",
+    "critical_state_ablation",
     "find_critical_states",
     "kl_divergence",
     "mean_pairwise_kl",
@@ -37,69 +61,14 @@ __all__ = [
     "with_initial_landmarks",
 ]
 
+DEFAULT_THRESHOLD = math.log(2.0)
+"""The default criticality threshold ``t``: one bit (ln 2 nats).
 
-@dataclass(frozen=True, eq=False)
-class Categorical:
-    """A distribution over a finite set of (joint) actions.
-
-    Parameters
-    ----------
-    probs : array_like of shape (a,)
-        Non-negative, summing to 1 (normalised on construction).
-    """
-
-    probs: np.ndarray
-
-    def __post_init__(self) -> None:
-        p = np.asarray(self.probs, dtype=float)
-        if (
-            p.ndim != 1
-            or p.size == 0
-            or np.any(p < 0)
-            or not np.all(np.isfinite(p))
-            or p.sum() <= 0
-        ):
-            raise ValueError(f"probs: got {p}; expected a non-negative, finite, non-zero vector")
-        object.__setattr__(self, "probs", p / p.sum())
-
-
-@dataclass(frozen=True, eq=False)
-class Gaussian:
-    """A multivariate normal distribution over continuous actions.
-
-    Parameters
-    ----------
-    mean : array_like of shape (m,)
-    cov : array_like of shape (m, m)
-        Symmetric positive definite.
-    """
-
-    mean: np.ndarray
-    cov: np.ndarray
-
-    def __post_init__(self) -> None:
-        mean = np.atleast_1d(np.asarray(self.mean, dtype=float))
-        cov = np.atleast_2d(np.asarray(self.cov, dtype=float))
-        if mean.ndim != 1 or cov.shape != (mean.size, mean.size):
-            raise ValueError(
-                f"cov: got shape {cov.shape}; expected ({mean.size}, {mean.size}) for a mean of size {mean.size}"
-            )
-        if not np.all(np.isfinite(mean)):
-            raise ValueError(f"mean: got {mean}; expected finite numbers")
-        if (
-            not np.all(np.isfinite(cov))
-            or not np.allclose(cov, cov.T)
-            or np.any(np.linalg.eigvalsh(cov) <= 0)
-        ):
-            raise ValueError(
-                "cov: got a matrix that is not symmetric positive definite; expected a covariance"
-            )
-        object.__setattr__(self, "mean", mean)
-        object.__setattr__(self, "cov", cov)
-
-
-Distribution = Categorical | Gaussian
-StrategyPolicy = Callable[[np.ndarray, int], Distribution]
+The mean pairwise KL divergence bounds from above the mutual information between the strategy
+(uniform over the clusters with data) and the action at the state, since
+:math:`D_{KL}(\\pi_i \\| \\bar\\pi) \\le \\frac{1}{k}\\sum_j D_{KL}(\\pi_i \\| \\pi_j)` for the mixture
+:math:`\\bar\\pi`. Below one bit, the action taken at a state says less about the strategy being
+followed than it takes to tell two equally likely strategies apart for certain."""
 
 
 def kl_divergence(p: Distribution, q: Distribution, floor: float = 1e-12) -> float:
@@ -186,160 +155,337 @@ def strategy_criticality(
 
 @dataclass(frozen=True, eq=False)
 class CriticalStates:
-    """Strategy-critical states along each strategy's representative trajectory.
+    """The strategy-critical states of a dataset and each strategy's first one.
 
     Attributes
     ----------
+    states : DataFrame
+        One row per scored discretised state (at least ``min_clusters`` clusters with data):
+        ``key`` (the discretised state as text), ``n_clusters``, ``criticality`` (the mean
+        pairwise KL) and ``critical`` (above the threshold), and ``state``, a real state of it
+        (its first visit).
     scores : DataFrame
         One row per strategy and step of its representative trajectory: ``strategy``,
-        ``trajectory`` (dataset index), ``step``, ``time`` (normalised), ``criticality`` (the mean
-        pairwise KL) and ``critical`` (above the threshold).
+        ``trajectory``, ``step``, ``time`` (normalised), ``n_clusters`` (clusters with data at
+        that state), ``scored``, ``common`` (the same as ``scored``), ``shared`` (before the
+        trajectory first reaches a state where no other cluster has data), ``criticality`` (NaN
+        where not scored) and ``critical``.
     threshold : float
-        The threshold ``t``.
+        The threshold ``t`` (nats).
     initial_steps : ndarray of int, shape (k,)
-        Per strategy, the step of its initial landmark in its representative trajectory (see
-        :func:`find_critical_states`).
+        Per strategy, the first step at which its representative trajectory passes its critical
+        state; -1 when it does not, or when the strategy has no critical state.
     initial_states : ndarray of shape (k, n)
-        Those states.
+        Each strategy's critical state (a real state, the first visit of its trajectory
+        ``per_strategy.trajectory``); NaN for a strategy without one.
+    per_strategy : DataFrame
+        One row per strategy: ``strategy``, ``has_critical``, ``n_critical`` (critical states its
+        trajectories pass through while they still share states with other strategies),
+        ``key``, ``criticality``, ``coverage`` (the fraction of its trajectories that pass
+        through its critical state), ``time`` (their mean normalised visit time), ``trajectory``
+        and ``step`` (where ``initial_states`` comes from).
+    policies : StatePolicies
+        The policies compared.
+    min_clusters : int
+        The fewest clusters with data at a scored state.
     """
 
+    states: pd.DataFrame
     scores: pd.DataFrame
     threshold: float
     initial_steps: np.ndarray
     initial_states: np.ndarray
+    per_strategy: pd.DataFrame
+    policies: StatePolicies
+    min_clusters: int = 2
+
+    @property
+    def has_critical(self) -> np.ndarray:
+        """Per strategy, whether it has a critical state, shape (k,)."""
+        return self.per_strategy["has_critical"].to_numpy(dtype=bool)
 
     def critical(self) -> pd.DataFrame:
-        """The rows of :attr:`scores` above the threshold."""
-        return self.scores[self.scores["critical"]].reset_index(drop=True)
+        """The rows of :attr:`states` above the threshold."""
+        return self.states[self.states["critical"]].reset_index(drop=True)
 
     def summary(self) -> pd.DataFrame:
-        """Per strategy: number of critical states, first critical step and its normalised time."""
-        rows = []
-        for strategy, group in self.scores.groupby("strategy"):
-            step = int(self.initial_steps[strategy])
-            rows.append(
-                {
-                    "strategy": strategy,
-                    "n_critical": int(group["critical"].sum()),
-                    "initial_step": step,
-                    "initial_time": float(group.loc[group["step"] == step, "time"].iloc[0]),
-                    "max_criticality": float(group["criticality"].max()),
-                }
+        """Per strategy: :attr:`per_strategy`, with ``initial_step`` (in the representative
+        trajectory) and ``max_criticality`` along the representative."""
+        table = self.per_strategy.copy()
+        table["initial_step"] = self.initial_steps
+        table["max_criticality"] = [
+            float(g["criticality"].max()) if g["scored"].any() else float("nan")
+            for _, g in self.scores.groupby("strategy")
+        ]
+        return table
+
+
+def _as_policies(
+    policies: Any,
+    dataset: TrajectoryDataset,
+    clusters: StrategyClusters,
+    discretize: Callable[[np.ndarray], np.ndarray] | Any | None,
+    smoothing: float,
+) -> StatePolicies:
+    if isinstance(policies, StatePolicies):
+        if policies.k != clusters.k or len(policies.key_index) != len(dataset):
+            raise _fail(
+                "policies",
+                f"policies of {policies.k} clusters over {len(policies.key_index)} trajectories",
+                f"the {clusters.k} clusters of the {len(dataset)} trajectories",
             )
-        return pd.DataFrame(rows)
+        return policies
+    if isinstance(policies, Sequence):
+        if len(policies) != clusters.k:
+            raise _fail("policies", len(policies), f"one per strategy cluster ({clusters.k})")
+        states = None if discretize is None else as_discretization(discretize)
+        return closed_form_policies(dataset, clusters, policies, states)
+    made = task_policies(policies, dataset, clusters, smoothing=smoothing)
+    if made is None:
+        raise _fail(
+            "policies",
+            type(policies).__name__,
+            "a sequence of strategy policies, StatePolicies, or a task with "
+            "strategy_policies(dataset, clusters) or policy_actions(trajectory)",
+        )
+    return made
 
 
 def find_critical_states(
     dataset: TrajectoryDataset,
     clusters: StrategyClusters,
-    policies: Sequence[StrategyPolicy] | Any,
-    threshold: float | None = None,
-    quantile: float = 0.9,
+    policies: StatePolicies | Sequence[StrategyPolicy] | Any,
+    threshold: float = DEFAULT_THRESHOLD,
     discretize: Callable[[np.ndarray], np.ndarray] | Any | None = None,
+    smoothing: float = DEFAULT_SMOOTHING,
+    min_clusters: int = 2,
 ) -> CriticalStates:
-    """Score the states of every representative trajectory and mark the strategy-critical ones.
+    """Score every discretised state where the strategies have data and find each one's critical state.
 
     Parameters
     ----------
     dataset : TrajectoryDataset
     clusters : StrategyClusters
-        Its strategy clusters; the representative trajectory of each is scored.
-    policies : sequence of callables, or a task
-        One strategy-conditioned policy per cluster (``policy(state, step) -> distribution``), or
-        a task whose ``strategy_policies(dataset, clusters)`` gives them.
-    threshold : float, optional
-        The criticality threshold ``t``. Defaults to the ``quantile`` of all scores.
-    quantile : float
-        Used when ``threshold`` is None.
+        Its strategy clusters.
+    policies : StatePolicies, sequence of callables, or a task
+        The strategy policies: from :mod:`stratexplain.policies`; one closed-form
+        ``policy(state, step) -> distribution`` per cluster; or a task, whose policies
+        :func:`~stratexplain.policies.task_policies` makes (estimated from the clusters unless it
+        has ``strategy_policies``).
+    threshold : float
+        The criticality threshold ``t`` in nats (default :data:`DEFAULT_THRESHOLD`, one bit).
     discretize : callable or task, optional
-        With a discretisation, a state counts as strategy-critical only if it is also a *common*
-        state: its discretised form occurs in a trajectory of another strategy cluster. The
-        strategies part where the representative first leaves the common states; its initial
-        landmark is the last critical state before that (the last common state when none is
-        critical). Without it, every state may be critical and the initial landmark is the first
-        critical state (the state of highest criticality when none passes the threshold).
+        For a sequence of policies, the discretisation that decides which states are the same
+        (default: the raw states); a task discretises with its own ``policy_states`` or
+        ``discretize``.
+    smoothing : float
+        The smoothing strength of estimated policies (:data:`~stratexplain.policies.DEFAULT_SMOOTHING`).
+    min_clusters : int
+        A state is scored where at least this many clusters (>= 2) have data.
 
     Returns
     -------
     CriticalStates
     """
-    if not isinstance(policies, Sequence):
-        maker = getattr(policies, "strategy_policies", None)
-        if maker is None:
-            raise ValueError(
-                f"policies: got {type(policies).__name__}; expected a sequence of strategy policies "
-                "or a task with strategy_policies(dataset, clusters)"
-            )
-        policies = maker(dataset, clusters)
-    if len(policies) != clusters.k:
-        raise ValueError(
-            f"policies: got {len(policies)}; expected one per strategy cluster ({clusters.k})"
-        )
-    if not 0.0 < quantile < 1.0:
-        raise ValueError(f"quantile: got {quantile}; expected a fraction in (0, 1)")
-    if threshold is not None and not np.isfinite(threshold):
-        raise ValueError(f"threshold: got {threshold}; expected a finite criticality threshold")
-    if discretize is not None:
-        discretize = as_discretization(discretize)
-    visited = None
-    if discretize is not None:
-        visited = [
-            {tuple(row) for row in np.asarray(discretize(t)).tolist()} for t in dataset.trajectories
-        ]
+    if not isinstance(clusters, StrategyClusters):
+        raise _fail("clusters", type(clusters).__name__, "the StrategyClusters of the dataset")
+    if isinstance(threshold, bool) or not isinstance(threshold, int | float | np.number):
+        raise _fail("threshold", repr(threshold), "a finite criticality threshold in nats")
+    if not np.isfinite(threshold) or threshold < 0:
+        raise _fail("threshold", threshold, "a finite criticality threshold >= 0 (nats)")
+    min_clusters = check_int("min_clusters", min_clusters, low=2)
+    model = _as_policies(policies, dataset, clusters, discretize, smoothing)
+    t = float(threshold)
+    n_keys = len(model.keys)
+    n_with = np.array([len(model.distributions(key)) for key in range(n_keys)])
+    scored = n_with >= min_clusters
+    criticality = np.full(n_keys, np.nan)
+    for key in np.flatnonzero(scored):
+        criticality[key] = mean_pairwise_kl(list(model.distributions(key).values()))
+    critical = scored & (np.nan_to_num(criticality, nan=-np.inf) > t)
+
+    first_visit: dict[int, tuple[int, int]] = {}
+    for j, traj_keys in enumerate(model.key_index):
+        for step, key in enumerate(traj_keys.tolist()):
+            first_visit.setdefault(key, (j, step))
+    rows = np.flatnonzero(scored)
+    states = pd.DataFrame(
+        {
+            "key": [_key_text(model.keys[key]) for key in rows],
+            "n_clusters": n_with[rows],
+            "criticality": criticality[rows],
+            "critical": critical[rows],
+            "state": [
+                _key_text(dataset.trajectories[first_visit[key][0]][first_visit[key][1]])
+                for key in rows
+            ],
+        }
+    )
+
     frames = []
     for strategy, j in enumerate(clusters.representatives):
-        traj = dataset.trajectories[int(j)]
-        score = strategy_criticality(traj, policies)
-        if visited is None:
-            common = np.ones(len(traj), dtype=bool)
-        else:
-            others = set().union(*(visited[i] for i in np.flatnonzero(clusters.labels != strategy)))
-            common = np.array(
-                [tuple(row) in others for row in np.asarray(discretize(traj)).tolist()]
-            )
+        keys = model.key_index[int(j)]
+        n = len(keys)
         frames.append(
             pd.DataFrame(
                 {
                     "strategy": strategy,
                     "trajectory": int(j),
-                    "step": np.arange(len(traj)),
-                    "time": np.arange(len(traj)) / max(len(traj) - 1, 1),
-                    "criticality": score,
-                    "common": common,
+                    "step": np.arange(n),
+                    "time": np.arange(n) / max(n - 1, 1),
+                    "n_clusters": n_with[keys],
+                    "scored": scored[keys],
+                    "common": scored[keys],
+                    "shared": np.arange(n) < _shared_prefix(scored[keys]),
+                    "criticality": criticality[keys],
+                    "critical": critical[keys],
                 }
             )
         )
     scores = pd.concat(frames, ignore_index=True)
-    t = (
-        float(np.quantile(scores["criticality"], quantile))
-        if threshold is None
-        else float(threshold)
+
+    k = clusters.k
+    n_state = dataset.trajectories[0].shape[1]
+    initial_steps = np.full(k, -1, dtype=int)
+    initial_states = np.full((k, n_state), np.nan)
+    summary = []
+    for strategy in range(k):
+        members = clusters.members(strategy)
+        own = {
+            int(key)
+            for key in np.flatnonzero(critical)
+            if strategy in model.distributions(int(key))
+        }
+        visits: dict[int, list[tuple[int, float]]] = {}
+        for j in members:
+            keys = model.key_index[int(j)]
+            times = np.arange(len(keys)) / max(len(keys) - 1, 1)
+            # The states before the game first goes where no other strategy has data.
+            shared = _shared_prefix(scored[keys])
+            for key in own.intersection(keys[:shared].tolist()):
+                here = keys[:shared] == key
+                visits.setdefault(key, []).append((int(j), float(times[:shared][here].mean())))
+        row: dict[str, Any] = {
+            "strategy": strategy,
+            "has_critical": bool(visits),
+            "n_critical": len(visits),
+            "key": "",
+            "criticality": float("nan"),
+            "coverage": float("nan"),
+            "time": float("nan"),
+            "trajectory": -1,
+            "step": -1,
+        }
+        if visits:
+            # Most of the strategy's games pass through it; on a tie, the later: the last state
+            # they share with other strategies, where they branch.
+            best = max(
+                visits,
+                key=lambda key: (len(visits[key]), float(np.mean([v[1] for v in visits[key]]))),
+            )
+            visitors = [v[0] for v in visits[best]]
+            rep = int(clusters.representatives[strategy])
+            source = rep if rep in visitors else min(visitors)
+            step = int(np.flatnonzero(model.key_index[source] == best)[0])
+            if rep in visitors:
+                initial_steps[strategy] = step
+            initial_states[strategy] = dataset.trajectories[source][step]
+            row.update(
+                key=_key_text(model.keys[best]),
+                criticality=float(criticality[best]),
+                coverage=len(visitors) / len(members),
+                time=float(np.mean([v[1] for v in visits[best]])),
+                trajectory=source,
+                step=step,
+            )
+        summary.append(row)
+    return CriticalStates(
+        states=states,
+        scores=scores,
+        threshold=t,
+        initial_steps=initial_steps,
+        initial_states=initial_states,
+        per_strategy=pd.DataFrame(summary),
+        policies=model,
+        min_clusters=min_clusters,
     )
-    scores["critical"] = (scores["criticality"] > t) & scores["common"]
-    initial_steps = np.empty(clusters.k, dtype=int)
-    for strategy, group in scores.groupby("strategy"):
-        steps = group["step"].to_numpy()
-        critical = group["critical"].to_numpy()
-        peak = int(steps[np.argmax(group["criticality"].to_numpy())])
-        if visited is None:
-            initial_steps[strategy] = int(steps[critical][0]) if critical.any() else peak
-            continue
-        common = group["common"].to_numpy()
-        # The leading run of common states: the strategies have not parted yet.
-        shared = len(common) if common.all() else int(np.argmin(common))
-        if shared == 0:
-            initial_steps[strategy] = peak
-        elif critical[:shared].any():
-            initial_steps[strategy] = int(steps[:shared][critical[:shared]][-1])
-        else:
-            initial_steps[strategy] = int(steps[shared - 1])
-    initial_states = np.stack(
-        [
-            dataset.trajectories[int(j)][s]
-            for j, s in zip(clusters.representatives, initial_steps, strict=True)
-        ]
-    )
-    return CriticalStates(scores, t, initial_steps, initial_states)
+
+
+def critical_state_ablation(
+    dataset: TrajectoryDataset,
+    clusters: StrategyClusters,
+    task: Any,
+    smoothings: Sequence[float] = (DEFAULT_SMOOTHING,),
+    thresholds: Sequence[float] = (DEFAULT_THRESHOLD,),
+    n_shuffles: int = 1,
+    seed: int = 0,
+) -> pd.DataFrame:
+    """Critical states with the clusters' own labels and with shuffled labels, over settings.
+
+    Shuffling the strategy labels of the trajectories (a seeded permutation) keeps the data and
+    the estimator and removes what the clusters know: states the strategies really disagree on
+    should be critical with the clusters' labels and not with shuffled ones.
+
+    Parameters
+    ----------
+    dataset, clusters, task
+        As for :func:`find_critical_states` with a task (its policies by
+        :func:`~stratexplain.policies.task_policies`).
+    smoothings : sequence of float
+        Smoothing strengths to try (ignored for closed-form policies).
+    thresholds : sequence of float
+        Thresholds ``t`` to try.
+    n_shuffles : int
+        Number of shuffled labellings.
+    seed : int
+        Seed of the permutations.
+
+    Returns
+    -------
+    DataFrame
+        One row per labelling, smoothing and threshold: ``labels`` (``"clusters"`` or
+        ``"shuffled <i>"``), ``smoothing``, ``threshold``, ``n_scored``, ``n_critical``,
+        ``max_criticality``, ``strategies_with_critical`` and ``mean_first_coverage`` (over the
+        strategies with a critical state).
+    """
+    n_shuffles = check_int("n_shuffles", n_shuffles, low=0)
+    rng = np.random.default_rng(check_int("seed", seed, low=0))
+    labellings = [("clusters", clusters)]
+    for i in range(n_shuffles):
+        labellings.append(
+            (f"shuffled {i + 1}", replace(clusters, labels=rng.permutation(clusters.labels)))
+        )
+    rows = []
+    for name, labelled in labellings:
+        for alpha in smoothings:
+            model = task_policies(task, dataset, labelled, smoothing=alpha)
+            if model is None:
+                raise _fail(
+                    "task", type(task).__name__, "a task with strategy policies (see task_policies)"
+                )
+            for t in thresholds:
+                result = find_critical_states(dataset, labelled, model, threshold=t)
+                table = result.per_strategy
+                with_one = table[table["has_critical"]]
+                rows.append(
+                    {
+                        "labels": name,
+                        "smoothing": model.smoothing,
+                        "threshold": float(t),
+                        "n_scored": len(result.states),
+                        "n_critical": int(result.states["critical"].sum()),
+                        "max_criticality": float(result.states["criticality"].max())
+                        if len(result.states)
+                        else float("nan"),
+                        "strategies_with_critical": len(with_one),
+                        "mean_first_coverage": float(with_one["coverage"].mean())
+                        if len(with_one)
+                        else float("nan"),
+                    }
+                )
+            if model.smoothing is None:
+                break  # closed-form policies: the smoothing changes nothing
+    return pd.DataFrame(rows)
 
 
 def with_initial_landmarks(
@@ -351,11 +497,12 @@ def with_initial_landmarks(
 ) -> StrategyLandmarks:
     """Start every strategy's landmarks at its strategy-critical state (appendix A).
 
-    The landmarks that come before the branching point (in normalised time, or in the
-    representative trajectory, where a landmark is placed at its nearest state) are shared by the
-    strategies and explain nothing about the one at hand; they are replaced by the critical state,
-    which becomes landmark 1. Its coverage is the fraction of the strategy's trajectories that pass
-    through the same discretised state.
+    For a strategy with a critical state, that state becomes landmark 1 (``kind="critical"``,
+    with its coverage and mean normalised visit time), and the Definition-1 landmarks that come
+    no later (in normalised time, or, where the representative trajectory passes the critical
+    state, at or before that step of it) are dropped: they are shared by the strategies and
+    explain nothing about the one at hand; so is one whose state is the critical state itself. A strategy without a critical state keeps its
+    Definition-1 landmarks (``kind="landmark"``), the first of them first.
 
     Parameters
     ----------
@@ -366,50 +513,65 @@ def with_initial_landmarks(
     dataset, clusters
         The data both were computed from.
     discretize : callable or task, optional
-        The discretisation for the coverage of the initial landmark (default: raw states).
+        The discretisation the landmarks were found with (default: raw states): the critical
+        landmark's ``feature``, and where the representative passes each landmark.
     """
     if len(critical.initial_steps) != clusters.k:
-        raise ValueError(
-            f"critical: got initial states for {len(critical.initial_steps)} strategies; expected {clusters.k}"
+        raise _fail(
+            "critical",
+            f"initial states for {len(critical.initial_steps)} strategies",
+            f"one per strategy cluster ({clusters.k})",
         )
     discretize = as_discretization(discretize)
     kept: list[Landmark] = []
     for strategy in landmarks.strategies:
-        j = int(clusters.representatives[strategy])
-        step = int(critical.initial_steps[strategy])
-        traj = dataset.trajectories[j]
-        time = step / max(len(traj) - 1, 1)
-        feature = np.asarray(discretize(traj[step : step + 1]), dtype=float)[0]
-        members = clusters.members(strategy)
-        visits = [
-            np.any(
-                np.all(
-                    np.asarray(discretize(dataset.trajectories[i]), dtype=float) == feature, axis=1
-                )
-            )
-            for i in members
-        ]
-        # A landmark the representative has already passed when the strategies part is dropped.
-        rep_features = np.asarray(discretize(traj), dtype=float)
+        found = landmarks.for_strategy(strategy)
+        info = critical.per_strategy.iloc[strategy]
+        if not bool(info["has_critical"]):
+            kept.extend(found)
+            continue
+        time = float(info["time"])
+        state = np.array(critical.initial_states[strategy])
+        feature = np.asarray(discretize(state[None, :]), dtype=float)[0]
+        rep = dataset.trajectories[int(clusters.representatives[strategy])]
+        rep_step = int(critical.initial_steps[strategy])
+        rep_features = np.asarray(discretize(rep), dtype=float)
+
         later = [
             lm
-            for lm in landmarks.for_strategy(strategy)
+            for lm in found
             if lm.time > time
-            and int(np.argmin(np.linalg.norm(rep_features - lm.feature, axis=1))) > step
+            and not np.array_equal(lm.state, state)  # the same picture twice says nothing
+            and (
+                rep_step < 0
+                or int(np.argmin(np.linalg.norm(rep_features - lm.feature, axis=1))) > rep_step
+            )
         ]
-        initial = Landmark(
-            strategy,
-            1,
-            float(np.mean(visits)),
-            float(time),
-            np.array(traj[step]),
-            feature,
-            j,
-            step,
-            1,
+        kept.append(
+            Landmark(
+                strategy=strategy,
+                order=1,
+                coverage=float(info["coverage"]),
+                time=time,
+                state=state,
+                feature=feature,
+                trajectory=int(info["trajectory"]),
+                step=int(info["step"]),
+                n_states=1,
+                kind="critical",
+            )
         )
-        kept.append(initial)
         kept.extend(replace(lm, order=i) for i, lm in enumerate(later, start=2))
-    return StrategyLandmarks(
-        tuple(kept), landmarks.candidates, landmarks.min_coverage, landmarks.n_state_clusters
-    )
+    return replace(landmarks, landmarks=tuple(kept))
+
+
+def _shared_prefix(common: np.ndarray) -> int:
+    """The length of the leading run of True in ``common``."""
+    return len(common) if common.all() else int(np.argmin(common))
+
+
+def _key_text(row: np.ndarray) -> str:
+    values = np.asarray(row, dtype=float)
+    if np.array_equal(values, np.round(values)):
+        return str([int(v) for v in values])
+    return np.array2string(values, precision=3, separator=", ", max_line_width=10_000)

@@ -33,7 +33,7 @@ from matplotlib.figure import Figure
 from stratexplain._io import atomic_write_text
 from stratexplain._validation import check_choice, check_int, check_number
 from stratexplain.clustering import StrategyClusters, cluster_strategies
-from stratexplain.critical import CriticalStates
+from stratexplain.critical import DEFAULT_THRESHOLD, CriticalStates
 from stratexplain.data import TrajectoryDataset
 from stratexplain.landmarks import StrategyLandmarks
 from stratexplain.media import StrategyVideo, landmark_figure, strategy_video, write_video
@@ -41,6 +41,7 @@ from stratexplain.narration import Backend, Explanation, explain, landmark_capti
 from stratexplain.narration.prompts import has_words
 from stratexplain.outputs import Outputs
 from stratexplain.pipeline import strategy_names, task_landmarks
+from stratexplain.policies import DEFAULT_SMOOTHING
 
 __all__ = ["StrategyExplanations", "explain_strategies"]
 
@@ -60,12 +61,12 @@ class StrategyExplanations:
     clusters : StrategyClusters
         The strategy clusters (Sec. IV-A).
     landmarks : StrategyLandmarks
-        Every strategy's landmarks in temporal order, the strategy-critical state first where the
-        task has ``strategy_policies``.
+        Every strategy's landmarks in temporal order: its strategy-critical state first
+        (``kind="critical"``) when it has one, then those of Definition 1 (``kind="landmark"``).
     found : StrategyLandmarks
         The landmarks as Definition 1 finds them, before the critical state is put first.
     critical : CriticalStates or None
-        The strategy-critical states; None when the task has no ``strategy_policies``.
+        The strategy-critical states; None when the task has no strategy policies.
     names : list of str
         A readable name per strategy (the task's ``strategy_names`` or "Strategy i").
     explanations : list of Explanation
@@ -195,6 +196,10 @@ class StrategyExplanations:
             "landmarks_per_strategy": [
                 len(self.landmarks.for_strategy(s)) for s in range(self.clusters.k)
             ],
+            "first_landmark_kind": [
+                lms[0].kind if (lms := self.landmarks.for_strategy(s)) else None
+                for s in range(self.clusters.k)
+            ],
             "texts": {str(ex.strategy): list(ex.texts) for ex in self.explanations},
         }
         atomic_write_text(
@@ -212,11 +217,13 @@ def explain_strategies(
     *,
     k_range: Iterable[int] | None = None,
     min_cluster_size: int = 2,
+    min_cluster_fraction: float = 0.05,
     standardize: bool = False,
     pca: int | float | None = None,
     n_state_clusters: int | None = None,
     min_coverage: float = 0.95,
-    critical_quantile: float = 0.9,
+    critical_threshold: float = DEFAULT_THRESHOLD,
+    smoothing: float = DEFAULT_SMOOTHING,
     backend: str | Backend = "template",
     start_state: Any | None = None,
     **backend_options: Any,
@@ -234,10 +241,10 @@ def explain_strategies(
         Number of strategy clusters; None chooses it by silhouette analysis.
     seed : int
         Seed of every random choice (k-means, state clusters).
-    k_range, min_cluster_size, standardize, pca
+    k_range, min_cluster_size, min_cluster_fraction, standardize, pca
         See :func:`~stratexplain.clustering.cluster_strategies`; ``min_cluster_size``
         defaults to 2, the fewest trajectories a strategy needs for landmarks.
-    n_state_clusters, min_coverage, critical_quantile
+    n_state_clusters, min_coverage, critical_threshold, smoothing
         See :func:`~stratexplain.pipeline.task_landmarks`.
     backend : str or Backend
         Who writes the text: ``"template"`` (the task's ``narrate``, offline) or ``"openai"``.
@@ -264,6 +271,7 @@ def explain_strategies(
         standardize=standardize,
         pca=pca,
         min_cluster_size=min_cluster_size,
+        min_cluster_fraction=min_cluster_fraction,
     )
     found = task_landmarks(
         task,
@@ -271,7 +279,8 @@ def explain_strategies(
         clusters,
         n_state_clusters=n_state_clusters,
         min_coverage=min_coverage,
-        critical_quantile=critical_quantile,
+        critical_threshold=critical_threshold,
+        smoothing=smoothing,
         seed=seed,
     )
     names = strategy_names(task, dataset, clusters)

@@ -55,6 +55,13 @@ class Landmark:
         Time step of the medoid in that trajectory.
     n_states : int
         Number of discretised states in the state cluster.
+    kind : str
+        ``"landmark"``: a state cluster of Definition 1; ``"critical"``: the strategy's
+        strategy-critical state (appendix A), put first by
+        :func:`~stratexplain.critical.with_initial_landmarks`.
+    state_cluster : int
+        The state cluster's number among the strategy's (``state_cluster`` of
+        :attr:`StrategyLandmarks.assignments`); -1 for a critical state.
     """
 
     strategy: int
@@ -66,6 +73,8 @@ class Landmark:
     trajectory: int
     step: int
     n_states: int
+    kind: str = "landmark"
+    state_cluster: int = -1
 
 
 @dataclass(frozen=True, eq=False)
@@ -82,12 +91,17 @@ class StrategyLandmarks:
         The coverage threshold used.
     n_state_clusters : int
         The number of state clusters ``k_i`` asked for per strategy.
+    assignments : DataFrame or None
+        The state cluster of every state of every trajectory: ``strategy``, ``trajectory``,
+        ``step``, ``state_cluster`` (from which the coverage and time of every candidate can be
+        recomputed).
     """
 
     landmarks: tuple[Landmark, ...]
     candidates: pd.DataFrame
     min_coverage: float
     n_state_clusters: int
+    assignments: pd.DataFrame | None = None
 
     @property
     def strategies(self) -> list[int]:
@@ -108,31 +122,41 @@ class StrategyLandmarks:
         return np.stack([lm.state for lm in chosen])
 
     def to_frame(self) -> pd.DataFrame:
-        """One row per landmark: strategy, order, coverage, time, source trajectory and step, state."""
+        """One row per landmark.
+
+        Columns ``strategy``, ``order``, ``kind`` (``"critical"`` or ``"landmark"``),
+        ``coverage``, ``time``, ``state``, then ``trajectory`` and ``step`` (where the state
+        comes from), ``n_states`` and ``state_cluster``.
+        """
+        columns = [
+            "strategy",
+            "order",
+            "kind",
+            "coverage",
+            "time",
+            "state",
+            "trajectory",
+            "step",
+            "n_states",
+            "state_cluster",
+        ]
         return pd.DataFrame(
             [
                 {
                     "strategy": lm.strategy,
                     "order": lm.order,
+                    "kind": lm.kind,
                     "coverage": lm.coverage,
                     "time": lm.time,
+                    "state": np.array2string(lm.state, precision=3, separator=", "),
                     "trajectory": lm.trajectory,
                     "step": lm.step,
                     "n_states": lm.n_states,
-                    "state": np.array2string(lm.state, precision=3, separator=", "),
+                    "state_cluster": lm.state_cluster,
                 }
                 for lm in self.landmarks
             ],
-            columns=[
-                "strategy",
-                "order",
-                "coverage",
-                "time",
-                "trajectory",
-                "step",
-                "n_states",
-                "state",
-            ],
+            columns=columns,
         )
 
 
@@ -259,6 +283,7 @@ def find_landmarks(
 
     landmarks: list[Landmark] = []
     rows = []
+    assigned = []
     for strategy in range(clusters.k):
         members = clusters.members(strategy)
         features, times, owners, steps = [], [], [], []
@@ -281,6 +306,16 @@ def find_landmarks(
         n_distinct = len(np.unique(x, axis=0))
         k_i = int(min(n_state_clusters, n_distinct))
         assignment = KMeans(n_clusters=k_i, n_init=10, random_state=seed).fit_predict(x)
+        assigned.append(
+            pd.DataFrame(
+                {
+                    "strategy": strategy,
+                    "trajectory": owner,
+                    "step": step,
+                    "state_cluster": assignment,
+                }
+            )
+        )
 
         kept = []
         for c in range(k_i):
@@ -303,8 +338,8 @@ def find_landmarks(
             if keep:
                 idx = np.flatnonzero(inside)
                 medoid = idx[_medoid(x[idx])]
-                kept.append((mean_time, coverage, medoid, int(inside.sum())))
-        for order, (mean_time, coverage, medoid, size) in enumerate(sorted(kept), start=1):
+                kept.append((mean_time, coverage, medoid, int(inside.sum()), c))
+        for order, (mean_time, coverage, medoid, size, c) in enumerate(sorted(kept), start=1):
             j, t = int(owner[medoid]), int(step[medoid])
             landmarks.append(
                 Landmark(
@@ -317,13 +352,19 @@ def find_landmarks(
                     trajectory=j,
                     step=t,
                     n_states=size,
+                    kind="landmark",
+                    state_cluster=int(c),
                 )
             )
     candidates = (
         pd.DataFrame(rows).sort_values(["strategy", "time"], kind="stable").reset_index(drop=True)
     )
     return StrategyLandmarks(
-        tuple(landmarks), candidates, float(min_coverage), int(n_state_clusters)
+        tuple(landmarks),
+        candidates,
+        float(min_coverage),
+        int(n_state_clusters),
+        pd.concat(assigned, ignore_index=True),
     )
 
 

@@ -164,9 +164,14 @@ def landmark_video_frames(
     title: str | None = None,
     progress: bool = False,
     frames: Sequence[np.ndarray] | None = None,
+    landmark_states: Sequence[np.ndarray] | None = None,
     **frame_options: Any,
 ) -> list[np.ndarray]:
     """The landmark video (Sec. IV-E): the rollout, frozen on each landmark with its caption.
+
+    After the frame of step ``landmark_steps[i]`` the video shows landmark ``i`` for
+    ``freeze_seconds``: the landmark state itself (``landmark_states[i]``, the state the landmark
+    figure shows) with the caption "Landmark i: ...", then the rollout goes on.
 
     Parameters
     ----------
@@ -174,18 +179,51 @@ def landmark_video_frames(
     trajectory : array of shape (T, n)
         The rollout, usually the strategy cluster's representative trajectory.
     landmark_steps : sequence of int
-        The step of each landmark in ``trajectory`` (non-decreasing), e.g. from
-        :func:`stratexplain.landmarks.align_landmarks`.
+        Where each landmark is inserted: the step of ``trajectory`` nearest to it
+        (non-decreasing), e.g. from :func:`stratexplain.landmarks.align_landmarks`.
     captions : sequence of str, optional
         One caption per landmark; defaults to "Landmark 1", ...
     fps : float
         Frames per second of the video the frames are meant for.
     freeze_seconds : float
-        How long the video stays on each landmark (10 s in the paper).
+        How long the video stays on each landmark (10 s in the paper): ``round(freeze_seconds *
+        fps)`` frames, at least one.
     frames : sequence of ndarray, optional
         The rollout's frames already rendered (:func:`rollout_frames` with the same ``title``
         and options), one per state; they are reused instead of drawn again.
+    landmark_states : sequence of state vectors, optional
+        The state shown while frozen on each landmark; defaults to the trajectory's state at
+        its step.
     """
+    return _landmark_video(
+        task,
+        trajectory,
+        landmark_steps,
+        captions=captions,
+        fps=fps,
+        freeze_seconds=freeze_seconds,
+        title=title,
+        progress=progress,
+        frames=frames,
+        landmark_states=landmark_states,
+        **frame_options,
+    )[0]
+
+
+def _landmark_video(
+    task: Any,
+    trajectory: np.ndarray,
+    landmark_steps: Sequence[int],
+    captions: Sequence[str] | None,
+    fps: float,
+    freeze_seconds: float,
+    title: str | None,
+    progress: bool,
+    frames: Sequence[np.ndarray] | None,
+    landmark_states: Sequence[np.ndarray] | None,
+    **frame_options: Any,
+) -> tuple[list[np.ndarray], np.ndarray]:
+    """:func:`landmark_video_frames` and the index of each landmark's first frozen frame."""
     from tqdm.auto import tqdm
 
     trajectory = np.asarray(trajectory)
@@ -196,6 +234,10 @@ def landmark_video_frames(
         raise ValueError(f"landmark_steps: got {steps}; expected a non-decreasing sequence")
     if captions is not None and len(captions) != len(steps):
         raise ValueError(f"captions: got {len(captions)}; expected one per landmark ({len(steps)})")
+    if landmark_states is not None and len(landmark_states) != len(steps):
+        raise ValueError(
+            f"landmark_states: got {len(landmark_states)}; expected one per landmark ({len(steps)})"
+        )
     if fps <= 0:
         raise ValueError(f"fps: got {fps}; expected a positive number of frames per second")
     if freeze_seconds < 0:
@@ -209,20 +251,21 @@ def landmark_video_frames(
     for i, s in enumerate(steps):
         at_step.setdefault(s, []).append(i)
     plain = frames
-    frames = []
+    out: list[np.ndarray] = []
+    starts = np.empty(len(steps), dtype=int)
     for t in tqdm(range(len(trajectory)), desc="frames", disable=not progress, leave=False):
         if plain is None:
-            frames.append(render_frame(task, trajectory[t], title=title, **frame_options))
+            out.append(render_frame(task, trajectory[t], title=title, **frame_options))
         else:
-            frames.append(plain[t])
+            out.append(plain[t])
         for i in at_step.get(t, []):
             text = captions[i] if captions is not None else ""
             caption = f"Landmark {i + 1}: {text}" if text else f"Landmark {i + 1}"
-            frozen = render_frame(
-                task, trajectory[t], caption=caption, title=title, **frame_options
-            )
-            frames.extend([frozen] * hold)
-    return frames
+            state = trajectory[t] if landmark_states is None else np.asarray(landmark_states[i])
+            frozen = render_frame(task, state, caption=caption, title=title, **frame_options)
+            starts[i] = len(out)
+            out.extend([frozen] * hold)
+    return out, starts
 
 
 def write_video(frames: Sequence[np.ndarray], path: str | os.PathLike, fps: float = 4.0) -> Path:
@@ -285,12 +328,16 @@ class StrategyVideo:
     landmark_frames : list of ndarray
         The landmark video (Sec. IV-E): the same rollout, frozen on each landmark.
     landmark_steps : ndarray of int
-        The frame index (in ``frames``) at which each landmark is shown.
+        The frame index (in ``frames``) after which each landmark is shown: the shown state
+        nearest to it.
+    freeze_starts : ndarray of int or None
+        The index in ``landmark_frames`` of each landmark's first frozen frame.
     """
 
     frames: list[np.ndarray]
     landmark_frames: list[np.ndarray]
     landmark_steps: np.ndarray
+    freeze_starts: np.ndarray | None = None
 
 
 def strategy_video(
@@ -305,10 +352,11 @@ def strategy_video(
 ) -> StrategyVideo:
     """The rollout video and the landmark video of one strategy's representative trajectory.
 
-    The landmarks are placed on the trajectory with
-    :func:`~stratexplain.landmarks.align_landmarks` (using ``task.discretize``); with
-    ``frame_stride > 1`` only every ``frame_stride``-th state becomes a frame and each landmark
-    moves to the nearest of those.
+    Each landmark is inserted after the step of the trajectory nearest to it
+    (:func:`~stratexplain.landmarks.align_landmarks`, using ``task.discretize``), and the video
+    freezes there on the landmark's own state (its ``state``, the medoid the landmark figure
+    shows) with its caption; with ``frame_stride > 1`` only every ``frame_stride``-th state
+    becomes a frame and each landmark moves to the nearest of those.
 
     Parameters
     ----------
@@ -337,7 +385,7 @@ def strategy_video(
     shown = trajectory[::stride]
     steps = np.minimum(np.round(steps / stride).astype(int), len(shown) - 1)
     plain = rollout_frames(task, shown, title=title)
-    frozen = landmark_video_frames(
+    frozen, starts = _landmark_video(
         task,
         shown,
         steps,
@@ -345,6 +393,8 @@ def strategy_video(
         fps=fps,
         freeze_seconds=freeze_seconds,
         title=title,
+        progress=False,
         frames=plain,
+        landmark_states=[lm.state for lm in landmarks],
     )
-    return StrategyVideo(plain, frozen, steps)
+    return StrategyVideo(plain, frozen, steps, starts)

@@ -37,6 +37,8 @@ from stratexplain._validation import fail as _fail
 __all__ = [
     "DEFAULT_FLOOR",
     "PartnerEpisode",
+    "ablation_summary",
+    "adaptation_summary",
     "boltzmann_probabilities",
     "check_beta",
     "check_floor",
@@ -178,13 +180,16 @@ def update_belief(belief: Any, likelihood: Any, floor: float = DEFAULT_FLOOR) ->
 
 def bayes_update(belief: np.ndarray, likelihood: np.ndarray, floor: float) -> np.ndarray:
     """:func:`update_belief` without the checks of its arguments, for inner loops."""
+    # Exactly rounded sums: the result does not depend on the order of the strategies.
     unnormalised = likelihood * belief
-    total = float(unnormalised.sum())
+    total = math.fsum(unnormalised.tolist())
     posterior = (
-        unnormalised / total if total > 0 and math.isfinite(total) else belief / belief.sum()
+        unnormalised / total
+        if total > 0 and math.isfinite(total)
+        else belief / math.fsum(belief.tolist())
     )
     out = (1.0 - floor) * posterior + floor / belief.size
-    return out / out.sum()
+    return out / math.fsum(out.tolist())
 
 
 def advance_landmark(pointer: int, n_landmarks: int, done: Callable[[int], bool]) -> int:
@@ -320,7 +325,7 @@ class PartnerEpisode:
             "identified": self.identified_at is not None,
             "adhered": self.adhered,
             "seed": self.seed,
-            **{k: v for k, v in self.info.items() if np.isscalar(v)},
+            **{k: v for k, v in self.info.items() if v is None or np.isscalar(v)},
         }
 
 
@@ -485,4 +490,91 @@ def partner_metrics(
         "identified_median_by_partner": by_partner["identified_at"].median().to_dict(),
         "identified_rate_by_partner": by_partner["identified"].mean().to_dict(),
         "adherence_by_partner": by_partner["adhered"].mean().to_dict(),
+    }
+
+
+def _identified_within(group: pd.DataFrame, column: str, within: int) -> float:
+    at = group[column]
+    return float((at.notna() & (at <= within)).mean())
+
+
+def ablation_summary(
+    records: pd.DataFrame, within: int = 10, by: Sequence[str] = ("robot", "partner")
+) -> list[dict[str, Any]]:
+    """Success, steps and identification of every kind of robot with every kind of partner.
+
+    Parameters
+    ----------
+    records : DataFrame
+        One row per game with the columns ``by``, ``success``, ``steps``, ``identified_at`` and,
+        optionally, ``has_belief`` (whether the robot had a belief at all).
+    within : int
+        The step by which the belief should have found the partner's strategy.
+    by : sequence of str
+        The columns that make a cell of the table.
+
+    Returns
+    -------
+    list of dict
+        One record per cell, in the order of first appearance: the ``by`` values, ``n_games``,
+        ``success_rate``, ``mean_steps`` (over the successful games; None when there are none)
+        and ``identified_within_<within>`` (the share of games whose belief named the strategy
+        played from step ``within`` on; None for a robot without a belief).
+
+    Examples
+    --------
+    >>> records = pd.DataFrame({"robot": ["a", "a", "b"], "partner": ["p"] * 3,
+    ...                         "success": [True, False, False], "steps": [30, 150, 150],
+    ...                         "identified_at": [4, None, None]})
+    >>> ablation_summary(records)[0]
+    {'robot': 'a', 'partner': 'p', 'n_games': 2, 'success_rate': 0.5, 'mean_steps': 30.0, 'identified_within_10': 0.5}
+    """
+    frame = _records(records)
+    within = int(within)
+    out = []
+    for key, group in frame.groupby(list(by), sort=False):
+        key = key if isinstance(key, tuple) else (key,)
+        done = group[group["success"].astype(bool)]
+        believes = "has_belief" not in group or bool(group["has_belief"].any())
+        row: dict[str, Any] = dict(zip(by, key, strict=True))
+        row.update({
+            "n_games": len(group),
+            "success_rate": float(group["success"].mean()),
+            "mean_steps": float(done["steps"].mean()) if len(done) else None,
+            f"identified_within_{within}": (
+                _identified_within(group, "identified_at", within) if believes else None
+            ),
+        })  # fmt: skip
+        out.append(row)
+    return out
+
+
+def adaptation_summary(records: pd.DataFrame, within: int = 10) -> dict[str, Any]:
+    """Success and steps of games in which the person had to find the robot's strategy.
+
+    Parameters
+    ----------
+    records : DataFrame
+        One row per game: ``success``, ``steps`` and ``person_identified_at`` (the step from which
+        the person's belief named the robot's strategy until the end, or None).
+    within : int
+
+    Returns
+    -------
+    dict
+        ``n_games``, ``success_rate``, ``mean_steps`` (successful games; None when none),
+        ``person_identified_rate`` (share of games in which the person's belief ended on the
+        robot's strategy) and ``person_identified_within_<within>``.
+    """
+    frame = _records(records)
+    done = frame[frame["success"].astype(bool)]
+    at = frame["person_identified_at"]
+    return {
+        "n_games": len(frame),
+        "success_rate": float(frame["success"].mean()),
+        "mean_steps": float(done["steps"].mean()) if len(done) else None,
+        "person_identified_rate": float(at.notna().mean()),
+        f"person_identified_within_{int(within)}": _identified_within(
+            frame, "person_identified_at", int(within)
+        ),
     }

@@ -1,8 +1,9 @@
 """Figures and tables of the robot partner's games with simulated people (paper Sec. VII-B).
 
 What does not depend on a task: steps to finish and when the belief found the person's strategy,
-over a sweep of games (:func:`plot_steps_and_identification`), and the belief over one game
-(:func:`plot_belief_over_time`). The tasks' own figures are in
+over a sweep of games (:func:`plot_steps_and_identification`), the belief over one game
+(:func:`plot_belief_over_time`), and the ablation's success and identification of each kind of
+robot with each kind of person (:func:`plot_ablation`). The tasks' own figures are in
 :mod:`stratexplain.tasks.maze.partner_figures` and :mod:`stratexplain.tasks.socialnav.partner_figures`.
 
 Strategies are coloured by :func:`stratexplain.style.strategy_color` of their index, the same in
@@ -12,6 +13,7 @@ every figure.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -22,7 +24,12 @@ from stratexplain._validation import fail as _fail
 from stratexplain.partner import PartnerEpisode
 from stratexplain.style import agent_color, strategy_color
 
-__all__ = ["LINE_STYLES", "plot_belief_over_time", "plot_steps_and_identification"]
+__all__ = [
+    "LINE_STYLES",
+    "plot_ablation",
+    "plot_belief_over_time",
+    "plot_steps_and_identification",
+]
 
 LINE_STYLES: dict[str, str] = {"follower": "-", "random": "--", "switcher": "-.", "pauser": ":"}
 """The line style of each kind of simulated person (any other kind: solid)."""
@@ -159,4 +166,59 @@ def plot_belief_over_time(
     bar.set_ylabel("robot", rotation=0, ha="right", va="center")
     bar.set_xlabel("step")
     bar.set_xlim(0, len(episode.beliefs) - 1)
+    return fig
+
+
+def plot_ablation(summary: Sequence[Mapping[str, Any]] | pd.DataFrame, within: int = 10) -> Figure:
+    """Two panels of grouped bars: success rate, and identification within ``within`` steps.
+
+    One group per kind of partner, one bar per kind of robot (in the order of first appearance,
+    in the figure's legend), labelled with its value when above 0; a robot without a belief gets
+    no identification bar.
+
+    Parameters
+    ----------
+    summary : list of dict or DataFrame
+        :func:`stratexplain.partner.ablation_summary`: ``robot``, ``partner``, ``success_rate``
+        and ``identified_within_<within>``.
+    within : int
+
+    Returns
+    -------
+    Figure
+    """
+    frame = pd.DataFrame(list(summary) if not isinstance(summary, pd.DataFrame) else summary)
+    column = f"identified_within_{int(within)}"
+    missing = [c for c in ("robot", "partner", "success_rate", column) if c not in frame]
+    if frame.empty or missing:
+        raise _fail("summary", f"a table without {missing or 'rows'}", "ablation_summary's records")
+    robots = list(dict.fromkeys(frame["robot"]))
+    partners = list(dict.fromkeys(frame["partner"]))
+    width = 0.8 / len(robots)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.4), sharey=True)
+    for ax, col, title in (
+        (axes[0], "success_rate", "Success rate"),
+        (axes[1], column, f"Belief right from step {int(within)} on"),
+    ):
+        for j, robot in enumerate(robots):
+            rows = frame[frame["robot"] == robot].set_index("partner")
+            values = [rows[col].get(p) for p in partners]
+            x = np.arange(len(partners)) + (j - (len(robots) - 1) / 2) * width
+            heights = [np.nan if v is None else float(v) for v in values]
+            bars = ax.bar(x, np.nan_to_num(heights), width * 0.9, label=robot, color=f"C{j}")
+            for bar, h in zip(bars, heights, strict=True):
+                if np.isnan(h):
+                    bar.set_visible(False)
+                elif h > 0:
+                    ax.text(
+                        bar.get_x() + bar.get_width() / 2, h + 0.01, f"{h:.2f}",
+                        ha="center", va="bottom", fontsize=6,
+                    )  # fmt: skip
+        ax.set_xticks(range(len(partners)), partners)
+        ax.set_ylim(0, 1.12)
+        ax.set_title(title)
+    axes[0].set_ylabel("share of games")
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper center", ncol=len(robots), fontsize=8, frameon=False)
+    fig.subplots_adjust(top=0.8)
     return fig

@@ -11,9 +11,15 @@ from dataclasses import dataclass
 from typing import Any
 
 from stratexplain.clustering import StrategyClusters
-from stratexplain.critical import CriticalStates, find_critical_states, with_initial_landmarks
+from stratexplain.critical import (
+    DEFAULT_THRESHOLD,
+    CriticalStates,
+    find_critical_states,
+    with_initial_landmarks,
+)
 from stratexplain.data import TrajectoryDataset
 from stratexplain.landmarks import StrategyLandmarks, find_landmarks
+from stratexplain.policies import DEFAULT_SMOOTHING, task_policies
 
 __all__ = ["DEFAULT_STATE_CLUSTERS", "TaskLandmarks", "strategy_names", "task_landmarks"]
 
@@ -28,12 +34,13 @@ class TaskLandmarks:
     Attributes
     ----------
     landmarks : StrategyLandmarks
-        The landmarks of every strategy; the first is the strategy-critical state when the task
-        offers strategy policies.
+        The landmarks of every strategy; the first is the strategy's critical state
+        (``kind="critical"``) when it has one, else its first Definition-1 landmark.
     found : StrategyLandmarks
         The landmarks as Definition 1 finds them, before the critical state is put first.
     critical : CriticalStates or None
-        None when the task has no ``strategy_policies``.
+        None when the task has no strategy policies (neither ``strategy_policies`` nor
+        ``policy_actions``).
     n_state_clusters : int
         The ``k_i`` used.
     """
@@ -50,7 +57,8 @@ def task_landmarks(
     clusters: StrategyClusters,
     n_state_clusters: int | None = None,
     min_coverage: float = 0.95,
-    critical_quantile: float = 0.9,
+    critical_threshold: float = DEFAULT_THRESHOLD,
+    smoothing: float = DEFAULT_SMOOTHING,
     seed: int = 0,
 ) -> TaskLandmarks:
     """Landmarks of every strategy of a task, starting at its strategy-critical state.
@@ -58,17 +66,20 @@ def task_landmarks(
     Parameters
     ----------
     task : Task
-        Supplies ``discretize`` and, optionally, ``n_landmark_clusters`` (the default ``k_i``) and
-        ``strategy_policies`` (for critical states).
+        Supplies ``discretize`` and, optionally, ``n_landmark_clusters`` (the default ``k_i``)
+        and what its strategy policies are made of (:func:`~stratexplain.policies.task_policies`:
+        ``policy_actions`` and ``action_space``, or closed-form ``strategy_policies``).
     dataset, clusters
         The task's trajectories and their strategy clusters.
     n_state_clusters : int, optional
         ``k_i``; defaults to the task's ``n_landmark_clusters`` or :data:`DEFAULT_STATE_CLUSTERS`.
     min_coverage : float
         See :func:`~stratexplain.landmarks.find_landmarks`.
-    critical_quantile : float
-        The criticality threshold as a quantile of the scores, see
+    critical_threshold : float
+        The criticality threshold ``t`` in nats, see
         :func:`~stratexplain.critical.find_critical_states`.
+    smoothing : float
+        The smoothing strength of policies estimated from the clusters.
     seed : int
 
     Examples
@@ -78,8 +89,8 @@ def task_landmarks(
     >>> maze = get_task("maze")
     >>> games = maze.dataset(40, seed=0)
     >>> result = task_landmarks(maze, games, cluster_strategies(games))
-    >>> result.landmarks.for_strategy(0)[0].order, result.critical is not None
-    (1, True)
+    >>> result.critical.policies.source, result.landmarks.for_strategy(0)[0].order
+    ('categorical', 1)
     """
     k_i = (
         getattr(task, "n_landmark_clusters", DEFAULT_STATE_CLUSTERS)
@@ -94,11 +105,10 @@ def task_landmarks(
         min_coverage=min_coverage,
         seed=seed,
     )
-    if not callable(getattr(task, "strategy_policies", None)):
+    policies = task_policies(task, dataset, clusters, smoothing=smoothing)
+    if policies is None:
         return TaskLandmarks(found, found, None, int(k_i))
-    critical = find_critical_states(
-        dataset, clusters, task, quantile=critical_quantile, discretize=task
-    )
+    critical = find_critical_states(dataset, clusters, policies, threshold=critical_threshold)
     anchored = with_initial_landmarks(found, critical, dataset, clusters, discretize=task)
     return TaskLandmarks(anchored, found, critical, int(k_i))
 

@@ -12,7 +12,12 @@ import pytest
 from sklearn.datasets import make_blobs
 from sklearn.metrics import adjusted_rand_score, silhouette_score
 
-from stratexplain.clustering import cluster_strategies, embed_tsne, prepare_latents
+from stratexplain.clustering import (
+    cluster_strategies,
+    embed_tsne,
+    k_over_seeds,
+    prepare_latents,
+)
 from stratexplain.data import synthetic_dataset
 from stratexplain.plotting import plot_silhouette, plot_strategy_scatter
 
@@ -153,9 +158,9 @@ def test_tsne_small_dataset_and_plots(blobs):
 def test_min_cluster_size_skips_k_with_tiny_clusters():
     x, _ = make_blobs(n_samples=40, centers=3, n_features=2, cluster_std=0.3, random_state=0)
     x = np.r_[x, [[8.0, 8.0]]]  # a lone outlier: its own cluster gives the best silhouette, k = 4
-    free = cluster_strategies(x, k_range=range(2, 6))
+    free = cluster_strategies(x, k_range=range(2, 6), min_cluster_fraction=0)
     assert free.k == 4 and free.sizes.min() == 1
-    guarded = cluster_strategies(x, k_range=range(2, 6), min_cluster_size=2)
+    guarded = cluster_strategies(x, k_range=range(2, 6), min_cluster_size=2, min_cluster_fraction=0)
     assert guarded.sizes.min() >= 2
     table = guarded.silhouette.set_index("k")
     assert (
@@ -173,3 +178,43 @@ def test_default_k_range_fits_small_datasets():
     assert result.k == 2 and result.silhouette["k"].tolist() == [2, 3]
     with pytest.raises(ValueError, match="cluster: got 0.5"):
         result.members(0.5)
+
+
+def odd_few(seed=0):
+    """Three tight strategies of 20, and 3 odd trajectories 4 beyond the outermost of them."""
+    x, _ = make_blobs(n_samples=60, centers=3, n_features=2, cluster_std=0.3, random_state=seed)
+    centre = x.mean(axis=0)
+    far = x[np.argmax(np.linalg.norm(x - centre, axis=1))]
+    away = (far - centre) / np.linalg.norm(far - centre)
+    odd = far + 4.0 * away + np.array([[0.0, 0.0], [0.1, 0.0], [0.0, 0.1]])
+    return np.r_[x, odd]
+
+
+def test_min_cluster_fraction_keeps_a_few_odd_trajectories_from_being_a_strategy():
+    x = odd_few()
+    free = cluster_strategies(x, k_range=range(2, 6), min_cluster_fraction=0)
+    assert free.k == 4 and free.sizes.min() == 3
+    result = cluster_strategies(x, k_range=range(2, 6))  # default: 5% of 63, at least 4
+    assert result.k == 3 and result.sizes.min() >= 4
+    table = result.silhouette.set_index("k")
+    assert table["eligible"].tolist() == (table["min_size"] >= 4).tolist()
+    assert table.loc[4, "silhouette"] > table.loc[3, "silhouette"]  # the rule, not the score
+    # Three odd trajectories are 4.8% of 63: a fraction of 0.04 lets them be a cluster again.
+    assert cluster_strategies(x, k_range=range(2, 6), min_cluster_fraction=0.04).k == 4
+    # With k given, the rule does not apply.
+    assert cluster_strategies(x, k=4, k_range=range(2, 6)).k == 4
+    for bad in (-0.1, 0.6, "0.05", True):
+        with pytest.raises(ValueError, match="min_cluster_fraction: got"):
+            cluster_strategies(x, min_cluster_fraction=bad)
+
+
+def test_k_over_seeds_records_both_choices():
+    table = k_over_seeds(odd_few, range(3), k_range=range(2, 6))
+    assert table["seed"].tolist() == [0, 1, 2]
+    for row in table.itertuples():
+        x = odd_few(row.seed)
+        assert row.k == cluster_strategies(x, k_range=range(2, 6), seed=row.seed).k
+        free = cluster_strategies(x, k_range=range(2, 6), seed=row.seed, min_cluster_fraction=0)
+        assert row.k_without_fraction == free.k
+        assert row.min_size_without_fraction == free.sizes.min()
+        assert row.min_size == cluster_strategies(x, k=row.k, seed=row.seed).sizes.min()

@@ -51,8 +51,34 @@ def test_known_landmarks_in_temporal_order():
             np.testing.assert_array_equal(ds.trajectories[lm.trajectory][lm.step], lm.state)
             assert clusters.labels[lm.trajectory] == strategy
     table = result.to_frame()
-    assert list(table.columns[:4]) == ["strategy", "order", "coverage", "time"]
-    assert len(table) == 6
+    assert list(table.columns[:6]) == ["strategy", "order", "kind", "coverage", "time", "state"]
+    assert len(table) == 6 and set(table["kind"]) == {"landmark"}
+
+
+def test_coverage_and_time_recomputed_from_the_state_assignments():
+    task = SyntheticTask(n_strategies=2)
+    ds = task.dataset(30, seed=1, noise=0.1)
+    clusters = cluster_strategies(ds, k=2, seed=0)
+    result = find_landmarks(
+        ds, clusters, discretize=task, n_state_clusters=6, min_coverage=0.9, seed=0
+    )
+    states = result.assignments
+    assert len(states) == sum(len(t) for t in ds.trajectories)
+    for row in result.candidates.itertuples():
+        members = clusters.members(row.strategy)
+        inside = states.query("strategy == @row.strategy and state_cluster == @row.state_cluster")
+        visitors = sorted(set(inside["trajectory"]))
+        assert row.coverage == pytest.approx(len(visitors) / len(members))
+        times = [
+            np.mean(inside.query("trajectory == @j")["step"] / (len(ds.trajectories[j]) - 1))
+            for j in visitors
+        ]
+        assert row.time == pytest.approx(np.mean(times))
+        assert row.kept == (row.coverage >= 0.9)
+    for lm in result.landmarks:
+        # The medoid is a state of its own cluster.
+        here = states.query("trajectory == @lm.trajectory and step == @lm.step")
+        assert here["state_cluster"].tolist() == [lm.state_cluster]
 
 
 def test_coverage_threshold_drops_detours():

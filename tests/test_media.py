@@ -1,4 +1,4 @@
-"""Landmark figures and videos: sizes, frame counts, decodable files."""
+"""Landmark figures and videos: sizes, the frozen frames of the landmark video, decodable files."""
 
 from __future__ import annotations
 
@@ -14,6 +14,7 @@ from stratexplain.media import (
     landmark_video_frames,
     render_frame,
     rollout_frames,
+    strategy_video,
     write_video,
 )
 from stratexplain.tasks.synthetic import SyntheticTask
@@ -53,21 +54,57 @@ def test_frames_share_an_even_size():
     assert not np.array_equal(a, b)
 
 
-def test_landmark_video_freezes_on_each_landmark(explained):
+def test_the_landmark_video_freezes_on_each_landmark_state(explained):
     ds, clusters, landmarks = explained
     rep = ds.trajectories[clusters.representatives[0]]
     chosen = landmarks.for_strategy(0)
-    steps = align_landmarks(rep, chosen, discretize=TASK.discretize)
-    assert np.all(np.diff(steps) >= 0) and steps[-1] < len(rep)
-    fps, freeze = 3, 2.0
-    frames = landmark_video_frames(TASK, rep, steps, fps=fps, freeze_seconds=freeze, **SMALL)
-    assert len(frames) == len(rep) + len(chosen) * int(fps * freeze)
+    captions = [f"step {i}" for i in range(len(chosen))]
+    video = strategy_video(
+        TASK, rep, chosen, captions=captions, fps=3, freeze_seconds=2.0, title="Strategy 1"
+    )
+    steps = video.landmark_steps
+    np.testing.assert_array_equal(steps, align_landmarks(rep, chosen, discretize=TASK.discretize))
+    # The landmark states are medoids of other games: they are not what the rollout shows there.
+    assert any(not np.array_equal(lm.state, rep[s]) for lm, s in zip(chosen, steps, strict=True))
+    hold = 6  # 2 s at 3 frames a second
+    frozen = set()
+    for i, (lm, start) in enumerate(zip(chosen, video.freeze_starts, strict=True)):
+        image = render_frame(
+            TASK, lm.state, caption=f"Landmark {i + 1}: step {i}", title="Strategy 1"
+        )
+        block = video.landmark_frames[start : start + hold]
+        assert len(block) == hold
+        assert all(np.array_equal(frame, image) for frame in block), f"landmark {i + 1}"
+        assert not np.array_equal(video.landmark_frames[start + hold], image)
+        # Inserted right after the rollout's frame nearest to the landmark.
+        assert np.array_equal(video.landmark_frames[start - 1], video.frames[steps[i]])
+        frozen.update(range(start, start + hold))
+    rest = [f for j, f in enumerate(video.landmark_frames) if j not in frozen]
+    assert len(rest) == len(video.frames) == len(rep)
+    assert all(np.array_equal(a, b) for a, b in zip(rest, video.frames, strict=True))
+
+
+def test_landmark_video_frames_checks_its_arguments(explained):
+    ds, clusters, landmarks = explained
+    rep = ds.trajectories[clusters.representatives[0]]
+    steps = [1, 3]
+    frames = landmark_video_frames(TASK, rep, steps, fps=2, freeze_seconds=1.0, **SMALL)
+    # Without landmark states, it freezes on the rollout's own state.
+    assert np.array_equal(frames[2], render_frame(TASK, rep[1], caption="Landmark 1", **SMALL))
+    assert len(frames) == len(rep) + 2 * 2
+    shown = landmark_video_frames(
+        TASK, rep, steps, landmark_states=[rep[0], rep[0]], freeze_seconds=0.1, fps=2, **SMALL
+    )
+    assert len(shown) == len(rep) + 2  # at least one frame per landmark
+    assert np.array_equal(shown[2], render_frame(TASK, rep[0], caption="Landmark 1", **SMALL))
     plain = rollout_frames(TASK, rep, **SMALL)
     assert len(plain) == len(rep)
     with pytest.raises(ValueError, match="landmark_steps"):
         landmark_video_frames(TASK, rep, [3, 1], **SMALL)
     with pytest.raises(ValueError, match="fps"):
         landmark_video_frames(TASK, rep, steps, fps=0, **SMALL)
+    with pytest.raises(ValueError, match="landmark_states: got 1; expected one per landmark"):
+        landmark_video_frames(TASK, rep, steps, landmark_states=[rep[0]], **SMALL)
 
 
 @pytest.mark.parametrize("suffix", [".mp4", ".gif"])

@@ -10,6 +10,8 @@ import pytest
 
 from stratexplain.partner import (
     PartnerEpisode,
+    ablation_summary,
+    adaptation_summary,
     advance_landmark,
     boltzmann_probabilities,
     check_beta,
@@ -204,16 +206,89 @@ def test_partner_metrics_by_hand():
     )
 
 
+def test_update_belief_does_not_depend_on_the_order_of_the_strategies():
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        prior = rng.dirichlet(np.ones(5))
+        likelihood = rng.random(5) * 10.0 ** rng.integers(-8, 2, size=5)
+        order = rng.permutation(5)
+        a = update_belief(prior, likelihood)[order]
+        b = update_belief(prior[order], likelihood[order])
+        np.testing.assert_array_equal(a, b)
+
+
+def _ablation_records() -> pd.DataFrame:
+    return pd.DataFrame({
+        "robot": ["a", "a", "a", "b", "b", "c"],
+        "partner": ["p", "p", "q", "p", "p", "p"],
+        "success": [True, True, False, False, True, False],
+        "steps": [30, 40, 150, 150, 90, 150],
+        "identified_at": [3, 12, None, None, 0, None],
+        "has_belief": [True, True, True, True, True, False],
+    })  # fmt: skip
+
+
+def test_ablation_summary_by_hand():
+    rows = ablation_summary(_ablation_records(), within=10)
+    assert [(r["robot"], r["partner"]) for r in rows] == [
+        ("a", "p"),
+        ("a", "q"),
+        ("b", "p"),
+        ("c", "p"),
+    ]
+    a_p, a_q, b_p, c_p = rows
+    # Robot a with p: both won, 35 steps on average, identified at 3 (within 10) and 12 (not).
+    assert a_p == {"robot": "a", "partner": "p", "n_games": 2, "success_rate": 1.0,
+                   "mean_steps": 35.0, "identified_within_10": 0.5}  # fmt: skip
+    assert a_q["success_rate"] == 0.0 and a_q["mean_steps"] is None
+    assert b_p["mean_steps"] == 90.0 and b_p["identified_within_10"] == 0.5
+    assert c_p["identified_within_10"] is None  # no belief, no identification
+    assert "identified_within_5" in ablation_summary(_ablation_records(), within=5)[0]
+
+
+def test_adaptation_summary_by_hand():
+    records = pd.DataFrame({
+        "success": [True, True, False, True],
+        "steps": [30, 50, 150, 40],
+        "person_identified_at": [2, 14, None, 8],
+    })  # fmt: skip
+    summary = adaptation_summary(records, within=10)
+    assert summary == {
+        "n_games": 4, "success_rate": 0.75, "mean_steps": 40.0,
+        "person_identified_rate": 0.75, "person_identified_within_10": 0.5,
+    }  # fmt: skip
+
+
 @pytest.mark.notebook
 def test_robot_partner_notebook_records_its_results(smoke):
     metrics = smoke.metrics("robot_partner")
-    assert metrics["success_rate"] == 1.0
-    assert metrics["n_games"] == metrics["n_episodes"] * 4 * len(metrics["partner_types"])
+    k, partners = metrics["k"], metrics["partner_types"]
+    assert metrics["n_games"] == metrics["n_games_per_cell"] * len(partners)
+    assert set(metrics["cluster_names"]) == {str(i) for i in range(k)}
     for by_partner in metrics["success_rate_by_strategy_partner"].values():
-        assert set(by_partner) == set(metrics["partner_types"])
-        assert all(rate == 1.0 for rate in by_partner.values())
-    assert metrics["steps_max"] < metrics["max_steps"]
-    assert metrics["adherence_by_partner"]["follower"] == 1.0
+        assert set(by_partner) == set(partners)
+    assert metrics["steps_max"] <= metrics["max_steps"]
+    # The ablation: every robot with every kind of person, the landmark robot ahead.
+    ablation = metrics["ablation"]
+    assert {(r["robot"], r["partner"]) for r in ablation} == {
+        (robot, p) for robot in ("landmarks", "wrong_landmarks", "no_landmarks") for p in partners
+    }
+    for row in ablation:
+        assert set(row) == {"robot", "partner", "n_games", "success_rate", "mean_steps",
+                            "identified_within_10"}  # fmt: skip
+        assert row["n_games"] == metrics["n_games_per_cell"]
+        assert (row["identified_within_10"] is None) == (row["robot"] == "no_landmarks")
+    success = {(r["robot"], r["partner"]): r["success_rate"] for r in ablation}
+    for p in partners:
+        assert success["landmarks", p] > success["no_landmarks", p]
+    assert set(metrics["part3"]) >= {"success_rate", "mean_steps"}
+    assert metrics["part3"]["n_games"] > 0
     assert set(metrics["socialnav_adherence_by_partner"]) == {"follower", "random", "switcher"}
-    for name in ("success_steps_identification", "belief_over_time", "frames", "socialnav_games"):
+    for name in (
+        "success_steps_identification",
+        "ablation",
+        "belief_over_time",
+        "frames",
+        "socialnav_games",
+    ):
         assert (smoke.output_dir / "figures" / f"robot_partner__{name}.png").is_file()

@@ -13,7 +13,11 @@ import pytest
 from matplotlib.figure import Figure
 
 from stratexplain.partner import PartnerEpisode
-from stratexplain.partner_figures import plot_belief_over_time, plot_steps_and_identification
+from stratexplain.partner_figures import (
+    plot_ablation,
+    plot_belief_over_time,
+    plot_steps_and_identification,
+)
 from stratexplain.style import strategy_color
 
 NAMES = {0: "first", 1: "second"}
@@ -74,3 +78,32 @@ def test_belief_over_time_shows_the_belief_the_events_and_what_the_robot_followe
     titled = plot_belief_over_time(_episode(), NAMES, title="x")
     assert titled.axes[0].get_title() == "x"
     plt.close(titled)
+
+
+def _ablation() -> list[dict]:
+    return [
+        {"robot": "landmarks", "partner": "follower", "success_rate": 1.0,
+         "identified_within_10": 0.9},
+        {"robot": "landmarks", "partner": "pauser", "success_rate": 0.95,
+         "identified_within_10": 0.7},
+        {"robot": "blind", "partner": "follower", "success_rate": 0.0,
+         "identified_within_10": None},
+        {"robot": "blind", "partner": "pauser", "success_rate": 0.1,
+         "identified_within_10": None},
+    ]  # fmt: skip
+
+
+def test_ablation_figure_has_a_bar_per_robot_and_partner():
+    fig = plot_ablation(_ablation(), within=10)
+    left, right = fig.axes
+    assert [t.get_text() for t in left.get_xticklabels()] == ["follower", "pauser"]
+    heights = [p.get_height() for p in left.patches]
+    assert heights == pytest.approx([1.0, 0.95, 0.0, 0.1])
+    # The robot without a belief has no identification bars; the values label the bars above 0.
+    visible = [p.get_height() for p in right.patches if p.get_visible()]
+    assert visible == pytest.approx([0.9, 0.7])
+    assert [t.get_text() for t in left.texts] == ["1.00", "0.95", "0.10"]
+    assert [t.get_text() for t in fig.legends[0].get_texts()] == ["landmarks", "blind"]
+    plt.close(fig)
+    with pytest.raises(ValueError, match=r"^summary: got a table without \['success_rate'\]"):
+        plot_ablation([{"robot": "a", "partner": "b", "identified_within_10": 0.1}])

@@ -17,7 +17,6 @@ import pytest
 from matplotlib.axes import Axes
 
 from stratexplain import TrajectoryDataset
-from stratexplain.critical import Categorical
 from stratexplain.data import resampled_latents
 from stratexplain.explain import StrategyExplanations, explain_strategies
 from stratexplain.narration import word_count
@@ -122,21 +121,12 @@ class Relay:
             for i in clusters.representatives
         ]
 
-    def strategy_policies(self, dataset, clusters):
-        def policy_of(cluster):
-            members = [dataset.trajectories[i] for i in np.flatnonzero(clusters.labels == cluster)]
+    # What the pipeline needs to estimate each strategy's policy from its games: the joint move
+    # of every step and the possible joint moves.
+    action_space = tuple((*a, *b) for a in MOVES for b in MOVES)
 
-            def policy(state, t):
-                counts = np.ones(len(MOVES))
-                for traj in members:
-                    if t + 1 < len(traj):
-                        d = tuple(int(v) for v in traj[t + 1, 2:] - traj[t, 2:])
-                        counts[MOVES.index(d)] += 1
-                return Categorical(counts)
-
-            return policy
-
-        return [policy_of(i) for i in range(clusters.k)]
+    def policy_actions(self, trajectory):
+        return np.diff(np.asarray(trajectory, dtype=float), axis=0)
 
 
 def test_relay_passes_the_conformance_check():
@@ -161,7 +151,12 @@ def test_explain_strategies_on_a_task_of_our_own(tmp_path):
         # The helper's last landmark is its meeting cell, which names the strategy.
         last = result.landmarks.for_strategy(s)[-1].state
         assert result.names[s].endswith({0: "top", 2: "middle", 4: "bottom"}[int(last[2])])
-    assert result.critical is not None
+    # The strategies part where C and K first walk toward different meeting rows.
+    assert result.critical is not None and result.critical.policies.source == "categorical"
+    for s in range(3):
+        first = result.landmarks.for_strategy(s)[0]
+        assert first.kind == "critical" and first.coverage == 1.0
+        assert first.state.tolist() == [2.0, 0.0, 2.0, 4.0]  # the start, both games' first state
     written = result.save(tmp_path, fps=2, freeze_seconds=1.0)
     assert len(written["figures"]) == 3
     assert len(written["media"]) == 6

@@ -26,6 +26,8 @@ runs:
       max_steps: 150
       n_points: 20
       k_max: 8
+      min_cluster_fraction: 0.05
+      k_seeds: 20
   - name: landmarks_maze
     notebook: landmarks.ipynb
     parameters:
@@ -33,6 +35,11 @@ runs:
       n_trajectories: 200
       fps: 4
       freeze_seconds: 10.0
+      critical_threshold: 0.6931471805599453  # ln 2 nats (one bit), the library's default
+      smoothing: 0.5  # Dirichlet(1/2), the library's default
+      ablation_smoothing: [0.05, 0.1, 0.25, 1.0, 2.0]
+      ablation_thresholds: [0.25, 0.5, 1.0]
+      n_shuffles: 3
   - name: explanation_text
     notebook: explanation_text.ipynb
     parameters:
@@ -57,7 +64,8 @@ runs:
   - name: robot_partner
     notebook: robot_partner.ipynb
     parameters:
-      n_episodes: 200
+      n_games: 200
+      part3_games: 200
       beta: 2.0
       partner_types: [follower, random, switcher, pauser]
       max_steps: 150
@@ -75,3 +83,6 @@ runs:
       n_trajectories: 500
       fps: 10
       freeze_seconds: 10.0
+      critical_threshold: 0.6931471805599453  # ln 2 nats (one bit), the library's default
+      ablation_thresholds: [0.25, 0.5, 1.0]
+      n_shuffles: 3

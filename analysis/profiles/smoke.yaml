@@ -21,6 +21,7 @@ runs:
     parameters:
       n_demonstrations: 40
       k_max: 6
+      k_seeds: 2
   - name: landmarks_maze
     notebook: landmarks.ipynb
     parameters:
@@ -28,6 +29,9 @@ runs:
       n_trajectories: 40
       fps: 2
       freeze_seconds: 1.0
+      ablation_smoothing: [1.0]
+      ablation_thresholds: []
+      n_shuffles: 1
   - name: explanation_text
     notebook: explanation_text.ipynb
     parameters:
@@ -45,7 +49,8 @@ runs:
   - name: robot_partner
     notebook: robot_partner.ipynb
     parameters:
-      n_episodes: 5
+      n_games: 8
+      part3_games: 8
       n_demonstrations: 40
       socialnav_solved_games: 12
       socialnav_games: 2
@@ -58,3 +63,5 @@ runs:
       fps: 2
       frame_stride: 5
       freeze_seconds: 1.0
+      ablation_thresholds: []
+      n_shuffles: 1

@@ -48,6 +48,7 @@ from stratexplain.narration.explanation import (
 from stratexplain.narration.figures import plot_explanation
 from stratexplain.narration.narrator import MAX_WORDS, fit_clauses, narrate, sentence, word_count
 from stratexplain.narration.prompts import (
+    LANDMARK_FRAME,
     LANDMARK_INSTRUCTION,
     game_description_prompt,
     has_words,
@@ -56,6 +57,7 @@ from stratexplain.narration.prompts import (
 
 __all__ = [
     "BACKENDS",
+    "LANDMARK_FRAME",
     "LANDMARK_INSTRUCTION",
     "MAX_WORDS",
     "Backend",

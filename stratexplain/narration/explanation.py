@@ -301,11 +301,13 @@ def landmark_captions(
     task: Any,
     backend: str | Backend = "template",
     first: str = "Where the strategies part",
+    first_plain: str = "First landmark (no strategy-critical state)",
     **backend_options: Any,
 ) -> dict[int, list[str]]:
     """A caption per landmark of every strategy: the text of the step that led to it.
 
-    The first landmark gets ``first``; every later one the narration of the pair
+    The first landmark gets ``first`` when it is a strategy-critical state (``kind ==
+    "critical"``) and ``first_plain`` otherwise; every later one the narration of the pair
     (previous landmark, this landmark). For a task that cannot be put into words (no
     ``game_description``/``describe_state``, or no ``narrate`` for the template backend) the
     captions are numbered ("Landmark 2", ...).
@@ -317,7 +319,9 @@ def landmark_captions(
     backend : str or Backend
         As for :func:`explain`; the template narrator by default.
     first : str
-        The caption of each strategy's first landmark.
+        The caption of a strategy's first landmark when it is its strategy-critical state.
+    first_plain : str
+        The caption of a strategy's first landmark when the strategy has no critical state.
 
     Returns
     -------
@@ -333,10 +337,13 @@ def landmark_captions(
         texts = {ex.strategy: ex.texts for ex in explain(landmarks, task, backend=engine)}
     captions: dict[int, list[str]] = {}
     for strategy in landmarks.strategies:
-        n = len(landmarks.for_strategy(strategy))
+        chosen = landmarks.for_strategy(strategy)
         said = texts.get(strategy)
         if said is None:
-            captions[strategy] = [f"Landmark {i + 1}" for i in range(n)]
+            captions[strategy] = [f"Landmark {i + 1}" for i in range(len(chosen))]
+        elif chosen:
+            opening = first if chosen[0].kind == "critical" else first_plain
+            captions[strategy] = [opening, *said]
         else:
-            captions[strategy] = [first, *said]
+            captions[strategy] = []
     return captions

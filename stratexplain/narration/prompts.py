@@ -4,8 +4,10 @@ Two prompts per task, as in the paper:
 
 - the **game description** (the system prompt of a conversation): the task's
   ``game_description()``;
-- the **landmark description** of a pair of landmark states: State B and State C, each told by the
-  task's ``describe_state``, then :data:`LANDMARK_INSTRUCTION`.
+- the **landmark description** of a pair of landmark states, word for word the appendix's frame:
+  "State B is the following. In State B, <state B> Next we will describe a different state,
+  State C. In State C, <state C> " and then :data:`LANDMARK_INSTRUCTION`, each state told by the
+  task's ``describe_state`` (so its text should read on from "In State B, ").
 
 Nothing here knows a particular task: a task supplies the words (see
 :class:`~stratexplain.tasks.base.Task`), this module the frame around them.
@@ -17,9 +19,9 @@ Examples
 ...     def game_description(self):
 ...         return "A toy game."
 ...     def describe_state(self, state):
-...         return f"The token is on square {int(state[0])}."
+...         return f"the token is on square {int(state[0])}."
 >>> print(landmark_prompt(Toy(), [1], [4]))
-This is State B. The token is on square 1. Next comes a different state, State C. The token is on square 4. Describe succinctly (<15 words) and intuitively in present tense what happened to get from State B to State C.
+State B is the following. In State B, the token is on square 1. Next we will describe a different state, State C. In State C, the token is on square 4. Describe succinctly (<15 words) and intuitively in present tense what happened to get from State B to State C.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from __future__ import annotations
 from typing import Any
 
 __all__ = [
+    "LANDMARK_FRAME",
     "LANDMARK_INSTRUCTION",
     "describe",
     "game_description_prompt",
@@ -39,6 +42,12 @@ LANDMARK_INSTRUCTION = (
     "State B to State C."
 )
 """The closing sentence of every landmark description prompt (paper, appendix B)."""
+
+LANDMARK_FRAME = (
+    "State B is the following. In State B, {state_b} Next we will describe a different state, "
+    "State C. In State C, {state_c} " + LANDMARK_INSTRUCTION
+)
+"""The landmark description prompt of appendix B, with the two state descriptions left open."""
 
 _WORD_METHODS = ("game_description", "describe_state")
 
@@ -79,8 +88,8 @@ def describe(task: Any, state: Any) -> str:
 
 
 def landmark_prompt(task: Any, state_b: Any, state_c: Any) -> str:
-    """The landmark description prompt for the landmark pair (State B, State C) of ``task``."""
-    return (
-        f"This is State B. {describe(task, state_b)} Next comes a different state, State C. "
-        f"{describe(task, state_c)} {LANDMARK_INSTRUCTION}"
-    )
+    """The landmark description prompt for the landmark pair (State B, State C) of ``task``.
+
+    :data:`LANDMARK_FRAME` (appendix B, word for word) around ``task.describe_state`` of each.
+    """
+    return LANDMARK_FRAME.format(state_b=describe(task, state_b), state_c=describe(task, state_c))

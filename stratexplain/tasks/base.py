@@ -8,7 +8,9 @@ stage                         what it calls
 ============================  ==========================================================
 data, strategy clusters       ``dataset(n, seed)``
 landmarks (Sec. IV-B)         ``discretize(states)``; optional ``n_landmark_clusters``
-critical states (App. A)      optional ``strategy_policies(dataset, clusters)``
+critical states (App. A)      optional ``policy_actions(trajectory)`` (+ ``action_space``,
+                              ``policy_states``): policies estimated from each cluster's
+                              trajectories; or closed-form ``strategy_policies``
 figures and videos            ``draw_state(state, ax)``, ``draw_trajectory(trajectory, ax)``
 text (Sec. IV-C, App. B)      ``game_description()``, ``describe_state(state)``,
                               ``narrate(state_b, state_c)`` (the offline template narrator)
@@ -75,14 +77,24 @@ class Task(Protocol):
         ...
 
 
-OPTIONAL_METHODS: tuple[str, ...] = ("strategy_names", "strategy_policies")
+OPTIONAL_METHODS: tuple[str, ...] = (
+    "strategy_names",
+    "policy_actions",
+    "policy_states",
+    "strategy_policies",
+)
 """Methods a task may offer beyond :class:`Task`:
 
+- ``policy_actions(trajectory) -> (T - 1, m)``: the action of every step; with it the
+  strategy-conditioned policies are estimated from each cluster's trajectories
+  (:mod:`stratexplain.policies`), categorical when the task also has a finite ``action_space``
+  (a sequence of actions), Gaussian otherwise; ``policy_states(states)`` gives the states the
+  policies are compared on (default ``discretize``);
 - ``strategy_names(dataset, clusters) -> list[str]``: a readable name per strategy cluster;
-- ``strategy_policies(dataset, clusters) -> list[callable]``: per cluster, the policy
-  ``pi(. | s, z_i)`` as a function ``(trajectory, t) -> distribution``, for strategy-critical
-  states (:mod:`stratexplain.critical`).
+- ``strategy_policies(dataset, clusters) -> list[callable]``: per cluster, a closed-form policy
+  ``pi(. | s, z_i)`` as a function ``(state, t) -> distribution`` (social navigation's feedback
+  strategies), used for strategy-critical states instead of the estimate.
 
 and the attribute ``n_landmark_clusters`` (int): the default number of state clusters per
-strategy for landmarks.
+strategy for landmarks, and ``action_space``.
 """

@@ -2,7 +2,9 @@
 
 Two agents, ``"A"`` and ``"B"``, cross the plane and swap sides; each strategy sends them round its
 own pair of waypoints. Small enough to read in a minute, it shows what a user's own task needs to
-provide to run through the pipeline: data, a discretisation, drawings and words.
+provide to run through the pipeline: data, a discretisation, drawings and words, and, for
+strategy-critical states, the action of each step (here the agents' displacements, so the
+pipeline fits Gaussian policies to each strategy cluster's own moves).
 
 Examples
 --------
@@ -56,6 +58,10 @@ class SyntheticTask:
     def discretize(self, states: np.ndarray) -> np.ndarray:
         """Snap every position to the centre of its grid cell."""
         return (np.floor(np.asarray(states, dtype=float) / self.cell) + 0.5) * self.cell
+
+    def policy_actions(self, trajectory: np.ndarray) -> np.ndarray:
+        """The action of every step: both agents' displacements, shape (T - 1, 4)."""
+        return np.diff(np.asarray(trajectory, dtype=float), axis=0)
 
     def game_description(self) -> str:
         """The game in words: the plane, the agents' starts and goals."""

@@ -118,7 +118,9 @@ def test_socialnav_explanation_from_hand_made_states():
     ex = explain_states(states, task)
     assert ex.task == "socialnav" and len(ex.texts) == 2
     assert ex.texts[1] == "Agent 1 goes first, swerving left; agents 2 and 3 slow down and yield."
-    assert ex.prompts[0].startswith("This is State B. Agent 1 is at (-3.0, 0.0)")
+    assert ex.prompts[0].startswith(
+        "State B is the following. In State B, Agent 1 is at (-3.0, 0.0)"
+    )
     assert ex.to_frame()["from_state"].iloc[0].startswith("[-3.")
 
 

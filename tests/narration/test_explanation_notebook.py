@@ -1,6 +1,10 @@
 """The explanation-text notebook in the smoke profile."""
 
+import pandas as pd
 import pytest
+
+from stratexplain.narration import LANDMARK_INSTRUCTION
+from stratexplain.tasks import get_task
 
 pytestmark = pytest.mark.notebook
 
@@ -22,5 +26,12 @@ def test_explanation_notebook_writes_texts_for_every_strategy(smoke):
         assert (
             smoke.output_dir / "figures" / f"explanation_text__strategy_{strategy}.png"
         ).is_file()
-    frame = (tables / "explanation_text__explanations.csv").read_text()
-    assert "Describe succinctly (<15 words)" in frame
+    frame = pd.read_csv(tables / "explanation_text__explanations.csv")
+    # The appendix's prompts: its landmark frame around the task's words, its game description.
+    for row in frame.itertuples():
+        assert row.prompt.startswith("State B is the following. In State B, Player H ")
+        assert row.prompt.endswith(LANDMARK_INSTRUCTION)
+    assert not metrics["prompt_extras"]
+    description = pd.read_csv(tables / "explanation_text__game_description.csv")["text"].iloc[0]
+    assert description == get_task("maze").game_description()
+    assert description.startswith("A two-player game in a 10 by 10 grid.")

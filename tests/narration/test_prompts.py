@@ -19,7 +19,7 @@ class Toy:
         return "A token moves along a line of ten squares."
 
     def describe_state(self, state) -> str:
-        return f"The token is on square {int(state[0])}."
+        return f"the token is on square {int(state[0])}."
 
 
 class Mute:
@@ -31,11 +31,14 @@ class Blank(Toy):
         return "  "
 
 
-def test_the_landmark_prompt_frames_both_states_then_asks():
+def test_the_landmark_prompt_is_the_appendix_frame_around_both_states():
     prompt = landmark_prompt(Toy(), [1], [4])
+    # Appendix B's landmark prompt, word for word, with the toy's two state descriptions.
     assert prompt == (
-        "This is State B. The token is on square 1. Next comes a different state, State C. "
-        "The token is on square 4. " + LANDMARK_INSTRUCTION
+        "State B is the following. In State B, the token is on square 1. Next we will describe a "
+        "different state, State C. In State C, the token is on square 4. Describe succinctly "
+        "(<15 words) and intuitively in present tense what happened to get from State B to "
+        "State C."
     )
     assert LANDMARK_INSTRUCTION.startswith(
         "Describe succinctly (<15 words) and intuitively in present tense"

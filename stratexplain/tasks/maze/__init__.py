@@ -46,7 +46,14 @@ from stratexplain.tasks.maze.draw import (
     trajectory_events,
 )
 from stratexplain.tasks.maze.env import Episode, MazeEnv, Policy, run_episode
-from stratexplain.tasks.maze.episodes import play_episode, simulate
+from stratexplain.tasks.maze.episodes import (
+    ROBOT_TYPES,
+    ablation,
+    part3,
+    play_episode,
+    realised_cluster,
+    simulate,
+)
 from stratexplain.tasks.maze.features import (
     DISCRETE_COLUMNS,
     EVENT_WEIGHT,
@@ -83,7 +90,9 @@ from stratexplain.tasks.maze.partner_figures import (
     plot_episode_frames,
 )
 from stratexplain.tasks.maze.people import (
+    ADAPTIVE,
     PARTNER_TYPES,
+    PERSON_KINDS,
     PersonModel,
     PersonSeat,
     SimulatedHuman,
@@ -111,16 +120,23 @@ from stratexplain.tasks.maze.policies import (
 from stratexplain.tasks.maze.robot import (
     MazeRobot,
     RobotLandmarks,
+    example_landmarks,
     first_landmark_cells,
     first_landmarks_by_name,
     human_action_likelihood,
     landmarks_from_demonstrations,
-    planner_landmarks,
     robot_landmarks,
 )
 from stratexplain.tasks.maze.task import TASK, MazeTask, cluster_strategies_followed
 
 __all__ = [
+    "ADAPTIVE",
+    "PERSON_KINDS",
+    "ROBOT_TYPES",
+    "ablation",
+    "example_landmarks",
+    "part3",
+    "realised_cluster",
     "ACTIONS",
     "ACTION_NAMES",
     "AGENTS",
@@ -179,7 +195,6 @@ __all__ = [
     "length_spread",
     "make_partner",
     "plan",
-    "planner_landmarks",
     "play_episode",
     "play_game",
     "plot_episode_belief",

@@ -1,10 +1,27 @@
-"""Games of the maze's robot partner with simulated people, one at a time or as a seeded sweep.
+"""Games of the maze's robot partner with simulated people: one game, a seeded sweep, the ablation
+and the study's part 3.
 
-:func:`play_episode` plays one game of :class:`~stratexplain.tasks.maze.robot.MazeRobot` with a
+:func:`play_episode` plays one game of a :class:`~stratexplain.tasks.maze.robot.MazeRobot` with a
 :class:`~stratexplain.tasks.maze.people.SimulatedHuman` and returns a
-:class:`~stratexplain.partner.PartnerEpisode`; :func:`simulate` plays every explained strategy with
-every kind of person, each game seeded so it can be replayed alone. Their records are summarised by
-:func:`stratexplain.partner.summarize_episodes` and :func:`stratexplain.partner.partner_metrics`.
+:class:`~stratexplain.partner.PartnerEpisode`. The person is shown every cluster's landmarks (the
+explanation) and plays one cluster's; the robot is one of :data:`ROBOT_TYPES`:
+
+- ``"landmarks"``: the robot with the clusters' landmarks and the belief of eq. 3;
+- ``"wrong_landmarks"``: the same robot with its belief held on a cluster the person does not play
+  (drawn, with the game's seed, from the clusters other than those the person means to play);
+- ``"no_landmarks"``: a robot given no landmarks, which only heads for the task's final goal
+  (a jewel, then an exit) and has no belief.
+
+:func:`simulate` plays every cluster with every kind of person; :func:`ablation` plays the same
+seeded games with each kind of robot; :func:`part3` plays the study's part 3, a robot holding to a
+cluster drawn at random with a person who is told nothing and infers the robot's cluster from its
+moves. Every game is seeded so it can be replayed alone. The records are summarised by
+:func:`stratexplain.partner.summarize_episodes`, :func:`stratexplain.partner.partner_metrics` and
+:func:`stratexplain.partner.ablation_summary`.
+
+``explained`` and ``played`` of an episode are cluster indices (into ``RobotLandmarks.states``);
+``realised`` is the cluster whose landmarks the game passed through most (:func:`realised_cluster`),
+so adherence is read from the landmarks too.
 """
 
 from __future__ import annotations
@@ -16,132 +33,267 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from stratexplain._validation import check_int
+from stratexplain._validation import check_choice, check_int
 from stratexplain._validation import fail as _fail
 from stratexplain.partner import PartnerEpisode, check_beta, steps_until_identified
-from stratexplain.tasks.maze.game import LAYOUT, MazeLayout, initial_state, state_to_vector, step
-from stratexplain.tasks.maze.people import PARTNER_TYPES, SimulatedHuman, check_partner
-from stratexplain.tasks.maze.planner import Strategy, strategy_of
+from stratexplain.tasks.maze.game import (
+    LAYOUT,
+    MazeLayout,
+    initial_state,
+    state_to_vector,
+    step,
+)
+from stratexplain.tasks.maze.people import (
+    ADAPTIVE,
+    PARTNER_TYPES,
+    SimulatedHuman,
+    check_partner,
+)
 from stratexplain.tasks.maze.robot import MazeRobot, RobotLandmarks
 
-__all__ = ["play_episode", "simulate"]
+__all__ = [
+    "ROBOT_TYPES",
+    "ablation",
+    "part3",
+    "play_episode",
+    "realised_cluster",
+    "simulate",
+]
+
+ROBOT_TYPES: tuple[str, ...] = ("landmarks", "wrong_landmarks", "no_landmarks")
+"""The robots of the ablation (see the module's docstring)."""
 
 
-def play_episode(
-    landmarks: RobotLandmarks,
-    strategy: Strategy | int | str,
-    partner: str = "follower",
-    seed: int = 0,
-    beta: float = 2.0,
-    max_steps: int = 150,
-    robot_options: dict[str, Any] | None = None,
-    partner_options: dict[str, Any] | None = None,
-    layout: MazeLayout = LAYOUT,
-) -> PartnerEpisode:
-    """Play one game of the robot partner with a simulated person.
+def _check_robot(kind: Any) -> str:
+    return str(check_choice("robot", kind, ROBOT_TYPES))
+
+
+def _check_cluster(cluster: Any, landmarks: RobotLandmarks, name: str = "cluster") -> int:
+    if not isinstance(landmarks, RobotLandmarks):
+        raise _fail("landmarks", type(landmarks).__name__, "RobotLandmarks (see robot_landmarks)")
+    if landmarks.k == 0:
+        raise _fail("landmarks", "no clusters", "the landmarks of at least one strategy cluster")
+    return check_int(name, cluster, low=0, high=landmarks.k - 1, what="a cluster index")
+
+
+def realised_cluster(
+    states: np.ndarray, landmarks: RobotLandmarks, tolerance: int = 1, layout: MazeLayout = LAYOUT
+) -> int | None:
+    """The cluster whose landmarks a game passed through most, in their order.
+
+    A landmark counts as passed when, at some step after the previous passed one, both players
+    were within ``tolerance`` steps (Manhattan) of their cells and carried its jewels. The cluster
+    with the largest share of passed landmarks wins (ties: the smaller index); None when no
+    cluster had more than half of its landmarks passed.
 
     Parameters
     ----------
+    states : array of shape (T + 1, 6)
+        The game's states.
     landmarks : RobotLandmarks
-    strategy : Strategy, int or str
-        The strategy explained to the person.
-    partner : str
-        The kind of person, one of :data:`~stratexplain.tasks.maze.people.PARTNER_TYPES`.
-    seed : int
-        Seed of the game (the person's and the robot's random choices): the same arguments give
-        the same game.
-    beta : float
-        The rationality the robot's likelihood assumes (> 0).
-    max_steps : int
-        Step limit.
-    robot_options, partner_options : dict, optional
-        More settings of :class:`~stratexplain.tasks.maze.robot.MazeRobot` and of
-        :class:`~stratexplain.tasks.maze.people.SimulatedHuman` (``person``, a
-        :class:`~stratexplain.tasks.maze.people.PersonModel`; ``switch_window``; ``long_pauses``).
+    tolerance : int
     layout : MazeLayout
 
     Returns
     -------
-    PartnerEpisode
-        With ``info``: the robot's counts (``planner_steps``, ``landmark_steps``, ``yields``,
-        ``pocket_waits``, ``switches``) and the person's ``adapted`` (times it went along with a
-        strategy the game had become).
-
-    Examples
-    --------
-    >>> from stratexplain.tasks.maze.robot import planner_landmarks
-    >>> ep = play_episode(planner_landmarks(), "HJ1-RJ2", "follower", seed=0)
-    >>> ep.success, ep.realised
-    (True, 0)
+    int or None
     """
-    strategy = Strategy.parse(strategy)
-    partner = check_partner(partner)
-    beta = check_beta(beta)
-    max_steps = check_int("max_steps", max_steps, low=1)
-    seed = check_int("seed", seed, low=0)
-    seq = np.random.SeedSequence(seed)
-    human_seed, robot_seed = (int(s.generate_state(1)[0]) for s in seq.spawn(2))
-    human = SimulatedHuman(
-        partner,
-        strategy,
-        np.random.default_rng(human_seed),
-        layout=layout,
-        **(partner_options or {}),
-    )
-    robot = MazeRobot(landmarks, beta=beta, seed=robot_seed, layout=layout, **(robot_options or {}))
+    s = np.asarray(states, dtype=np.int64)
+    best, best_share = None, 0.5
+    for i, arr in enumerate(landmarks.states):
+        if not len(arr):
+            continue
+        t, passed = 0, 0
+        for vec in arr:
+            near = (
+                (np.abs(s[t:, 0] - vec[0]) + np.abs(s[t:, 1] - vec[1]) <= tolerance)
+                & (np.abs(s[t:, 3] - vec[3]) + np.abs(s[t:, 4] - vec[4]) <= tolerance)
+                & (s[t:, 2] == vec[2])
+                & (s[t:, 5] == vec[5])
+            )
+            hit = np.flatnonzero(near)
+            if hit.size:
+                passed += 1
+                t += int(hit[0])
+        share = passed / len(arr)
+        if share > best_share:
+            best, best_share = i, share
+    return best
+
+
+def _seeds(seed: int) -> tuple[int, int, int]:
+    human, robot, game = np.random.SeedSequence(seed).spawn(3)
+    return tuple(int(s.generate_state(1)[0]) for s in (human, robot, game))  # type: ignore[return-value]
+
+
+def _play(
+    robot: MazeRobot,
+    human: SimulatedHuman,
+    landmarks: RobotLandmarks,
+    partner: str,
+    seed: int,
+    max_steps: int,
+    layout: MazeLayout,
+    info: dict[str, Any],
+) -> PartnerEpisode:
     state = initial_state(layout)
     robot.reset(state)
     states, actions, beliefs, followed = [state_to_vector(state)], [], [robot.belief.copy()], []
-    success = False
+    person_beliefs = [] if human.belief is None else [human.belief.copy()]
     while True:
         followed.append(robot.followed)
         a_r = robot.act(state)
         a_h = human.act(state)
         result = step(state, (a_h, a_r), max_steps=max_steps, layout=layout)
         robot.observe(state, a_h, result.state)
+        human.observe(state, a_r, result.state)
         state = result.state
         states.append(state_to_vector(state))
         actions.append((a_h, a_r))
         beliefs.append(robot.belief.copy())
+        if human.belief is not None:
+            person_beliefs.append(human.belief.copy())
         if result.success or result.truncated:
-            success = result.success
             break
     traj = np.array(states)
-    realised = strategy_of(traj)
-    played = int(human.strategy)
-    b = np.array(beliefs)
+    b = np.array(beliefs).reshape(len(beliefs), robot.k)
+    played = int(human.cluster)
+    identified = steps_until_identified(b, played) if robot.k else None
+    extra = {
+        **info,
+        "has_belief": bool(robot.k),
+        **robot.counts,
+        "adapted": human.adapted,
+        "gave_up": human.gave_up,
+        "person_switches": human.switched,
+    }
+    if person_beliefs:
+        extra["person_identified_at"] = steps_until_identified(
+            np.array(person_beliefs), int(info["robot_cluster"])
+        )
+        extra["person_beliefs"] = np.array(person_beliefs)
     return PartnerEpisode(
         partner=partner,
-        explained=int(strategy),
+        explained=int(human.explained),
         played=played,
-        realised=None if realised is None else int(realised),
-        success=bool(success),
+        realised=realised_cluster(traj, landmarks, robot.tolerance, layout),
+        success=bool(result.success),
         steps=len(actions),
         states=traj,
         actions=np.array(actions, dtype=np.int64).reshape(-1, 2),
         beliefs=b,
         followed=np.array(followed, dtype=np.int64),
-        identified_at=steps_until_identified(b, played),
+        identified_at=identified,
         seed=seed,
-        info={**robot.counts, "adapted": human.adapted},
+        info=extra,
     )
+
+
+def play_episode(
+    landmarks: RobotLandmarks,
+    cluster: int,
+    partner: str = "follower",
+    seed: int = 0,
+    robot: str = "landmarks",
+    beta: float = 2.0,
+    max_steps: int = 150,
+    robot_options: dict[str, Any] | None = None,
+    partner_options: dict[str, Any] | None = None,
+    layout: MazeLayout = LAYOUT,
+) -> PartnerEpisode:
+    """Play one game of a robot with a simulated person.
+
+    Parameters
+    ----------
+    landmarks : RobotLandmarks
+        Every cluster's landmarks: what the person is shown, and what the ``"landmarks"`` and
+        ``"wrong_landmarks"`` robots know.
+    cluster : int
+        The cluster explained to the person (an index into ``landmarks.states``).
+    partner : str
+        The kind of person, one of :data:`~stratexplain.tasks.maze.people.PARTNER_TYPES`.
+    seed : int
+        Seed of the game (the person's and the robot's random choices, and which wrong cluster
+        the ``"wrong_landmarks"`` robot holds to): the same arguments give the same game.
+    robot : str
+        One of :data:`ROBOT_TYPES`.
+    beta : float
+        The rationality the robot's likelihood assumes (> 0).
+    max_steps : int
+        Step limit.
+    robot_options, partner_options : dict, optional
+        More settings of :class:`~stratexplain.tasks.maze.robot.MazeRobot` and of
+        :class:`~stratexplain.tasks.maze.people.SimulatedHuman`.
+    layout : MazeLayout
+
+    Returns
+    -------
+    PartnerEpisode
+        ``identified_at`` is None for the ``"no_landmarks"`` robot (it has no belief) and, for the
+        ``"wrong_landmarks"`` robot, None unless its cluster is the one played. ``info`` holds
+        ``robot`` and ``robot_cluster`` (the cluster it held to, -1 if none), ``person_started``
+        (the cluster the person started with), ``has_belief``, the robot's counts
+        (``landmark_steps``, ``goal_steps``, ``holds``, ``pocket_waits``, ``yields``,
+        ``switches``) and the person's (``adapted``, ``gave_up``, ``person_switches``).
+
+    Examples
+    --------
+    >>> from stratexplain.tasks.maze.robot import example_landmarks
+    >>> ep = play_episode(example_landmarks(), 0, "follower", seed=0)
+    >>> ep.success, ep.played, ep.realised
+    (True, 0, 0)
+    """
+    cluster = _check_cluster(cluster, landmarks)
+    partner = check_partner(partner)
+    robot = _check_robot(robot)
+    beta = check_beta(beta)
+    max_steps = check_int("max_steps", max_steps, low=1)
+    seed = check_int("seed", seed, low=0)
+    human_seed, robot_seed, game_seed = _seeds(seed)
+    human = SimulatedHuman(
+        partner,
+        landmarks.states,
+        cluster,
+        np.random.default_rng(human_seed),
+        layout=layout,
+        **(partner_options or {}),
+    )
+    options = {"beta": beta, "seed": robot_seed, "layout": layout, **(robot_options or {})}
+    robot_cluster = -1
+    if robot == "no_landmarks":
+        bot = MazeRobot(RobotLandmarks.empty(), **options)
+    elif robot == "wrong_landmarks":
+        others = [c for c in range(landmarks.k) if c not in human.planned]
+        if not others:
+            others = [c for c in range(landmarks.k) if c != human.cluster] or [human.cluster]
+        robot_cluster = others[int(np.random.default_rng(game_seed).integers(len(others)))]
+        bot = MazeRobot(landmarks, fixed=robot_cluster, **options)
+    else:
+        bot = MazeRobot(landmarks, **options)
+    info = {"robot": robot, "robot_cluster": robot_cluster, "person_started": human.cluster}
+    return _play(bot, human, landmarks, partner, seed, max_steps, layout, info)
+
+
+def _game_seed(seed: int, cluster: int, partner_index: int, i: int) -> int:
+    return seed * 1_000_000 + 100_000 * cluster + 10_000 * partner_index + i
 
 
 def simulate(
     landmarks: RobotLandmarks,
     n_episodes: int = 200,
-    strategies: Sequence[Strategy | int | str] | None = None,
+    clusters: Sequence[int] | None = None,
     partners: Sequence[str] = PARTNER_TYPES,
     seed: int = 0,
+    robot: str = "landmarks",
     beta: float = 2.0,
     max_steps: int = 150,
     keep: bool = False,
     **options: Any,
 ) -> tuple[pd.DataFrame, list[PartnerEpisode]]:
-    """Play ``n_episodes`` seeded games for every strategy and kind of person.
+    """Play ``n_episodes`` seeded games for every explained cluster and kind of person.
 
-    Episode ``i`` of strategy ``s`` and partner kind ``p`` is seeded with
-    ``seed * 1_000_000 + 100_000 * s + 10_000 * p + i`` (``p`` the kind's index in
+    Game ``i`` of cluster ``c`` and partner kind ``p`` is seeded with
+    ``seed * 1_000_000 + 100_000 * c + 10_000 * p + i`` (``p`` the kind's index in
     :data:`~stratexplain.tasks.maze.people.PARTNER_TYPES`), so each game can be replayed alone with
     :func:`play_episode`.
 
@@ -149,14 +301,14 @@ def simulate(
     ----------
     landmarks : RobotLandmarks
     n_episodes : int
-        Games per strategy and kind of person, 1..10000.
-    strategies : sequence of Strategy (or values, names), optional
-        The explained strategies; all four by default.
+        Games per cluster and kind of person, 1..10000.
+    clusters : sequence of int, optional
+        The explained clusters (at most 10); all by default.
     partners : sequence of str
         The kinds of person.
     seed : int
         Seed of the sweep (>= 0).
-    beta, max_steps
+    robot, beta, max_steps
         See :func:`play_episode`.
     keep : bool
         Return the episodes themselves too.
@@ -171,29 +323,165 @@ def simulate(
         The games themselves when ``keep`` (otherwise empty).
     """
     n_episodes = check_int(
-        "n_episodes", n_episodes, low=1, high=10_000, what="a number of games per strategy and kind"
+        "n_episodes", n_episodes, low=1, high=10_000, what="a number of games per cluster and kind"
     )
     seed = check_int("seed", seed, low=0)
-    chosen = (
-        list(Strategy)
-        if strategies is None
-        else [Strategy.parse(s, "strategies") for s in strategies]
-    )
+    if clusters is None:
+        _check_cluster(0, landmarks)
+        chosen = list(range(min(landmarks.k, 10)))
+    else:
+        chosen = [_check_cluster(c, landmarks, "clusters") for c in clusters]
+    if not chosen or len(chosen) > 10:
+        raise _fail("clusters", chosen, "1 to 10 cluster indices")
     kinds = [check_partner(p) for p in partners]
     if not kinds:
         raise _fail("partners", "an empty list", f"some of {list(PARTNER_TYPES)}")
     rows, kept = [], []
-    for s in chosen:
+    for c in chosen:
         for p in kinds:
             for i in range(n_episodes):
-                episode_seed = (
-                    seed * 1_000_000 + 100_000 * int(s) + 10_000 * PARTNER_TYPES.index(p) + i
-                )
+                game_seed = _game_seed(seed, c, PARTNER_TYPES.index(p), i)
                 start = time.perf_counter()
                 ep = play_episode(
-                    landmarks, s, p, seed=episode_seed, beta=beta, max_steps=max_steps, **options
+                    landmarks,
+                    c,
+                    p,
+                    seed=game_seed,
+                    robot=robot,
+                    beta=beta,
+                    max_steps=max_steps,
+                    **options,
                 )
                 rows.append({**ep.to_record(), "seconds": time.perf_counter() - start})
                 if keep:
                     kept.append(ep)
+    return pd.DataFrame(rows), kept
+
+
+def ablation(
+    landmarks: RobotLandmarks,
+    n_games: int = 200,
+    partners: Sequence[str] = PARTNER_TYPES,
+    robots: Sequence[str] = ROBOT_TYPES,
+    seed: int = 0,
+    beta: float = 2.0,
+    max_steps: int = 150,
+    **options: Any,
+) -> pd.DataFrame:
+    """The same seeded games with each kind of robot: do the landmarks matter?
+
+    For every robot of ``robots`` and kind of person, ``n_games`` games; game ``i`` explains
+    cluster ``i % k`` and is seeded as game ``i // k`` of that cluster in :func:`simulate`, so every
+    robot meets the same people (and the ``"landmarks"`` robot's games are games of the sweep).
+
+    Parameters
+    ----------
+    landmarks : RobotLandmarks
+    n_games : int
+        Games per robot and kind of person, 1..10000.
+    partners, robots : sequence of str
+        The kinds of person and of robot (:data:`ROBOT_TYPES`).
+    seed, beta, max_steps, **options
+        See :func:`simulate`.
+
+    Returns
+    -------
+    DataFrame
+        One row per game: ``robot`` and the episode's record.
+    """
+    n_games = check_int("n_games", n_games, low=1, high=10_000, what="a number of games")
+    seed = check_int("seed", seed, low=0)
+    _check_cluster(0, landmarks)
+    kinds = [check_partner(p) for p in partners]
+    bots = [_check_robot(r) for r in robots]
+    if not kinds or not bots:
+        raise _fail("partners" if not kinds else "robots", "an empty list", "at least one kind")
+    k = min(landmarks.k, 10)
+    rows = []
+    for bot in bots:
+        for p in kinds:
+            for i in range(n_games):
+                c = i % k
+                ep = play_episode(
+                    landmarks,
+                    c,
+                    p,
+                    seed=_game_seed(seed, c, PARTNER_TYPES.index(p), i // k),
+                    robot=bot,
+                    beta=beta,
+                    max_steps=max_steps,
+                    **options,
+                )
+                rows.append({"robot": bot, **ep.to_record()})
+    return pd.DataFrame(rows)
+
+
+def part3(
+    landmarks: RobotLandmarks,
+    n_games: int = 200,
+    seed: int = 0,
+    beta: float = 2.0,
+    max_steps: int = 150,
+    keep: bool = False,
+    robot_options: dict[str, Any] | None = None,
+    partner_options: dict[str, Any] | None = None,
+    layout: MazeLayout = LAYOUT,
+) -> tuple[pd.DataFrame, list[PartnerEpisode]]:
+    """The study's part 3: the robot plays a random cluster without saying which; the person adapts.
+
+    In game ``i`` (seed ``seed * 1_000_000 + 900_000 + i``) the robot holds to a cluster drawn at
+    random (its belief is fixed on it) and the person, an
+    :data:`~stratexplain.tasks.maze.people.ADAPTIVE` one, is told nothing: it infers the robot's
+    cluster from the robot's moves with eq. 3 and plays the cluster of highest belief.
+
+    Parameters
+    ----------
+    landmarks : RobotLandmarks
+    n_games : int
+        Number of games, 1..10000.
+    seed, beta, max_steps, keep, robot_options, partner_options, layout
+        See :func:`simulate` and :func:`play_episode`; ``beta`` is the robot's and the person's.
+
+    Returns
+    -------
+    records : DataFrame
+        One row per game; ``explained`` and ``robot_cluster`` are the robot's cluster, ``played``
+        the cluster the person ended with, ``person_identified_at`` the step from which the
+        person's belief named the robot's cluster for good.
+    episodes : list of PartnerEpisode
+        The games when ``keep``.
+    """
+    n_games = check_int("n_games", n_games, low=1, high=10_000, what="a number of games")
+    seed = check_int("seed", seed, low=0)
+    _check_cluster(0, landmarks)
+    beta = check_beta(beta)
+    max_steps = check_int("max_steps", max_steps, low=1)
+    rows, kept = [], []
+    for i in range(n_games):
+        game = seed * 1_000_000 + 900_000 + i
+        human_seed, robot_seed, game_seed = _seeds(game)
+        cluster = int(np.random.default_rng(game_seed).integers(landmarks.k))
+        human = SimulatedHuman(
+            ADAPTIVE,
+            landmarks.states,
+            cluster,
+            np.random.default_rng(human_seed),
+            beta=beta,
+            layout=layout,
+            **(partner_options or {}),
+        )
+        human.explained = cluster  # the robot's cluster: what the person should find
+        bot = MazeRobot(
+            landmarks,
+            beta=beta,
+            fixed=cluster,
+            seed=robot_seed,
+            layout=layout,
+            **(robot_options or {}),
+        )
+        info = {"robot": "part3", "robot_cluster": cluster}
+        ep = _play(bot, human, landmarks, ADAPTIVE, game, max_steps, layout, info)
+        rows.append(ep.to_record())
+        if keep:
+            kept.append(ep)
     return pd.DataFrame(rows), kept

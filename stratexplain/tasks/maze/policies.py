@@ -1,9 +1,14 @@
-"""The strategy planner as stochastic policies, for the strategy-critical states of appendix A.
+"""What the maze contributes to strategy-critical states (appendix A): its joint moves.
 
-:func:`strategy_action_distribution` is :math:`\\pi(a_H, a_R \\mid s, z)`: both players
-Boltzmann-rational toward the subgoals the strategy planner (:func:`~stratexplain.tasks.maze.planner.plan`)
-gives them; :func:`strategy_policies` makes one such policy per strategy cluster, for
-:func:`~stratexplain.critical.find_critical_states`.
+The pipeline estimates each strategy cluster's policy :math:`\\pi(a_H, a_R \\mid s, z_i)` from
+the cluster's own games (:mod:`stratexplain.policies`); the maze supplies only what that needs:
+the action of a step, :func:`joint_moves` (the change of both players' positions), and the
+possible actions, :data:`JOINT_MOVES` (each player stays or moves one cell).
+
+:func:`strategy_action_distribution` and :func:`strategy_policies` are the strategy planner's
+Boltzmann-rational policies toward the subgoals of the *true* strategy of each cluster's
+representative game. They are kept for comparison only: the pipeline does not use them, since a
+hand-written planner of the ground-truth strategies would do the method's work.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ from stratexplain.tasks.maze.game import (
     AGENTS,
     LAYOUT,
     MazeLayout,
+    check_state_vectors,
     doors_open,
     legal_move,
     state_from_vector,
@@ -35,10 +41,52 @@ from stratexplain.tasks.maze.planner import (
     strategy_of,
 )
 
-__all__ = ["JOINT_ACTIONS", "strategy_action_distribution", "strategy_policies"]
+__all__ = [
+    "JOINT_ACTIONS",
+    "JOINT_MOVES",
+    "joint_moves",
+    "strategy_action_distribution",
+    "strategy_policies",
+]
 
 JOINT_ACTIONS: tuple[tuple[int, int], ...] = tuple(product(sorted(ACTIONS), repeat=2))
 """The 25 joint actions ``(a_H, a_R)`` in the order of :func:`strategy_action_distribution`."""
+
+JOINT_MOVES: np.ndarray = np.array(
+    [[*ACTIONS[a_h], *ACTIONS[a_r]] for a_h, a_r in JOINT_ACTIONS], dtype=float
+)
+"""The 25 joint moves ``(dH.row, dH.col, dR.row, dR.col)``, in the order of :data:`JOINT_ACTIONS`."""
+
+
+def joint_moves(trajectory: np.ndarray) -> np.ndarray:
+    """The joint move of every step of a game: the change of both players' positions.
+
+    A blocked move (into a wall, a closed door or the other player) shows as staying, as it does
+    in the data.
+
+    Parameters
+    ----------
+    trajectory : array of shape (T, 6)
+        Maze state vectors.
+
+    Returns
+    -------
+    ndarray of shape (T - 1, 4)
+        Rows of :data:`JOINT_MOVES`.
+
+    Examples
+    --------
+    >>> joint_moves([[2, 3, 0, 7, 5, 0], [1, 3, 0, 7, 6, 0]]).tolist()
+    [[-1.0, 0.0, 0.0, 1.0]]
+    """
+    arr = check_state_vectors(trajectory, name="trajectory")
+    positions = arr[:, [0, 1, 3, 4]].astype(float)
+    moves = np.diff(positions, axis=0)
+    if np.any(np.abs(moves).reshape(-1, 2, 2).sum(axis=2) > 1):
+        raise _fail(
+            "trajectory", "a step in which a player moves more than one cell", "one cell a step"
+        )
+    return moves
 
 
 def strategy_action_distribution(
@@ -101,10 +149,11 @@ def strategy_policies(
     beta: float = 2.0,
     layout: MazeLayout = LAYOUT,
 ) -> list[Callable[[np.ndarray, int], Categorical]]:
-    """One strategy-conditioned policy per strategy cluster, for :func:`~stratexplain.critical.find_critical_states`.
+    """The planner's policy of each cluster's representative strategy (for comparison only).
 
     A cluster's strategy is the one its representative game followed (who picked up which jewel
-    first).
+    first), read from the ground truth of the game; the pipeline estimates the policies from the
+    clusters' games instead (:func:`~stratexplain.policies.task_policies`).
 
     Parameters
     ----------

@@ -1,47 +1,74 @@
-"""The maze's robot partner and the landmarks it follows (paper Sec. VI-B).
+"""The maze's robot partner (paper Sec. VI-B): it knows the strategies only through their landmarks.
 
-The robot (player ``R``) plays one of the four strategies by moving between that strategy's
-consecutive landmarks, :math:`a_R^t = \\mathcal{P}(l^j, l^{j+1}, t)`, and moves on to
-:math:`l^{j+2}` once both players have reached :math:`l^{j+1}`. The landmarks are those found in
-the demonstrations by :func:`stratexplain.landmarks.find_landmarks`, one list per strategy cluster,
-each cluster named by the strategy its representative game followed (:func:`robot_landmarks`).
+What the robot is given is the output of the explanation pipeline on the demonstrations
+(:func:`stratexplain.pipeline.task_landmarks`): for each of the ``k`` strategy clusters found, the
+cluster's landmark states in temporal order (:class:`RobotLandmarks`, made by
+:func:`robot_landmarks`). Nothing else about the strategies reaches it: not the maze's strategy
+names, not the demonstrations' labels, not which jewel a cluster collects. What it does know is
+the maze itself: walls, doors and buttons, that a jewel is picked up by stepping on it and cannot
+be put down, and that the goal is two players carrying a jewel each on different exits.
 
-Which strategy the robot plays follows its belief over the strategies' first landmarks, updated
-after every step from the human's action with eq. 3 and the Boltzmann likelihood of
-:func:`human_action_likelihood`: the reward of an action is minus the distance (in steps) that is
-left to the human's part of :math:`l^1` after it, with rationality ``beta``. The first landmark
-of a strategy, for the belief, is its first landmark at which the human's part shows the human's
-role: the human stands on a button or carries a jewel (the earlier landmarks, near the start or
-half-way along a walk, look alike for several strategies and are passed on the way). Once the first
-jewel has been picked up, the game has passed the first landmark and shows which strategy's it
-was: the likelihood becomes 1 for the strategies consistent with who picked which jewel and 0 for
-the others (the belief's floor keeps those alive but low).
+**Acting**, :math:`a_R^t = \\mathcal{P}(l_i^j, l_i^{j+1}, t)`. A landmark is a joint state; the
+robot's part of it is the robot's cell and the jewel the robot carries there, the human's part
+likewise. For the cluster ``i`` it plays, the robot keeps a pointer ``j`` to the last landmark both
+players have reached and steps along a shortest path (walls and doors; around the human) to its
+part of :math:`l_i^{j+1}`, through the jewel's cell first when that part carries a jewel the robot
+does not hold yet. Where a closed door bars the way it waits in front of the door: the landmark
+needs the human on the button first. When both players are within ``tolerance`` steps of their
+parts of :math:`l_i^{j+1}`, each carrying what the landmark says, the pointer moves on and the
+robot plans for :math:`l_i^{j+2}`. When both players are at a later landmark, the pointer jumps
+to it (the ones before are passed), and it moves past a landmark whose jewels can no longer be
+the ones carried. After the last landmark, or with none, the robot heads for the task's final
+goal: a jewel the human does not carry, then an exit the human does not stand on (the exit of its
+last landmark when it has one).
 
-Landmark states are demonstrations, noisy medoids rather than exact plans, and the simulated
-people do not walk through them cell by cell. The robot therefore treats a landmark as a waypoint:
+Three rules of the doors keep it from trapping anyone: it stays on a button while the human is
+in that button's pocket; it enters a pocket only after the human has stood on the pocket's button
+for ``pocket_wait`` steps; and when the human has blocked its move ``yield_after`` times in a row
+it steps aside to a random free cell next to it.
 
-- it heads for its part of :math:`l^{j+1}` only while that lies on the way to what the strategy
-  needs of it next (the strategy planner's subgoal, :func:`~stratexplain.tasks.maze.planner.plan`),
-  and otherwise, or after waiting ``patience`` steps at the landmark for the human, for the
-  planner's subgoal itself;
-- it keeps holding a button while the planner says so (the human is in, or on the way into, the
-  pocket), so it never shuts the human in;
-- it enters a jewel's pocket only after the human has stood on that jewel's button for two steps
-  in a row, so a person passing over a button does not lure it into a pocket it cannot leave;
-- when a move has been blocked by the human twice in a row (a corridor, a doorway, the human
-  standing on its target), it steps aside to a random free neighbouring cell (it yields);
-- it takes the exit the human is not heading for, by a second belief over the two exits with the
-  same likelihood.
+**Inference** (eq. 3). The robot keeps a belief over the ``k`` clusters and updates it from every
+action of the human,
+:math:`b^{t+1}(i) \\propto p(a_H^t \\mid s_H^t; l_i)\\, b^t(i)`, with a floor (see
+:func:`stratexplain.partner.update_belief`). The likelihood is Boltzmann-rational
+(:func:`human_action_likelihood`): each of the human's five actions leads to a cell (walls and
+doors as they are), its reward is minus the distance that cell leaves to the human's part of the
+cluster's landmark, and :math:`p(a \\mid s; l) \\propto \\exp(\\beta\\, \\mathrm{reward})`. The landmark
+is the cluster's first landmark :math:`l_i^1` until both players have reached it, then the
+cluster's next landmark by the same pointer rule as for acting (each cluster keeps its own
+pointer): the first landmark is where the strategies branch, at or near the start, and once the
+human has walked past it the belief would learn nothing more from it. After a cluster's last
+landmark its target stays that landmark.
 
-The people it plays with are in :mod:`~stratexplain.tasks.maze.people`, the games themselves in
+The distance to a part is counted in steps with every door open (the partner opens doors),
+through the jewel's cell when the part carries a jewel the human does not hold yet. The game can
+leave a cluster's landmarks for good, because jewels are never put down: when the jewels carried
+are those of none of the cluster's landmarks, or its next landmark is more than one pickup away.
+From then on every action leaves the human at an infinite distance from the cluster's landmarks,
+the Boltzmann likelihood is 0 for every action, and only the floor keeps the cluster's belief
+above 0. Nothing else sets a likelihood: which jewels a cluster carries when is read from its
+landmarks, not from any rule about the maze's strategies.
+
+**Which cluster it plays**: the one of highest belief. It changes to another cluster only when
+that cluster's belief exceeds the current one's by the factor ``hysteresis`` (1 switches at every
+change of the top cluster). Exact ties, as at the start under a uniform prior, go to the cluster
+whose landmark sequence sorts first, so the robot's moves do not depend on the order in which
+the clusters are numbered. With ``fixed`` the belief is held on one cluster and never updated
+(the ablation's robot with the wrong landmarks, and part 3's robot, which plays a strategy
+without saying which).
+
+The people it plays with are in :mod:`~stratexplain.tasks.maze.people`; the games in
 :mod:`~stratexplain.tasks.maze.episodes`.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+import math
+from collections import deque
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -53,15 +80,11 @@ from stratexplain.data import TrajectoryDataset
 from stratexplain.landmarks import StrategyLandmarks
 from stratexplain.partner import (
     DEFAULT_FLOOR,
-    advance_landmark,
     bayes_update,
-    boltzmann_probabilities,
     check_beta,
     check_floor,
-    uniform_belief,
 )
-from stratexplain.pipeline import task_landmarks
-from stratexplain.tasks.maze.demos import demonstrations
+from stratexplain.pipeline import TaskLandmarks, task_landmarks
 from stratexplain.tasks.maze.game import (
     ACTIONS,
     LAYOUT,
@@ -73,133 +96,154 @@ from stratexplain.tasks.maze.game import (
     initial_state,
     legal_move,
     state_from_vector,
-    state_to_vector,
-    step,
 )
-from stratexplain.tasks.maze.planner import (
-    UNREACHABLE,
-    Strategy,
-    available_moves,
-    cached_plan,
-    choose_exits,
-    consistent_strategies,
-    distance_field,
-    plan,
-)
-from stratexplain.tasks.maze.task import MazeTask, cluster_strategies_followed
+from stratexplain.tasks.maze.task import MazeTask
 
 __all__ = [
+    "UNREACHABLE",
     "MazeRobot",
     "RobotLandmarks",
+    "example_landmarks",
     "first_landmark_cells",
     "first_landmarks_by_name",
     "human_action_likelihood",
     "landmarks_from_demonstrations",
-    "planner_landmarks",
     "robot_landmarks",
 ]
 
-STRATEGIES: tuple[Strategy, ...] = tuple(Strategy)
+UNREACHABLE = 10_000
+"""The distance the robot's geometry gives to a cell it cannot reach."""
 
 
 # ---------------------------------------------------------------------------------------- landmarks
 @dataclass(frozen=True, eq=False)
 class RobotLandmarks:
-    """The landmarks the robot follows, one sequence per maze strategy.
+    """What the robot knows of the strategies: each strategy cluster's landmark states, in order.
 
     Attributes
     ----------
     states : tuple of ndarray
-        ``states[s]``: the landmark states of :class:`Strategy` ``s`` in temporal order, shape
-        ``(n_s, 6)`` (state vectors; empty when no strategy cluster followed ``s``).
-    first : tuple of int
-        ``first[s]``: the index in ``states[s]`` of the strategy's first landmark for the belief
-        (the first at which the human stands on a button or carries a jewel), ``-1`` when there
-        is none (the belief then uses the strategy's first subgoal for the human).
-    clusters : tuple of int or None
-        ``clusters[s]``: the strategy cluster the landmarks came from.
+        ``states[i]``: cluster ``i``'s landmark states in temporal order, an int array of shape
+        ``(n_i, 6)`` (maze state vectors ``H.row, H.col, H.jewel, R.row, R.col, R.jewel``).
+    clusters : tuple of int
+        ``clusters[i]``: the strategy cluster (of the clustering) that ``states[i]`` came from.
+    kinds : tuple of tuple of str
+        The pipeline's kind of each landmark (``"critical"`` or ``"landmark"``), ``""`` where the
+        pipeline did not say.
+
+    Examples
+    --------
+    >>> empty = RobotLandmarks.empty()
+    >>> empty.k, empty.to_frame().empty
+    (0, True)
     """
 
     states: tuple[np.ndarray, ...]
-    first: tuple[int, ...]
-    clusters: tuple[int | None, ...]
+    clusters: tuple[int, ...]
+    kinds: tuple[tuple[str, ...], ...] = ()
+
+    def __post_init__(self) -> None:
+        states = []
+        for i, arr in enumerate(self.states):
+            a = np.asarray(arr)
+            if a.ndim != 2 or a.shape[1] != 6 or not np.array_equal(a, np.round(a)):
+                raise _fail(
+                    f"states[{i}]", f"an array of shape {a.shape}", "integer state vectors (n, 6)"
+                )
+            a = a.astype(np.int64)
+            a.setflags(write=False)
+            states.append(a)
+        object.__setattr__(self, "states", tuple(states))
+        clusters = tuple(int(c) for c in self.clusters)
+        if len(clusters) != len(states):
+            raise _fail("clusters", list(clusters), f"one cluster id per sequence ({len(states)})")
+        object.__setattr__(self, "clusters", clusters)
+        kinds = self.kinds or tuple(("",) * len(a) for a in states)
+        kinds = tuple(tuple(str(x) for x in row) for row in kinds)
+        if [len(row) for row in kinds] != [len(a) for a in states]:
+            raise _fail("kinds", [len(row) for row in kinds], "one kind per landmark")
+        object.__setattr__(self, "kinds", kinds)
+
+    @property
+    def k(self) -> int:
+        """The number of strategy clusters."""
+        return len(self.states)
+
+    @classmethod
+    def empty(cls) -> RobotLandmarks:
+        """No landmarks at all: a robot given these only heads for the task's final goal."""
+        return cls((), ())
+
+    def permuted(self, order: Sequence[int]) -> RobotLandmarks:
+        """The same landmarks with the clusters in another order: entry ``i`` is ``order[i]``."""
+        order = [int(i) for i in order]
+        if sorted(order) != list(range(self.k)):
+            raise _fail("order", order, f"a permutation of 0..{self.k - 1}")
+        return RobotLandmarks(
+            tuple(self.states[i] for i in order),
+            tuple(self.clusters[i] for i in order),
+            tuple(self.kinds[i] for i in order),
+        )
 
     def to_frame(self) -> pd.DataFrame:
-        """One row per landmark: strategy, cluster, order, the state, and whether it is the first."""
-        rows = []
-        for s in STRATEGIES:
-            for j, vec in enumerate(self.states[s]):
-                rows.append({
-                    "strategy": s.short_name, "cluster": self.clusters[s], "order": j + 1,
-                    "H": (int(vec[0]), int(vec[1])), "H.jewel": int(vec[2]),
-                    "R": (int(vec[3]), int(vec[4])), "R.jewel": int(vec[5]),
-                    "first_for_belief": j == self.first[s],
-                })  # fmt: skip
-        return pd.DataFrame(rows)
-
-
-def _shows_strategy(vector: np.ndarray, layout: MazeLayout) -> bool:
-    """Whether the human's part of a landmark shows its role: on a button, or carrying a jewel."""
-    h = (int(vector[0]), int(vector[1]))
-    return h in layout.buttons or int(vector[2]) != NO_JEWEL
+        """One row per landmark: index, cluster, order, kind, each player's cell and jewel."""
+        rows = [
+            {
+                "index": i, "cluster": self.clusters[i], "order": j + 1,
+                "kind": self.kinds[i][j],
+                "H": (int(v[0]), int(v[1])), "H.jewel": int(v[2]),
+                "R": (int(v[3]), int(v[4])), "R.jewel": int(v[5]),
+            }
+            for i in range(self.k)
+            for j, v in enumerate(self.states[i])
+        ]  # fmt: skip
+        columns = ["index", "cluster", "order", "kind", "H", "H.jewel", "R", "R.jewel"]
+        return pd.DataFrame(rows, columns=columns)
 
 
 def robot_landmarks(
-    dataset: TrajectoryDataset,
-    clusters: StrategyClusters,
-    landmarks: StrategyLandmarks,
-    layout: MazeLayout = LAYOUT,
+    landmarks: StrategyLandmarks | TaskLandmarks | Any, layout: MazeLayout = LAYOUT
 ) -> RobotLandmarks:
-    """Give each maze strategy the landmarks of the strategy cluster that follows it.
-
-    A cluster is named by the strategy its representative game followed
-    (:func:`~stratexplain.tasks.maze.task.cluster_strategies_followed`); when two clusters name the
-    same strategy, the larger one's landmarks are used; a strategy no cluster names gets none (the
-    robot then plays it with the strategy planner alone).
+    """The robot's knowledge: each strategy cluster's landmark states from the pipeline.
 
     Parameters
     ----------
-    dataset : TrajectoryDataset
-        The maze demonstrations.
-    clusters : StrategyClusters
-        Their strategy clusters.
-    landmarks : StrategyLandmarks
-        The clusters' landmarks (:func:`~stratexplain.landmarks.find_landmarks`).
+    landmarks : StrategyLandmarks, TaskLandmarks or StrategyExplanations
+        The landmarks of :func:`stratexplain.pipeline.task_landmarks` (or of
+        :func:`stratexplain.explain.explain_strategies`), the strategy-critical state first where
+        the pipeline found one.
     layout : MazeLayout
 
     Returns
     -------
     RobotLandmarks
+        One sequence per strategy cluster, in the clusters' order; each state rounded to the
+        maze's cells and checked to be a state of the maze.
     """
-    if len(clusters.labels) != len(dataset):
+    found = landmarks
+    if not isinstance(found, StrategyLandmarks):
+        found = getattr(landmarks, "landmarks", None)
+    if not isinstance(found, StrategyLandmarks):
         raise _fail(
-            "clusters",
-            f"labels for {len(clusters.labels)} trajectories",
-            f"one per game of the dataset ({len(dataset)})",
+            "landmarks",
+            type(landmarks).__name__,
+            "the StrategyLandmarks of task_landmarks (or a result holding them as .landmarks)",
         )
-    named: dict[Strategy, int] = {}
-    sizes = clusters.sizes
-    for c, followed in enumerate(cluster_strategies_followed(clusters, dataset)):
-        if followed is None or c not in landmarks.strategies:
-            continue
-        if followed not in named or sizes[c] > sizes[named[followed]]:
-            named[followed] = c
-    states, first, owners = [], [], []
-    for s in STRATEGIES:
-        c = named.get(s)
-        if c is None:
-            arr = np.empty((0, 6), dtype=np.int64)
-        else:
-            arr = np.array(
-                [np.round(lm.state) for lm in landmarks.for_strategy(c)], dtype=np.int64
-            ).reshape(-1, 6)
-        for vec in arr:
-            state_from_vector(vec, layout=layout)  # a real state of the maze, or a ValueError
-        shows = [j for j, vec in enumerate(arr) if _shows_strategy(vec, layout)]
+    states, kinds, clusters = [], [], []
+    for c in found.strategies:
+        chosen = found.for_strategy(c)
+        arr = np.array([np.round(lm.state) for lm in chosen], dtype=np.int64).reshape(-1, 6)
+        for j, vec in enumerate(arr):
+            try:
+                state_from_vector(vec, layout=layout)
+            except ValueError as error:
+                raise _fail(
+                    "landmarks", f"landmark {j + 1} of cluster {c}: {vec.tolist()}", str(error)
+                ) from None
         states.append(arr)
-        first.append(shows[0] if shows else -1)
-        owners.append(c)
-    return RobotLandmarks(tuple(states), tuple(first), tuple(owners))
+        kinds.append(tuple(str(getattr(lm, "kind", "") or "") for lm in chosen))
+        clusters.append(int(c))
+    return RobotLandmarks(tuple(states), tuple(clusters), tuple(kinds))
 
 
 def landmarks_from_demonstrations(
@@ -210,111 +254,260 @@ def landmarks_from_demonstrations(
     n_state_clusters: int | None = None,
     min_coverage: float = 0.95,
     layout: MazeLayout = LAYOUT,
-) -> tuple[RobotLandmarks, TrajectoryDataset, StrategyClusters, StrategyLandmarks]:
-    """The whole pipeline up to the robot: demonstrations, strategy clusters, landmarks.
+) -> tuple[RobotLandmarks, TrajectoryDataset, StrategyClusters, TaskLandmarks]:
+    """The pipeline up to the robot: demonstrations, strategy clusters, landmarks.
 
     Parameters
     ----------
     n_demonstrations, seed : int
-        The demonstrations (:func:`~stratexplain.tasks.maze.demos.demonstrations`).
+        The demonstrations (the maze task's ``dataset``).
     k, k_range
         The strategy clustering (:func:`~stratexplain.clustering.cluster_strategies`; unless
         given, the k of ``k_range`` with the best silhouette among those that leave at least two
         games in every cluster, as landmarks need).
     n_state_clusters, min_coverage
-        The landmarks (:func:`~stratexplain.pipeline.task_landmarks`: the strategy-critical state
-        first, then Definition 1's landmarks; ``n_state_clusters`` defaults to the task's).
+        The landmarks (:func:`~stratexplain.pipeline.task_landmarks`; ``n_state_clusters``
+        defaults to the task's).
     layout : MazeLayout
 
     Returns
     -------
-    (RobotLandmarks, TrajectoryDataset, StrategyClusters, StrategyLandmarks)
+    (RobotLandmarks, TrajectoryDataset, StrategyClusters, TaskLandmarks)
+        The robot's landmarks and what they were computed from.
     """
     n = check_int("n_demonstrations", n_demonstrations, low=8)
-    dataset = demonstrations(n=n, seed=seed, layout=layout)
+    task = MazeTask(layout)
+    dataset = task.dataset(n, seed=seed)
     ks = [v for v in k_range if 2 <= v <= n - 1]
-    # Landmarks need two games per strategy cluster.
     clusters = cluster_strategies(dataset, k=k, k_range=ks, seed=seed, min_cluster_size=2)
     found = task_landmarks(
-        MazeTask(layout),
+        task,
         dataset,
         clusters,
         n_state_clusters=n_state_clusters,
         min_coverage=min_coverage,
         seed=seed,
-    ).landmarks
-    return robot_landmarks(dataset, clusters, found, layout), dataset, clusters, found
+    )
+    return robot_landmarks(found, layout), dataset, clusters, found
 
 
-def first_landmark_cells(
-    landmarks: RobotLandmarks, layout: MazeLayout = LAYOUT
-) -> tuple[Cell, ...]:
-    """The human's part of each strategy's first landmark, the targets of the belief's likelihood.
+@lru_cache(maxsize=8)
+def example_landmarks(n_demonstrations: int = 40, seed: int = 0) -> RobotLandmarks:
+    """The landmarks of a small seeded demonstration set, for examples and quick checks (cached).
 
-    For a strategy without such a landmark, and for strategies whose first landmarks would put the
-    human on the same cell (they could not be told apart), the human's first subgoal under the
-    strategy planner (a different button or jewel for each strategy).
+    :func:`landmarks_from_demonstrations` with ``n_demonstrations`` games.
     """
-    start = initial_state(layout)
-    planned = [plan(s, start, layout=layout)["H"].subgoal.cell for s in STRATEGIES]
-    cells: list[Cell] = []
-    for s in STRATEGIES:
-        j = landmarks.first[s]
-        vec = landmarks.states[s][j] if j >= 0 else None
-        cells.append(planned[s] if vec is None else (int(vec[0]), int(vec[1])))
-    shared = {c for c in cells if cells.count(c) > 1}
-    return tuple(planned[s] if cells[s] in shared else cells[s] for s in STRATEGIES)
+    return landmarks_from_demonstrations(n_demonstrations, seed=seed)[0]
+
+
+def first_landmark_cells(landmarks: RobotLandmarks) -> tuple[Cell | None, ...]:
+    """The human's cell in each cluster's first landmark (None for a cluster without landmarks)."""
+    return tuple((int(arr[0, 0]), int(arr[0, 1])) if len(arr) else None for arr in landmarks.states)
 
 
 def first_landmarks_by_name(
-    landmarks: RobotLandmarks, layout: MazeLayout = LAYOUT
-) -> dict[str, Cell]:
-    """:func:`first_landmark_cells` keyed by each strategy's short name (``"HJ1-RJ2"``, ...).
+    landmarks: RobotLandmarks, names: Sequence[str] | None = None
+) -> dict[str, Cell | None]:
+    """:func:`first_landmark_cells` keyed by each cluster's name (default ``"cluster <id>"``)."""
+    if names is None:
+        names = [f"cluster {c}" for c in landmarks.clusters]
+    if len(names) != landmarks.k:
+        raise _fail("names", list(names), f"one name per cluster ({landmarks.k})")
+    return dict(zip(names, first_landmark_cells(landmarks), strict=True))
 
-    Examples
-    --------
-    >>> first_landmarks_by_name(planner_landmarks())
-    {'HJ1-RJ2': (2, 8), 'RJ2-HJ1': (8, 6), 'RJ1-HJ2': (1, 4), 'HJ2-RJ1': (7, 1)}
+
+# ---------------------------------------------------------------------------------------- geometry
+@dataclass(frozen=True, eq=False)
+class _Geometry:
+    """The maze as the robot sees it: free cells, all-pairs distances, where each action leads."""
+
+    layout: MazeLayout
+    cells: tuple[Cell, ...]
+    index: dict[Cell, int]
+    dist: np.ndarray  # (n, n) steps with every door open (the doors are the humans' to open)
+    moves: dict[tuple[bool, bool], np.ndarray]  # (n, 5): the cell index each action leads to
+    neighbours: tuple[tuple[int, ...], ...]
+    pocket_of: np.ndarray  # (n,): the pocket a cell belongs to, -1 outside
+    jewels: tuple[int, int]
+    buttons: tuple[int, int]
+    exits: tuple[int, int]
+
+    def bfs(self, goal: int, avoid: int | None = None) -> np.ndarray:
+        """Steps from every cell to ``goal`` (every door open), keeping out of ``avoid``."""
+        out = np.full(len(self.cells), UNREACHABLE, dtype=np.int64)
+        out[goal] = 0
+        queue = deque([goal])
+        while queue:
+            c = queue.popleft()
+            for nb in self.neighbours[c]:
+                if nb != avoid and out[nb] == UNREACHABLE:
+                    out[nb] = out[c] + 1
+                    queue.append(nb)
+        return out
+
+
+@lru_cache(maxsize=8)
+def _geometry(layout: MazeLayout) -> _Geometry:
+    cells = tuple(sorted(layout.free_cells))
+    index = {c: i for i, c in enumerate(cells)}
+    neighbours = tuple(
+        tuple(
+            index[(r + dr, c + dc)]
+            for dr, dc in ((-1, 0), (1, 0), (0, -1), (0, 1))
+            if (r + dr, c + dc) in index
+        )
+        for r, c in cells
+    )
+    moves = {}
+    for d1 in (False, True):
+        for d2 in (False, True):
+            arr = np.array(
+                [
+                    [index[legal_move(c, a, (d1, d2), layout)] for a in sorted(ACTIONS)]
+                    for c in cells
+                ],
+                dtype=np.int64,
+            )
+            arr.setflags(write=False)
+            moves[(d1, d2)] = arr
+    pocket_of = np.full(len(cells), -1, dtype=np.int64)
+    for p, pocket in enumerate(layout.pockets):
+        for c in pocket:
+            pocket_of[index[c]] = p
+    geo = _Geometry(
+        layout=layout,
+        cells=cells,
+        index=index,
+        dist=np.empty((0, 0)),
+        moves=moves,
+        neighbours=neighbours,
+        pocket_of=pocket_of,
+        jewels=(index[layout.jewels[0]], index[layout.jewels[1]]),
+        buttons=(index[layout.buttons[0]], index[layout.buttons[1]]),
+        exits=(index[layout.exits[0]], index[layout.exits[1]]),
+    )
+    dist = np.stack([geo.bfs(g) for g in range(len(cells))], axis=1)  # dist[x, g]
+    dist.setflags(write=False)
+    object.__setattr__(geo, "dist", dist)
+    return geo
+
+
+@lru_cache(maxsize=20_000)
+def _avoiding(layout: MazeLayout, goal: int, avoid: int) -> np.ndarray:
+    field = _geometry(layout).bfs(goal, avoid)
+    field.setflags(write=False)
+    return field
+
+
+@lru_cache(maxsize=4096)
+def _part_field(layout: MazeLayout, cell: int, need: int, carried: int) -> np.ndarray | None:
+    """Steps from every cell to a part ``(cell, need)`` for a player carrying ``carried``.
+
+    Through the jewel's cell first when the part carries a jewel the player does not hold yet;
+    None when the player can no longer get there (it carries another jewel, or one the part
+    does not carry). Whether the partner holds that jewel is checked by the caller.
     """
-    cells = first_landmark_cells(landmarks, layout)
-    return {s.short_name: cells[s] for s in STRATEGIES}
+    geo = _geometry(layout)
+    if carried == need:
+        return geo.dist[:, cell]
+    if carried == NO_JEWEL and need != NO_JEWEL:
+        j = geo.jewels[need - 1]
+        field = geo.dist[:, j] + geo.dist[j, cell]
+        field.setflags(write=False)
+        return field
+    return None
+
+
+def _parts(states: np.ndarray, geo: _Geometry) -> tuple[tuple[int, int, int, int], ...]:
+    """Each landmark as (H cell index, H jewel, R cell index, R jewel)."""
+    return tuple(
+        (geo.index[(int(v[0]), int(v[1]))], int(v[2]), geo.index[(int(v[3]), int(v[4]))], int(v[5]))
+        for v in states
+    )
+
+
+def _continues(hj: int, rj: int, h_jewel: int, r_jewel: int, in_phase: bool) -> bool:
+    """Whether a cluster's next landmark, with jewels ``(hj, rj)``, follows on from the jewels
+    carried now: it carries them, or them and one more picked up while some landmark of the
+    cluster carries exactly the jewels carried now (``in_phase``)."""
+    if (hj, rj) == (h_jewel, r_jewel):
+        return True
+    h_picks = h_jewel == NO_JEWEL and hj != NO_JEWEL and rj == r_jewel
+    r_picks = r_jewel == NO_JEWEL and rj != NO_JEWEL and hj == h_jewel
+    return (h_picks or r_picks) and in_phase
+
+
+def _part_target(
+    layout: MazeLayout, cell: int, need: int, carried: int, partner_carries: int
+) -> np.ndarray | None:
+    if need != NO_JEWEL and partner_carries == need:
+        return None
+    return _part_field(layout, cell, need, carried)
 
 
 # ---------------------------------------------------------------------------------------- belief
-@lru_cache(maxsize=50_000)
-def _action_probabilities(
-    here: Cell,
-    open_doors: tuple[bool, bool],
-    targets: tuple[Cell, ...],
-    beta: float,
+def _as_part(target: Any, carried: int, layout: MazeLayout, name: str) -> tuple[int, int] | None:
+    if target is None:
+        return None
+    values = tuple(int(v) for v in target)
+    if len(values) == 2:
+        cell, need = values, carried
+    elif len(values) == 3:
+        cell, need = values[:2], values[2]
+    else:
+        raise _fail(name, repr(target), "a cell (row, col), a part (row, col, jewel) or None")
+    geo = _geometry(layout)
+    if cell not in geo.index or need not in (0, 1, 2):
+        raise _fail(name, repr(target), "a free cell of the maze (and a jewel 0, 1 or 2)")
+    return geo.index[cell], need
+
+
+def _likelihood(
     layout: MazeLayout,
+    here: int,
+    carried: int,
+    partner_carries: int,
+    open_doors: tuple[bool, bool],
+    action: int,
+    parts: Sequence[tuple[int, int] | None],
+    beta: float,
 ) -> np.ndarray:
-    """``p(a | here; target_i)`` for every target and action, shape (len(targets), 5) (read-only)."""
-    cells = [legal_move(here, a, open_doors, layout) for a in sorted(ACTIONS)]
-    reward = np.empty((len(targets), len(cells)))
-    for i, target in enumerate(targets):
-        field = distance_field(target, None, None, layout)
-        reward[i] = [-(1.0 + field.get(c, UNREACHABLE)) for c in cells]
-    probs = boltzmann_probabilities(reward, beta)
-    probs.setflags(write=False)
-    return probs
+    """``p(action | here; part_i)`` for every part: Boltzmann over minus the steps left.
+
+    The same numbers as :func:`stratexplain.partner.boltzmann_probabilities` of the rewards
+    ``-distance`` (every action of a part that cannot be reached at ``-inf``: 0), in plain floats
+    for the five actions of one step.
+    """
+    geo = _geometry(layout)
+    nxt = geo.moves[open_doors][here]
+    out = np.zeros(len(parts))
+    for i, part in enumerate(parts):
+        field = None if part is None else _part_target(layout, *part, carried, partner_carries)
+        if field is None:
+            continue
+        dist = field[nxt].tolist()
+        best = min(dist)
+        weights = [math.exp(-beta * (d - best)) for d in dist]
+        out[i] = weights[action] / math.fsum(weights)
+    return out
 
 
 def human_action_likelihood(
     state: MazeState,
     action: int,
-    targets: Sequence[Cell],
+    targets: Sequence[Any],
     beta: float,
     layout: MazeLayout = LAYOUT,
 ) -> np.ndarray:
-    """:math:`p(a_H \\mid s_H; l^1_i)` for every strategy ``i``: the Boltzmann likelihood of eq. 3.
+    """:math:`p(a_H \\mid s_H; l_i)` for every cluster ``i``: the Boltzmann likelihood of eq. 3.
 
-    Each action leads the human to a cell (by the walls and the doors as they are in ``state``;
-    the robot is ignored). Its reward under strategy ``i`` is minus the distance travelled to the
-    human's part of :math:`l^1_i`, i.e. minus (one step plus the steps that remain from that cell
-    to ``targets[i]``), and :math:`p(a \\mid s; l^1_i) \\propto \\exp(\\beta\\,\\mathrm{reward})` over the
-    five actions. Once a jewel has been taken, the likelihood is instead 1 for the strategies
-    consistent with the pickups and 0 for the others (:func:`consistent_strategies`).
+    Each action leads the human to a cell (walls and doors as they are in ``state``; the robot is
+    ignored). Its reward under cluster ``i`` is minus the number of steps that cell leaves to the
+    human's part of the cluster's landmark, with every door open (the partner opens them),
+    through the jewel's cell first when the part carries a jewel the human does not hold yet;
+    :math:`p(a \\mid s; l_i) \\propto \\exp(\\beta\\, \\mathrm{reward})` over the five actions.
+    A part the human can no longer reach (it carries another jewel, or the robot holds the part's
+    jewel) is at an infinite distance from every cell: likelihood 0 for every action.
 
     Parameters
     ----------
@@ -322,8 +515,10 @@ def human_action_likelihood(
         The state in which the human acted.
     action : int
         The human's action (0 stay, 1 up, 2 down, 3 left, 4 right).
-    targets : sequence of Cell
-        The human's part of each strategy's first landmark (:func:`first_landmark_cells`).
+    targets : sequence
+        The human's part of each cluster's landmark: a cell ``(row, col)`` (with the jewel the
+        human carries now), ``(row, col, jewel)``, or None for a cluster without one (every
+        action then has likelihood 0).
     beta : float
         Rationality, > 0.
     layout : MazeLayout
@@ -340,91 +535,105 @@ def human_action_likelihood(
     True
     """
     beta = check_beta(beta)
-    if action not in ACTIONS:
+    if isinstance(action, bool) or action not in ACTIONS:
         raise _fail(
             "action", repr(action), "an action in 0..4 (0 stay, 1 up, 2 down, 3 left, 4 right)"
         )
-    mask = consistent_strategies(state)
-    if mask is not None and len(targets) == len(STRATEGIES):
-        return mask.astype(float)
-    cells = tuple((int(r), int(c)) for r, c in targets)
-    return _action_probabilities(state.h, doors_open(state, layout), cells, beta, layout)[
-        :, action
-    ].copy()
-
-
-# ---------------------------------------------------------------------------------------- moving
-def _distances(
-    target: Cell, open_doors: tuple[bool, bool], partner: Cell, layout: MazeLayout, here: Cell
-) -> Mapping[Cell, int]:
-    """A distance field to ``target`` around the partner, or through it (or with every door open)
-    when ``here`` is not in it (the partner or a closed door bars the way)."""
-    field = distance_field(target, open_doors, partner, layout)
-    if here not in field:
-        field = distance_field(target, open_doors, None, layout)
-    if here not in field:
-        field = distance_field(target, None, None, layout)
-    return field
-
-
-def _greedy_action(
-    here: Cell, target: Cell, partner: Cell, open_doors: tuple[bool, bool], layout: MazeLayout
-) -> int:
-    """A step along a shortest path to ``target`` (stay when none gets closer)."""
-    if here == target:
-        return 0
-    field = _distances(target, open_doors, partner, layout, here)
-    best, best_d = 0, field.get(here, UNREACHABLE)
-    for a, cell in available_moves(here, partner, open_doors, layout)[1:]:
-        d = field.get(cell, UNREACHABLE)
-        if d < best_d:
-            best, best_d = a, d
-    if best == 0:
-        # Only the partner is in the way: try to walk into it (blocked), which marks the robot as blocked.
-        for a in (1, 2, 3, 4):
-            if legal_move(here, a, open_doors, layout) == partner and field.get(
-                partner, UNREACHABLE
-            ) < field.get(here, UNREACHABLE):
-                return a
-    return best
-
-
-def _pocket_of(cell: Cell, layout: MazeLayout) -> int | None:
-    for i, pocket in enumerate(layout.pockets):
-        if cell in pocket:
-            return i
-    return None
+    geo = _geometry(layout)
+    parts = [_as_part(t, state.h_jewel, layout, f"targets[{i}]") for i, t in enumerate(targets)]
+    return _likelihood(
+        layout,
+        geo.index[state.h],
+        state.h_jewel,
+        state.r_jewel,
+        doors_open(state, layout),
+        int(action),
+        parts,
+        beta,
+    )
 
 
 # ---------------------------------------------------------------------------------------- robot
+@dataclass(frozen=True, eq=False)
+class _Tables:
+    """A robot's landmarks as it uses them at every step (shared by robots with the same ones)."""
+
+    parts: list[
+        tuple[tuple[int, int, int, int], ...]
+    ]  # per cluster: (H cell, H jewel, R cell, R jewel)
+    phases: list[set[tuple[int, int]]]  # per cluster: the jewels carried in its landmarks
+    rank: list[int]  # per cluster: its place when the landmark sequences are sorted
+    near_h: np.ndarray  # (cells, landmarks): whether a cell is within tolerance of the H part
+    near_r: np.ndarray
+    lm_hj: np.ndarray  # (landmarks,): the jewels of every landmark of every cluster
+    lm_rj: np.ndarray
+    lm_of: list[tuple[int, int]]  # per landmark: (cluster, index in the cluster)
+
+
+@lru_cache(maxsize=32)
+def _tables(landmarks: RobotLandmarks, tolerance: int, layout: MazeLayout) -> _Tables:
+    geo = _geometry(layout)
+    for i, arr in enumerate(landmarks.states):
+        for j, vec in enumerate(arr):
+            try:
+                state_from_vector(vec, layout=layout)
+            except ValueError as error:
+                raise _fail(
+                    "landmarks", f"landmark {j + 1} of entry {i}: {vec.tolist()}", str(error)
+                ) from None
+    parts = [_parts(arr, geo) for arr in landmarks.states]
+    table = np.array([lm for seq in parts for lm in seq], dtype=np.int64).reshape(-1, 4)
+    near = geo.dist <= tolerance
+    keys = [(len(a), tuple(a.ravel().tolist())) for a in landmarks.states]
+    order = sorted(range(len(keys)), key=lambda i: keys[i])
+    rank = [order.index(i) for i in range(len(keys))]
+    return _Tables(
+        parts=parts,
+        phases=[{(lm[1], lm[3]) for lm in seq} for seq in parts],
+        rank=rank,
+        near_h=near[:, table[:, 0]],
+        near_r=near[:, table[:, 2]],
+        lm_hj=table[:, 1],
+        lm_rj=table[:, 3],
+        lm_of=[(i, m) for i, seq in enumerate(parts) for m in range(len(seq))],
+    )
+
+
 class MazeRobot:
-    """The landmark-following robot partner with Bayesian strategy inference.
+    """The landmark-following robot partner with Bayesian inference over the strategy clusters.
 
     Parameters
     ----------
     landmarks : RobotLandmarks
-        Each strategy's landmarks (:func:`robot_landmarks`).
+        Each strategy cluster's landmarks (:func:`robot_landmarks`); :meth:`RobotLandmarks.empty`
+        gives a robot that only heads for the task's final goal.
     beta : float
         Rationality of the human assumed by the likelihood (> 0).
     floor : float
         The belief's floor (see :func:`stratexplain.partner.update_belief`).
-    prior : array of shape (4,), optional
+    prior : array of shape (k,), optional
         The belief at the start (default uniform).
     tolerance : int
         How near (in steps) a player must come to its part of a landmark to have reached it.
-    patience : int
-        Steps the robot waits at a landmark for the human before going on with the planner.
     hysteresis : float
-        The robot changes the strategy it follows only when another one's belief exceeds the
-        current one's by this factor (>= 1), so near-ties do not make it dither.
+        The robot changes the cluster it plays only when another one's belief exceeds the
+        current one's by this factor (>= 1).
+    pocket_wait : int
+        Steps the human must have stood on a pocket's button before the robot enters the pocket.
+    yield_after : int
+        Blocked moves in a row after which the robot steps aside.
+    fixed : int, optional
+        Hold the belief on this cluster and never update it.
     seed : int
-        Seed of the robot's own random choices (which way to yield).
+        Seed of the robot's own random choices (which way to step aside).
     layout : MazeLayout
 
     Notes
     -----
-    Call :meth:`act` with the state of every step, then :meth:`observe` with that state, the
-    human's action and the next state. :attr:`belief` is the belief the next :meth:`act` uses.
+    Call :meth:`reset` with the first state, then at every step :meth:`act` with the state and
+    :meth:`observe` with that state, the human's action and the next state. :attr:`belief` is the
+    belief the next :meth:`act` uses and :attr:`followed` the cluster it plays (-1 without
+    landmarks).
     """
 
     def __init__(
@@ -434,8 +643,10 @@ class MazeRobot:
         floor: float = DEFAULT_FLOOR,
         prior: Sequence[float] | None = None,
         tolerance: int = 1,
-        patience: int = 3,
         hysteresis: float = 1.5,
+        pocket_wait: int = 2,
+        yield_after: int = 2,
+        fixed: int | None = None,
         seed: int = 0,
         layout: MazeLayout = LAYOUT,
     ) -> None:
@@ -444,53 +655,66 @@ class MazeRobot:
                 "landmarks", type(landmarks).__name__, "RobotLandmarks (see robot_landmarks)"
             )
         self.landmarks = landmarks
+        self.k = landmarks.k
         self.beta = check_beta(beta)
         self.floor = check_floor(floor)
         self.tolerance = check_int("tolerance", tolerance, low=0)
-        self.patience = check_int("patience", patience, low=0)
         self.hysteresis = check_number("hysteresis", hysteresis, low=1)
+        self.pocket_wait = check_int("pocket_wait", pocket_wait, low=0)
+        self.yield_after = check_int("yield_after", yield_after, low=1)
         self.layout = layout
-        self.targets = first_landmark_cells(landmarks, layout)
-        self._vectors = [
-            [tuple(int(x) for x in vec) for vec in landmarks.states[s]] for s in STRATEGIES
-        ]
+        self._geo = _geometry(layout)
+        tables = _tables(landmarks, self.tolerance, layout)
+        self._parts, self._phases, self._rank = tables.parts, tables.phases, tables.rank
+        self._near_h, self._near_r = tables.near_h, tables.near_r
+        self._lm_hj, self._lm_rj, self._lm_of = tables.lm_hj, tables.lm_rj, tables.lm_of
+        if fixed is not None:
+            fixed = check_int("fixed", fixed, low=0, high=max(self.k - 1, 0), what="a cluster")
+            if self.k == 0:
+                raise _fail("fixed", fixed, "no fixed cluster for a robot without landmarks")
+        self.fixed = fixed
         if prior is None:
-            self.prior = uniform_belief(len(STRATEGIES))
+            self.prior = np.full(self.k, 1.0 / self.k) if self.k else np.empty(0)
         else:
             p = np.asarray(prior, dtype=float)
-            if p.shape != (len(STRATEGIES),) or np.any(p < 0) or not np.isclose(p.sum(), 1.0):
+            if p.shape != (self.k,) or np.any(p < 0) or not np.isclose(p.sum(), 1.0):
                 raise _fail(
-                    "prior", np.round(p, 4).tolist(), "a distribution over the 4 strategies"
+                    "prior", np.round(p, 4).tolist(), f"a distribution over the {self.k} clusters"
                 )
             self.prior = p
+        if fixed is not None:
+            self.prior = np.eye(self.k)[fixed]
         self.seed = int(seed)
         self.reset()
 
+    # -- state ----------------------------------------------------------------------------
     def reset(self, state: MazeState | None = None) -> None:
-        """Start a new game (belief back to the prior)."""
+        """Start a new game: the belief back to the prior, every pointer before the first landmark."""
         state = state or initial_state(self.layout)
         self.rng = np.random.default_rng(self.seed)
         self.belief = self.prior.copy()
-        self.followed = int(np.argmax(self.belief))
-        self.pointers = [-1] * len(STRATEGIES)
-        self.waited = [0] * len(STRATEGIES)
-        self.exit_belief: np.ndarray | None = None
+        self.followed = self._top() if self.k else -1
+        self.pointers = [-1] * self.k
+        self._on_track = [True] * self.k
         self.human_on_button = [0, 0]
         self.blocked = 0
         self.last_action = 0
         self.counts = {
-            "planner_steps": 0,
             "landmark_steps": 0,
-            "yields": 0,
+            "goal_steps": 0,
+            "holds": 0,
             "pocket_waits": 0,
+            "yields": 0,
             "switches": 0,
         }
-        self._advance_pointers(state)
+        self._advance(state)
         self._track_buttons(state)
 
-    # -- belief ---------------------------------------------------------------------------
+    def _top(self) -> int:
+        return max(range(self.k), key=lambda i: (self.belief[i], -self._rank[i]))
+
     def _follow(self) -> None:
-        best = int(np.argmax(self.belief))
+        best = self._top()
         if (
             best != self.followed
             and self.belief[best] > self.hysteresis * self.belief[self.followed]
@@ -498,122 +722,141 @@ class MazeRobot:
             self.followed = best
             self.counts["switches"] += 1
 
-    def observe(self, state: MazeState, human_action: int, next_state: MazeState) -> np.ndarray:
-        """Update the beliefs from the human's action in ``state`` (eq. 3); return the belief."""
-        lik = human_action_likelihood(state, human_action, self.targets, self.beta, self.layout)
-        self.belief = bayes_update(self.belief, lik, self.floor)
-        self._follow()
-        if _both_carried(next_state):
-            if self.exit_belief is None:
-                self.exit_belief = self._exit_prior(next_state)
-            else:
-                lik_e = _action_probabilities(
-                    state.h,
-                    doors_open(state, self.layout),
-                    self.layout.exits,
-                    self.beta,
-                    self.layout,
-                )[:, human_action]
-                self.exit_belief = bayes_update(self.exit_belief, lik_e, self.floor)
-        moved = next_state.r != state.r
-        self.blocked = self.blocked + 1 if (self.last_action != 0 and not moved) else 0
-        self._advance_pointers(next_state)
-        self._track_buttons(next_state)
-        return self.belief
-
-    def _exit_prior(self, state: MazeState) -> np.ndarray:
-        chosen = choose_exits(state, self.layout)["H"]
-        prior = np.full(2, 0.3)
-        prior[chosen] = 0.7
-        return prior
-
     def _track_buttons(self, state: MazeState) -> None:
         for i, b in enumerate(self.layout.buttons):
             self.human_on_button[i] = self.human_on_button[i] + 1 if state.h == b else 0
 
     # -- landmarks ------------------------------------------------------------------------
-    def _reached(self, vec: tuple[int, ...], state: MazeState) -> bool:
-        if (vec[2], vec[5]) != (state.h_jewel, state.r_jewel):
-            return False
-        for cell, here in (((vec[0], vec[1]), state.h), ((vec[3], vec[4]), state.r)):
-            if (
-                distance_field(cell, None, None, self.layout).get(here, UNREACHABLE)
-                > self.tolerance
+    def _advance(self, state: MazeState) -> None:
+        """Move every cluster's pointer on: past the last landmark both players are at, then past
+        the landmarks whose jewels the game can no longer have."""
+        if not self.k:
+            return
+        geo = self._geo
+        hj, rj = state.h_jewel, state.r_jewel
+        done = (
+            self._near_h[geo.index[state.h]]
+            & self._near_r[geo.index[state.r]]
+            & (self._lm_hj == hj)
+            & (self._lm_rj == rj)
+        )
+        last = [-1] * self.k
+        for g in np.flatnonzero(done).tolist():
+            c, m = self._lm_of[g]
+            last[c] = max(last[c], m)
+        for i, parts in enumerate(self._parts):
+            if not parts:
+                self._on_track[i] = False
+                continue
+            j = max(self.pointers[i], last[i])
+            while j + 1 < len(parts) and not (
+                hj in (NO_JEWEL, parts[j + 1][1]) and rj in (NO_JEWEL, parts[j + 1][3])
             ):
-                return False
-        return True
-
-    def _passed(self, vec: tuple[int, ...], state: MazeState) -> bool:
-        # The game has moved beyond a landmark once more jewels are carried than in it.
-        return (vec[2] > 0) + (vec[5] > 0) < (state.h_jewel > 0) + (state.r_jewel > 0)
-
-    def _advance_pointers(self, state: MazeState) -> None:
-        for s in STRATEGIES:
-            lms = self._vectors[s]
-            before = self.pointers[s]
-            self.pointers[s] = advance_landmark(
-                before,
-                len(lms),
-                lambda i, lms=lms: self._reached(lms[i], state) or self._passed(lms[i], state),
+                j += 1
+            self.pointers[i] = j
+            nxt = parts[min(j + 1, len(parts) - 1)]
+            # The game leaves a cluster's landmarks for good: jewels are never put down.
+            self._on_track[i] = self._on_track[i] and _continues(
+                nxt[1], nxt[3], hj, rj, (hj, rj) in self._phases[i]
             )
-            if self.pointers[s] != before:
-                self.waited[s] = 0
+
+    def next_landmark(self, cluster: int) -> tuple[int, int, int, int] | None:
+        """Cluster ``cluster``'s next landmark (cell indices and jewels).
+
+        None after its last landmark, and when the cluster's landmarks cannot be followed from
+        the jewels carried now (its next landmark is more than one pickup away).
+        """
+        j = self.pointers[cluster] + 1
+        if j >= len(self._parts[cluster]):
+            return None
+        return self._parts[cluster][j] if self._on_track[cluster] else None
+
+    def finished(self, cluster: int) -> bool:
+        """Whether both players have reached cluster ``cluster``'s last landmark."""
+        return self.pointers[cluster] == len(self._parts[cluster]) - 1 and self._on_track[cluster]
+
+    # -- inference ------------------------------------------------------------------------
+    def observe(self, state: MazeState, human_action: int, next_state: MazeState) -> np.ndarray:
+        """Update the belief from the human's action in ``state`` (eq. 3); return the belief."""
+        if self.k and self.fixed is None:
+            parts = []
+            for i, seq in enumerate(self._parts):
+                lm = seq[-1] if self.finished(i) else self.next_landmark(i)
+                parts.append(None if lm is None else (lm[0], lm[1]))
+            lik = _likelihood(
+                self.layout,
+                self._geo.index[state.h],
+                state.h_jewel,
+                state.r_jewel,
+                doors_open(state, self.layout),
+                int(human_action),
+                parts,
+                self.beta,
+            )
+            self.belief = bayes_update(self.belief, lik, self.floor)
+            self._follow()
+        moved = next_state.r != state.r
+        self.blocked = self.blocked + 1 if (self.last_action != 0 and not moved) else 0
+        self._advance(next_state)
+        self._track_buttons(next_state)
+        return self.belief
 
     # -- acting ---------------------------------------------------------------------------
-    def exits(self, state: MazeState) -> dict[str, int]:
-        """The exits the robot assumes: the human's most likely one for H, the other for R."""
-        if state.h in self.layout.exits:
-            h = self.layout.exits.index(state.h)
-        elif self.exit_belief is not None:
-            h = int(np.argmax(self.exit_belief))
-        else:
-            h = choose_exits(state, self.layout)["H"]
-        return {"H": h, "R": 1 - h}
+    def _goal_cell(self, state: MazeState) -> int:
+        """The task's final goal: a jewel the human does not carry, then a free exit."""
+        geo = self._geo
+        here = geo.index[state.r]
+        if state.r_jewel == NO_JEWEL:
+            free = [j for j in (1, 2) if state.h_jewel != j]
+            best = min(free, key=lambda j: (geo.dist[here, geo.jewels[j - 1]], j))
+            return geo.jewels[best - 1]
+        human = geo.index[state.h]
+        options = [e for e in geo.exits if e != human]
+        if self.followed >= 0 and len(self._parts[self.followed]):
+            mine = self._parts[self.followed][-1][2]
+            if mine in options:
+                return mine
+        return min(options, key=lambda e: (geo.dist[here, e], e))
+
+    def _target_cell(self, state: MazeState) -> tuple[int, str]:
+        if self.followed >= 0:
+            lm = self.next_landmark(self.followed)
+            if lm is not None:
+                _, _, cell, need = lm
+                if need == state.r_jewel:
+                    return cell, "landmark"
+                if state.r_jewel == NO_JEWEL and state.h_jewel != need:
+                    return self._geo.jewels[need - 1], "landmark"
+        return self._goal_cell(state), "goal"
 
     def act(self, state: MazeState) -> int:
         """The robot's action in ``state``."""
-        layout = self.layout
-        strategy = Strategy(self.followed)
+        geo, layout = self._geo, self.layout
+        here, human = geo.index[state.r], geo.index[state.h]
         open_doors = doors_open(state, layout)
-        here, human = state.r, state.h
-        sub = cached_plan(strategy, state, self.exits(state), layout)["R"].subgoal
-        target, mode = sub.cell, "planner"
-        holding = sub.kind == "button" and here == sub.cell
-        lms = self._vectors[strategy]
-        j = self.pointers[strategy]
-        if not holding and j + 1 < len(lms) and self.waited[strategy] <= self.patience:
-            vec = lms[j + 1]
-            cell = (vec[3], vec[4])
-            field_goal = distance_field(sub.cell, None, None, layout)
-            field_lm = distance_field(cell, None, None, layout)
-            on_the_way = (
-                field_lm.get(here, UNREACHABLE) + field_goal.get(cell, UNREACHABLE)
-                <= field_goal.get(here, UNREACHABLE) + 2
-            )
-            if on_the_way:
-                target, mode = cell, "landmark"
-                if field_lm.get(here, UNREACHABLE) <= self.tolerance:
-                    self.waited[strategy] += 1
-                    if self.waited[strategy] > self.patience:
-                        target, mode = sub.cell, "planner"
+        for b in (0, 1):
+            if here == geo.buttons[b] and geo.pocket_of[human] == b:
+                self.counts["holds"] += 1
+                self.last_action = 0
+                return 0
+        goal, mode = self._target_cell(state)
         self.counts[f"{mode}_steps"] += 1
-        action = _greedy_action(here, target, human, open_doors, layout)
-        nxt = legal_move(here, action, open_doors, layout)
-        # Enter a pocket only while the human has held its button for two steps in a row.
-        pocket = _pocket_of(nxt, layout)
+        action = self._step_towards(here, goal, human, open_doors)
+        nxt = int(geo.moves[open_doors][here, action])
+        pocket = int(geo.pocket_of[nxt])
         if (
-            pocket is not None
-            and _pocket_of(here, layout) is None
-            and self.human_on_button[pocket] < 2
+            pocket >= 0
+            and geo.pocket_of[here] != pocket
+            and self.human_on_button[pocket] < self.pocket_wait
         ):
             action = 0
             self.counts["pocket_waits"] += 1
-        if self.blocked >= 2:
+        if self.blocked >= self.yield_after:
+            moves = geo.moves[open_doors][here]
             options = [
-                a
-                for a, c in available_moves(here, human, open_doors, layout)[1:]
-                if _pocket_of(c, layout) is None
-            ]
+                a for a in (1, 2, 3, 4)
+                if moves[a] != here and moves[a] != human and geo.pocket_of[moves[a]] < 0
+            ]  # fmt: skip
             if options:
                 action = options[int(self.rng.integers(len(options)))]
                 self.counts["yields"] += 1
@@ -621,49 +864,23 @@ class MazeRobot:
         self.last_action = action
         return action
 
-
-def _both_carried(state: MazeState) -> bool:
-    """Whether both jewels are carried (the players head for the exits)."""
-    return state.h_jewel != NO_JEWEL and state.r_jewel != NO_JEWEL
-
-
-def planner_landmarks(layout: MazeLayout = LAYOUT) -> RobotLandmarks:
-    """Landmarks without data: each strategy's milestones when the strategy planner plays both seats.
-
-    For examples and quick checks; the paper's robot uses the demonstrations' landmarks
-    (:func:`robot_landmarks`). The states kept are the start and every state at which a player
-    picks up a jewel, steps on a button or arrives on an exit.
-    """
-    states, first = [], []
-    for s in STRATEGIES:
-        state = initial_state(layout)
-        kept = [state_to_vector(state)]
-        for _ in range(200):
-            plans = plan(s, state, layout=layout)
-            result = step(
-                state, (plans["H"].action, plans["R"].action), max_steps=1000, layout=layout
-            )
-            state = result.state
-            kept.append(state_to_vector(state))
-            if result.success:
-                break
-        traj = np.array(kept, dtype=np.int64)
-        arr = traj[_milestones(traj, layout)]
-        shows = [j for j, v in enumerate(arr) if _shows_strategy(v, layout)]
-        states.append(arr)
-        first.append(shows[0] if shows else -1)
-    return RobotLandmarks(tuple(states), tuple(first), (None,) * len(STRATEGIES))
-
-
-def _milestones(trajectory: np.ndarray, layout: MazeLayout) -> list[int]:
-    """Step 0 and every step at which a player picks up a jewel or steps onto a button or an exit."""
-    places = set(layout.buttons) | set(layout.exits)
-    times = [0]
-    for t in range(1, len(trajectory)):
-        prev, now = trajectory[t - 1], trajectory[t]
-        for rc, cc, jc in ((0, 1, 2), (3, 4, 5)):
-            cell, before = (int(now[rc]), int(now[cc])), (int(prev[rc]), int(prev[cc]))
-            if (now[jc] and not prev[jc]) or (cell in places and cell != before):
-                times.append(t)
-                break
-    return times
+    def _step_towards(self, here: int, goal: int, human: int, open_doors: tuple[bool, bool]) -> int:
+        """A step along a shortest path to ``goal`` around the human (stay when none is closer)."""
+        geo = self._geo
+        if here == goal:
+            return 0
+        field = _avoiding(self.layout, goal, human)
+        if field[here] >= UNREACHABLE:
+            field = geo.dist[:, goal]
+        moves = geo.moves[open_doors][here]
+        best, best_d = 0, field[here]
+        for a in (1, 2, 3, 4):
+            c = moves[a]
+            if c != here and c != human and field[c] < best_d:
+                best, best_d = a, field[c]
+        if best == 0:
+            # Only the human is in the way: walk into it (blocked), so the robot knows to yield.
+            for a in (1, 2, 3, 4):
+                if moves[a] == human and geo.dist[human, goal] < geo.dist[here, goal]:
+                    return a
+        return best

@@ -1,8 +1,10 @@
 """The collaborative maze as the pipeline sees it: :class:`MazeTask` and the paper's :data:`TASK`.
 
 :class:`MazeTask` implements the :class:`~stratexplain.tasks.base.Task` interface on top of the
-maze's modules: demonstrations for data, event-weighted features for landmarks, the strategy
-planner's policies for critical states, and pictures of states and games.
+maze's modules: demonstrations for data, event-weighted features for landmarks, the exact
+discrete state and the joint moves for the strategy policies that the pipeline estimates from
+each cluster's games (critical states), pictures of states and games, and the prompts of the
+paper's appendix B.
 
 Examples
 --------
@@ -13,22 +15,21 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 from matplotlib.axes import Axes
 
 from stratexplain.clustering import StrategyClusters
-from stratexplain.critical import Categorical
 from stratexplain.data import TrajectoryDataset
 from stratexplain.tasks.maze.demos import demonstrations
 from stratexplain.tasks.maze.draw import draw_state, draw_trajectory
 from stratexplain.tasks.maze.env import MazeEnv
+from stratexplain.tasks.maze.features import discretize as exact_discretize
 from stratexplain.tasks.maze.features import landmark_features
 from stratexplain.tasks.maze.game import AGENTS, LAYOUT, STATE_COLUMNS, MazeLayout, MazeState
 from stratexplain.tasks.maze.planner import Strategy, strategy_of
-from stratexplain.tasks.maze.policies import strategy_policies
+from stratexplain.tasks.maze.policies import JOINT_MOVES, joint_moves
 
 __all__ = ["TASK", "MazeTask", "cluster_strategies_followed"]
 
@@ -59,18 +60,27 @@ class MazeTask:
     ----------
     layout : MazeLayout
         The maze (default: the paper's).
+    prompt_extras : bool
+        Add to the prompts of appendix B what they leave out (see
+        :class:`~stratexplain.tasks.maze.words.MazeWords`): off by default, so the prompts are the
+        paper's word for word.
     """
 
     name = "maze"
     agents: tuple[str, ...] = AGENTS
     state_columns: tuple[str, ...] = STATE_COLUMNS
     strategies: tuple[Strategy, ...] = tuple(Strategy)
+    action_space: np.ndarray = JOINT_MOVES
+    """The 25 joint moves, the actions of the strategy policies (a finite set: categorical)."""
 
-    def __init__(self, layout: MazeLayout = LAYOUT) -> None:
+    def __init__(self, layout: MazeLayout = LAYOUT, prompt_extras: bool = False) -> None:
+        if not isinstance(prompt_extras, bool):
+            raise ValueError(f"prompt_extras: got {prompt_extras!r}; expected True or False")
         self.layout = layout
+        self.prompt_extras = prompt_extras
 
     def __repr__(self) -> str:
-        return "MazeTask()"
+        return "MazeTask(prompt_extras=True)" if self.prompt_extras else "MazeTask()"
 
     def dataset(self, n: int, seed: int = 0, **options: Any) -> TrajectoryDataset:
         """``n`` successful human-like games; see :func:`~stratexplain.tasks.maze.demos.demonstrations` for the options."""
@@ -87,14 +97,16 @@ class MazeTask:
         """
         return landmark_features(states, self.layout)
 
-    def strategy_policies(
-        self, dataset: TrajectoryDataset, clusters: StrategyClusters, beta: float = 2.0
-    ) -> list[Callable[[np.ndarray, int], Categorical]]:
-        """The strategy planner's Boltzmann policies, one per cluster (for critical states).
+    def policy_states(self, states: np.ndarray) -> np.ndarray:
+        """The states the strategy policies are compared on: the exact discrete state.
 
-        See :func:`~stratexplain.tasks.maze.policies.strategy_policies`.
+        See :func:`~stratexplain.tasks.maze.features.discretize` (positions, jewels, doors).
         """
-        return strategy_policies(dataset, clusters, beta=beta, layout=self.layout)
+        return exact_discretize(states, self.layout)
+
+    def policy_actions(self, trajectory: np.ndarray) -> np.ndarray:
+        """The action of every step: both players' moves, see :func:`~stratexplain.tasks.maze.policies.joint_moves`."""
+        return joint_moves(trajectory)
 
     def draw_state(
         self, state: np.ndarray | MazeState, ax: Axes | None = None, **options: Any
@@ -113,21 +125,23 @@ class MazeTask:
 
         See :meth:`~stratexplain.tasks.maze.words.MazeWords.game_description`.
         """
-        from stratexplain.tasks.maze.words import MazeWords
-
-        return MazeWords(self.layout).game_description()
+        return self.words().game_description()
 
     def describe_state(self, state: np.ndarray | MazeState) -> str:
         """One joint state in words, see :meth:`~stratexplain.tasks.maze.words.MazeWords.describe_state`."""
-        from stratexplain.tasks.maze.words import MazeWords
-
-        return MazeWords(self.layout).describe_state(state)
+        return self.words().describe_state(state)
 
     def narrate(self, state_b: np.ndarray | MazeState, state_c: np.ndarray | MazeState) -> str:
         """What happened between two landmark states, see :func:`~stratexplain.tasks.maze.words.narrate_maze`."""
         from stratexplain.tasks.maze.words import MazeWords, narrate_maze
 
         return narrate_maze(state_b, state_c, words=MazeWords(self.layout))
+
+    def words(self) -> Any:
+        """This maze in words (:class:`~stratexplain.tasks.maze.words.MazeWords`)."""
+        from stratexplain.tasks.maze.words import MazeWords
+
+        return MazeWords(self.layout, extras=self.prompt_extras)
 
     def strategy_names(self, dataset: TrajectoryDataset, clusters: StrategyClusters) -> list[str]:
         """Each strategy cluster named after the strategy its representative game followed.

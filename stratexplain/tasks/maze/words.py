@@ -1,14 +1,25 @@
 """The collaborative maze in words: its game description, its states, and its template narrator.
 
-The game description (the system prompt of paper appendix B) and the state descriptions of the
-landmark prompts are generated from the layout, so a change of the layout changes the prompts. The
-maze is described in the package's convention: ``(row, col)`` 0-indexed with row 0 on top. The
-paper's appendix lists the same layout shifted by one (1-indexed), with three positions one row
-off again; our prompts are generated from the layout instead.
+The two prompts of the paper's appendix B are reproduced word for word, with only the values of
+the layout substituted (the grid size and each object's position):
 
-The template narrator (:func:`narrate_maze`) says per player the direction of its displacement
-(up/down, left/right), the place it ends on, named upper/lower, and the event: it collects a
-jewel, reaches a button or an exit, waits.
+- the game description ("A two-player game in a 10 by 10 grid. Row 0, column 0 is the top left
+  corner. This is the starting state of the game.", one line per object, then the rules);
+- the state descriptions of the landmark prompt ("Player H is located at row 2, column 3.",
+  "Player H is at the location of the button at row 1, column 4.", "Player R is at row 3,
+  column 8, and is holding a jewel."), which :func:`~stratexplain.narration.prompts.landmark_prompt`
+  frames as State B and State C.
+
+Positions are the layout's, ``(row, col)`` 0-indexed with row 0 on top, which is what the
+prompt's "Row 0, column 0 is the top left corner" says. The appendix prints the same maze shifted
+by one (1-indexed), with the robot, the lower jewel and the lower door one row off again; we keep
+our coordinates. With ``extras=True`` the prompts add what the appendix leaves out (the names
+upper/lower of each object, the doorways, which doors are open, the walls and the movement
+rules); it is off by default.
+
+The template narrator (:func:`narrate_maze`, the offline default) says per player the direction of
+its displacement (up/down, left/right), the place it ends on, named upper/lower, and the event: it
+collects a jewel, reaches a button or an exit, waits.
 
 Examples
 --------
@@ -86,27 +97,35 @@ def _upper_lower(cells: Sequence[Cell]) -> tuple[str, str]:
 
 @dataclass(frozen=True)
 class MazeWords:
-    """The collaborative maze in words: game description and landmark description prompts.
+    """The collaborative maze in words: the game description and state descriptions of appendix B.
 
     Parameters
     ----------
     layout : MazeLayout
         The maze (default: the package's layout, Co-GAIL's level 1).
     max_steps : int, optional
-        A step limit to state in the rules (omitted when None).
+        A step limit to state in the rules (omitted when None, as in the appendix).
+    extras : bool
+        Add what the appendix's prompts leave out: in the game description, the name (upper or
+        lower) of every object, the movement rules and the walls, row by row; in a state
+        description, the object a player stands on by name (a doorway too), which jewel it
+        holds and which doors are open. Off by default: the prompts are the appendix's.
 
     Examples
     --------
     >>> words = MazeWords()
     >>> print(words.game_description().splitlines()[3])
-    - J1 is the upper jewel at row 2, column 8
+    - J1 represents the jewel at row 2, column 8
     >>> from stratexplain.tasks.maze.game import MazeState
     >>> words.describe_state(MazeState(h=(1, 4), r=(3, 8), r_jewel=1))
-    'H is on the upper button at row 1, column 4. R is in the upper doorway at row 3, column 8, carrying the upper jewel. The upper door is open; the lower door is closed.'
+    'Player H is at the location of the button at row 1, column 4. Player R is at row 3, column 8, and is holding a jewel.'
+    >>> MazeWords(extras=True).describe_state(MazeState(h=(1, 4), r=(3, 8), r_jewel=1))
+    'Player H is at the location of the upper button at row 1, column 4. Player R is in the upper doorway at row 3, column 8, and is holding the upper jewel. The upper door is open; the lower door is closed.'
     """
 
     layout: MazeLayout = LAYOUT
     max_steps: int | None = None
+    extras: bool = False
 
     # -- the named places ---------------------------------------------------------------------
 
@@ -151,99 +170,125 @@ class MazeWords:
         return state_from_vector(np.asarray(state), layout=self.layout)
 
     def describe_player(self, state: MazeState, agent: str) -> str:
-        """One sentence on where ``agent`` is and what it carries."""
+        """One sentence on where ``agent`` is and whether it holds a jewel (appendix B's words).
+
+        On a button or an exit: "Player H is at the location of the button at row r, column c";
+        elsewhere "Player H is located at row r, column c", or, holding a jewel, "Player H is at
+        row r, column c, and is holding a jewel".
+        """
+        if self.extras:
+            return self._describe_player_extras(state, agent)
         cell = state.position(agent)
         place = self.place_at(cell)
-        if place is None:
+        jewel = state.jewel(agent)
+        if place is not None and place.kind in ("button", "exit"):
+            where = f"is at the location of the {place.kind} at {_rc(cell)}"
+        elif jewel:
             where = f"is at {_rc(cell)}"
+        else:
+            where = f"is located at {_rc(cell)}"
+        holding = ", and is holding a jewel" if jewel else ""
+        return f"Player {agent} {where}{holding}."
+
+    def _describe_player_extras(self, state: MazeState, agent: str) -> str:
+        cell = state.position(agent)
+        place = self.place_at(cell)
+        jewel = state.jewel(agent)
+        if place is None:
+            where = f"is at {_rc(cell)}" if jewel else f"is located at {_rc(cell)}"
         elif place.kind == "door":
             where = f"is in the {place.where} doorway at {_rc(cell)}"
-        elif place.kind == "jewel" and state.holder(place.index) is not None:
-            where = f"is in the {place.where} jewel's pocket at {_rc(cell)}"
         else:
-            where = f"is on the {place.name} at {_rc(cell)}"
-        jewel = state.jewel(agent)
-        carrying = f", carrying the {self.jewel_name(jewel)}" if jewel else ""
-        return f"{agent} {where}{carrying}."
+            where = f"is at the location of the {place.name} at {_rc(cell)}"
+        holding = f", and is holding the {self.jewel_name(jewel)}" if jewel else ""
+        return f"Player {agent} {where}{holding}."
 
     def describe_state(self, state: MazeState | Sequence[float] | np.ndarray) -> str:
-        """Both players, what they carry, and which doors are open (someone on the button)."""
+        """Both players, H then R, in appendix B's words (and the doors, with ``extras``)."""
         s = self.state(state)
-        doors = []
-        for i, button in enumerate(self.layout.buttons, start=1):
-            is_open = button in (s.h, s.r)
-            doors.append(f"the {self.place(f'D{i}').name} is {'open' if is_open else 'closed'}")
-        door_text = "; ".join(doors)
-        return " ".join(
-            [
-                self.describe_player(s, "H"),
-                self.describe_player(s, "R"),
-                door_text[0].upper() + door_text[1:] + ".",
-            ]
-        )
+        sentences = [self.describe_player(s, "H"), self.describe_player(s, "R")]
+        if self.extras:
+            doors = []
+            for i, button in enumerate(self.layout.buttons, start=1):
+                is_open = button in (s.h, s.r)
+                doors.append(f"the {self.place(f'D{i}').name} is {'open' if is_open else 'closed'}")
+            door_text = "; ".join(doors)
+            sentences.append(door_text[0].upper() + door_text[1:] + ".")
+        return " ".join(sentences)
 
-    # -- the two prompts ----------------------------------------------------------------------
+    # -- the game description -----------------------------------------------------------------
 
     def game_description(self) -> str:
-        """The game description prompt: grid and convention, objects, walls, rules.
+        """The game description prompt of appendix B, with the layout's size and positions.
 
-        Every position comes from :attr:`layout`; walls are listed row by row.
+        The grid and its origin, one line per object (the players at their starts, then the
+        jewels, buttons, exits and doors), a blank line, then the rules (:meth:`rules`).
         """
         rows, cols = self.layout.shape
         lines = [
-            f"Two players, H (the human) and R (the robot), play a game together on a grid of "
-            f"{rows} rows and {cols} columns. Rows are numbered from 0 at the top to {rows - 1} at "
-            f"the bottom, columns from 0 at the left to {cols - 1} at the right: row 0, column 0 is "
-            f"the top left corner. At the start of the game:",
-            f"- H is Player H, the human, at {_rc(self.layout.starts[0])}",
-            f"- R is Player R, the robot, at {_rc(self.layout.starts[1])}",
+            f"A two-player game in a {rows} by {cols} grid. Row 0, column 0 is the top left "
+            "corner. This is the starting state of the game.",
+            f"- H represents Player 1 at {_rc(self.layout.starts[0])}",
+            f"- R represents Player 2 at {_rc(self.layout.starts[1])}",
         ]
-        order = {"jewel": 0, "door": 1, "button": 2, "exit": 3}
+        order = {"jewel": 0, "button": 1, "exit": 2, "door": 3}
         for p in sorted(self.places(), key=lambda p: (order[p.kind], p.index)):
-            lines.append(f"- {p.code} is the {p.name} at {_rc(p.cell)}")
-        lines.append("Walls fill these cells (no player can enter them):")
-        for r in range(rows):
-            wall_cols = [int(c) for c in np.flatnonzero(self.layout.walls[r])]
-            if wall_cols:
-                lines.append(f"- row {r}: columns {_number_list(wall_cols)}")
+            lines.append(f"- {p.code} represents the {p.kind} at {_rc(p.cell)}")
         lines.append("")
         lines.append(self.rules())
+        if self.extras:
+            lines.append("")
+            lines.extend(self._extra_description())
         return "\n".join(lines)
 
     def rules(self) -> str:
-        """The rules paragraph, with the positions of the layout."""
-        j = [self.place(f"J{i}") for i in (1, 2)]
-        d = [self.place(f"D{i}") for i in (1, 2)]
-        b = [self.place(f"B{i}") for i in (1, 2)]
-        e = [self.place(f"E{i}") for i in (1, 2)]
-
-        def at(p: Place) -> str:
-            return f"the {p.name} ({_rc(p.cell)})"
-
+        """The rules paragraph of appendix B, with the positions of the layout."""
+        j = [_rc(self.place(f"J{i}").cell) for i in (1, 2)]
+        d = [_rc(self.place(f"D{i}").cell) for i in (1, 2)]
+        b = [_rc(self.place(f"B{i}").cell) for i in (1, 2)]
+        e = [_rc(self.place(f"E{i}").cell) for i in (1, 2)]
         sentences = [
-            "Rules of the game.",
-            f"{at(j[0])[0].upper()}{at(j[0])[1:]} lies behind {at(d[0])}, and {at(j[1])} lies "
-            f"behind {at(d[1])}.",
-            f"A door is open only while a player stands on its button: {at(b[0])} opens the "
-            f"{d[0].name} and {at(b[1])} opens the {d[1].name}, so one player holds a button while "
-            f"the other fetches the jewel behind its door.",
-            "A closed door cannot be entered, but a player already in a doorway can always step out.",
-            "At every step both players move at the same time, one cell up, down, left or right, or "
-            "stay where they are; nobody can enter a wall, and the two players never share a cell "
-            "or swap places.",
-            "A player collects a jewel by stepping onto it and carries it from then on. A player "
-            "who carries a jewel cannot collect the other one, so each player collects one jewel "
-            "and helps the partner collect the other.",
-            f"Once both jewels are collected, one player goes to {at(e[0])} and the other to "
-            f"{at(e[1])}.",
-            "The game is won when both players, each carrying a jewel, stand on different exits at "
-            "the same time.",
+            "Here are the rules of the game.",
+            f"There is a jewel at {j[0]}, but it is blocked by a door at {d[0]}.",
+            f"There is a second jewel at {j[1]}, but it's blocked by a door at {d[1]}.",
+            f"In order to open the door at {d[0]}, one of the two players must stand at the "
+            f"location of a button, which is located at {b[0]}.",
+            "When one of the players stands on the button, the door will open, and the other "
+            "player can collect the jewel.",
+            f"In order to open the door at {d[1]}, one of the two players must stand at the "
+            f"location of a second button, which is located at {b[1]}.",
+            "Additionally, once a player has collected a jewel, that player cannot collect the "
+            "other jewel.",
+            "The player who has already collected a jewel must help the other player to collect "
+            "the other jewel.",
+            "Once both jewels have been collected, one player needs to move to the location of "
+            f"an exit, located at {e[0]}.",
+            "And the other player needs to move to the location of a second exit, located at "
+            f"{e[1]}.",
+            "When both players are located at each of the exits simultaneously, the game ends.",
         ]
         if self.max_steps is not None:
             sentences.append(
                 f"The game is lost if it is not won within {int(self.max_steps)} steps."
             )
         return " ".join(sentences)
+
+    def _extra_description(self) -> list[str]:
+        """The lines ``extras`` adds: names, movement rules, walls."""
+        rows, _ = self.layout.shape
+        names = "; ".join(f"{p.code} is the {p.name}" for p in self.places())
+        lines = [
+            f"More details. {names}. A door is open only while a player stands on its button; a "
+            "closed door cannot be entered, but a player already in a doorway can always step "
+            "out. At every step both players move at the same time, one cell up, down, left or "
+            "right, or stay where they are; nobody can enter a wall, and the two players never "
+            "share a cell or swap places. Walls fill these cells (no player can enter them):"
+        ]
+        for r in range(rows):
+            wall_cols = [int(c) for c in np.flatnonzero(self.layout.walls[r])]
+            if wall_cols:
+                lines.append(f"- row {r}: columns {_number_list(wall_cols)}")
+        return lines
 
 
 def directions(delta_row: int, delta_col: int) -> list[str]:

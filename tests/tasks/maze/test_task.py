@@ -66,3 +66,14 @@ def test_the_task_describes_and_narrates_maze_states():
     assert "H" in TASK.describe_state(start) and "R" in TASK.describe_state(start)
     text = TASK.narrate([1, 4, 0, 4, 8, 1], [5, 1, 0, 8, 6, 1])
     assert text.startswith("H ") and text.endswith(".")
+
+
+def test_the_maze_offers_what_its_policies_are_estimated_from():
+    game = TASK.dataset(2, seed=3).trajectories[0]
+    np.testing.assert_array_equal(TASK.policy_states(game), maze.discretize(game))
+    moves = TASK.policy_actions(game)
+    assert moves.shape == (len(game) - 1, 4)
+    np.testing.assert_array_equal(moves, np.diff(game[:, [0, 1, 3, 4]], axis=0))
+    space = {tuple(m) for m in np.asarray(TASK.action_space).tolist()}
+    assert len(space) == 25 and {tuple(m) for m in moves.tolist()} <= space
+    assert get_task("maze", prompt_extras=True).prompt_extras is True

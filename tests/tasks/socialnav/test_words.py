@@ -54,7 +54,7 @@ def test_socialnav_landmark_prompt(nav):
     b = [-3, 0, 0.05, 0, -0.1, 3, 0.1, -math.pi / 2, 0.1, -3, 0.1, math.pi / 2]
     c = np.array(b).reshape(3, 4) + [[1.5, 0.2, 0.5, 0.8], [0, -1, 0.2, 0], [0, 1, 0.2, 0]]
     prompt = landmark_prompt(nav, b, c)
-    assert "State B. Agent 1 is at (-3.0, 0.0), heading east at 0.05 m/s." in prompt
+    assert "In State B, Agent 1 is at (-3.0, 0.0), heading east at 0.05 m/s." in prompt
     assert "Agent 1 is at (-1.5, 0.2), heading north-east at 0.55 m/s." in prompt
     assert prompt.endswith(LANDMARK_INSTRUCTION)
 
