@@ -81,6 +81,7 @@ def _write(
         "frames": len(video.frames),
         "landmark_frames": len(video.landmark_frames),
         "landmark_steps": video.landmark_steps.tolist(),
+        "freeze_starts": video.freeze_starts.tolist(),
     }
 
 
@@ -109,7 +110,8 @@ def write_strategy_videos(
     -------
     list of dict
         Per job, in order: ``video`` and ``landmark_video`` (the paths written), ``frames``,
-        ``landmark_frames`` and ``landmark_steps``.
+        ``landmark_frames``, ``landmark_steps`` and ``freeze_starts`` (see
+        :class:`~stratexplain.media.StrategyVideo`).
     """
     n = default_workers() if workers is None else check_int("workers", workers, low=1)
     n = min(n, len(jobs))
