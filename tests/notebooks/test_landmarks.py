@@ -67,14 +67,20 @@ def check_definition_one_landmarks(tables, min_coverage):
             assert row.time == pytest.approx(time), (strategy, row.order)
             here = states.query("trajectory == @row.trajectory and step == @row.step")
             assert here["state_cluster"].tolist() == [row.state_cluster]
-        # Exactly the state clusters visited by enough games (after the critical state, if any).
+        # Only state clusters visited by enough games (after the critical state, if any); a
+        # cluster that repeats the critical state or lies before it on the representative game
+        # is dropped.
         after = first_time.get(strategy, -1.0)
         wanted = sorted(
             c
             for (s, c), (coverage, time) in expected.items()
             if s == strategy and coverage >= min_coverage - 1e-12 and time > after
         )
-        assert sorted(plain["state_cluster"]) == wanted, strategy
+        kept = sorted(plain["state_cluster"])
+        assert set(kept) <= set(wanted), strategy
+        if strategy not in first_time:
+            # With no critical state nothing is dropped for coming before it or repeating it.
+            assert kept == wanted, strategy
         assert rows["order"].tolist() == list(range(1, len(rows) + 1))
         assert list(rows["time"]) == sorted(rows["time"])
 
