@@ -52,14 +52,15 @@ from stratexplain.tasks import socialnav as sn
 slots = -(-int(sys.argv[1]) // _default_workers())  # slots per worker thread
 imported = time.perf_counter() - start
 dynamics, costs, terminal = sn.game_functions()
-game = _game(dynamics, costs, terminal, sn.CONTROL_DIMS, 100, 12, sn.SOLVER_OPTIONS)
+steps = sn.NOMINAL.steps
+game = _game(dynamics, costs, terminal, sn.CONTROL_DIMS, steps, 12, sn.SOLVER_OPTIONS)
 fns = _compiled(game)
 x0 = jnp.asarray(sn.NOMINAL.x0, jnp.float32)
-us0 = jnp.zeros((100, 6), jnp.float32)
+us0 = jnp.zeros((steps, 6), jnp.float32)
 out = {"import": imported}
 t = time.perf_counter(); fns.one.lower(x0, us0).compile(); out["one"] = time.perf_counter() - t
 state = jax.vmap(lambda x, u: _fresh_state(x, u, sn.CONTROL_DIMS))(
-    jnp.broadcast_to(x0, (slots, 12)), jnp.broadcast_to(us0, (slots, 100, 6)))
+    jnp.broadcast_to(x0, (slots, 12)), jnp.broadcast_to(us0, (slots, steps, 6)))
 t = time.perf_counter(); fns.advance.lower(state, 1).compile(); out["advance"] = time.perf_counter() - t
 t = time.perf_counter(); fns.totals.lower(state[1], state[2]).compile(); out["totals"] = time.perf_counter() - t
 print(json.dumps(out))
@@ -91,7 +92,7 @@ def _child_compile(cache_dir: str, slots: int) -> dict[str, float]:
 def _pieces(x0: np.ndarray, batch: int) -> dict[str, float]:
     """Milliseconds per game of each part of one iteration, for a vmapped batch."""
     dynamics, costs, terminal = sn.game_functions()
-    horizon = sn.NOMINAL.horizon
+    horizon = sn.NOMINAL.steps  # the solver's horizon: the number of controls
     game = _game(dynamics, costs, terminal, sn.CONTROL_DIMS, horizon, 12, sn.SOLVER_OPTIONS)
     ks = jnp.arange(horizon)
     x0 = jnp.asarray(x0[:batch], jnp.float32)

@@ -52,7 +52,7 @@ runs:
     parameters:
       n_games: 500
       scale: 0.3
-      latent: positions
+      latent: response
       k_max: 8
   - name: explanation_text_socialnav
     notebook: explanation_text.ipynb

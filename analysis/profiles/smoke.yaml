@@ -44,7 +44,7 @@ runs:
     parameters:
       n_games: 12
       scale: 0.3
-      latent: positions
+      latent: response
       k_max: 6
   - name: robot_partner
     notebook: robot_partner.ipynb

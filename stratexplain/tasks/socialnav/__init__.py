@@ -6,8 +6,12 @@ Trajectories are local feedback Nash equilibria from our ILQGames solver
 * :mod:`~stratexplain.tasks.socialnav.game`: the scenario (:data:`NOMINAL`), the unicycle
   dynamics and the players' costs (:func:`game_functions`);
 * :mod:`~stratexplain.tasks.socialnav.dataset`: perturbed starts, batched solves, datasets of
-  solved games with their latent strategies (:func:`solve_dataset`);
-* :mod:`~stratexplain.tasks.socialnav.metrics`: closest approach, passing sides, speeds;
+  solved games with their latent strategies (:func:`solve_dataset`; by default the closed-loop
+  response of each game's feedback strategy from the nominal start, :func:`policy_response`),
+  the statistics the reference reports (:func:`solver_statistics`);
+* :mod:`~stratexplain.tasks.socialnav.metrics`: closest approach, passing sides and modes, speeds;
+* :mod:`~stratexplain.tasks.socialnav.clusters`: the latents' clusters against the passing modes
+  (:func:`compare_latents`), the k picked over data seeds (:func:`k_by_seed`);
 * :mod:`~stratexplain.tasks.socialnav.draw`: agents, goals and paths on the plane;
 * :mod:`~stratexplain.tasks.socialnav.policies`: the strategies' Gaussian policies, for
   strategy-critical states;
@@ -27,13 +31,23 @@ Examples
 
 from __future__ import annotations
 
+from stratexplain.tasks.socialnav.clusters import (
+    STRATEGY_PCA,
+    compare_latents,
+    k_by_seed,
+    latent_clustering_options,
+)
 from stratexplain.tasks.socialnav.dataset import (
     LATENTS,
     PERTURBATION_STD,
+    REFERENCE_STATISTICS,
     SOLVER_OPTIONS,
+    game_latents,
     perturbed_initial_states,
+    policy_response,
     solve_dataset,
     solve_games,
+    solver_statistics,
 )
 from stratexplain.tasks.socialnav.game import (
     AGENTS,
@@ -51,6 +65,7 @@ from stratexplain.tasks.socialnav.game import (
 from stratexplain.tasks.socialnav.metrics import (
     PAIRS,
     min_pairwise_distance,
+    passing_modes,
     passing_sides,
     speeds,
 )
@@ -61,6 +76,7 @@ from stratexplain.tasks.socialnav.partner import (
     assign_cluster,
     cluster_policies,
     play_navigation,
+    rollout_latent,
     simulate_navigation,
     unicycle_step,
 )
@@ -82,8 +98,10 @@ __all__ = [
     "PAIRS",
     "PARTNER_TYPES",
     "PERTURBATION_STD",
+    "REFERENCE_STATISTICS",
     "SOLVER_OPTIONS",
     "STATE_COLUMNS",
+    "STRATEGY_PCA",
     "STATE_DIM",
     "NavigationGame",
     "Scenario",
@@ -91,15 +109,23 @@ __all__ = [
     "StrategyPolicy",
     "assign_cluster",
     "cluster_policies",
+    "compare_latents",
     "feedback_action",
     "game_functions",
+    "game_latents",
+    "k_by_seed",
+    "latent_clustering_options",
     "min_pairwise_distance",
+    "passing_modes",
     "passing_sides",
     "perturbed_initial_states",
     "play_navigation",
+    "policy_response",
+    "rollout_latent",
     "simulate_navigation",
     "solve_dataset",
     "solve_games",
+    "solver_statistics",
     "speeds",
     "strategy_policies",
     "unicycle_dynamics",

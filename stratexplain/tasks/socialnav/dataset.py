@@ -6,10 +6,12 @@ Trajectories are local feedback Nash equilibria from the ILQGames solver
 
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import asdict
 from typing import Any
 
+import jax
 import numpy as np
 
 from stratexplain import ilqgames
@@ -30,10 +32,14 @@ from stratexplain.tasks.socialnav.game import (
 __all__ = [
     "LATENTS",
     "PERTURBATION_STD",
+    "REFERENCE_STATISTICS",
     "SOLVER_OPTIONS",
+    "game_latents",
     "perturbed_initial_states",
+    "policy_response",
     "solve_dataset",
     "solve_games",
+    "solver_statistics",
 ]
 
 #: The solver settings of the reference runs (DESIGN.md, "Social navigation").
@@ -52,8 +58,20 @@ SOLVER_OPTIONS: dict[str, Any] = {
 #: speed (m/s), heading (rad).
 PERTURBATION_STD: dict[str, float] = {"position": 0.5, "speed": 0.05, "heading": 0.2}
 
-#: The latent strategy vectors :func:`solve_dataset` can give a game.
-LATENTS = ("positions", "states", "strategy")
+#: The latent strategy vectors :func:`solve_dataset` can give a game (see :func:`game_latents`).
+LATENTS = ("response", "positions", "states", "strategy")
+
+#: What the ILQGames reference (C++) gives over the 500 games
+#: ``perturbed_initial_states(500, seed=0, scale=0.3)`` (DESIGN.md, "Social navigation"): the mean
+#: distance (m) of an agent to its goal at the last state, and each player's mean total cost. For
+#: comparison only; nothing is computed from it.
+REFERENCE_STATISTICS: dict[str, Any] = {
+    "n_games": 500,
+    "seed": 0,
+    "scale": 0.3,
+    "mean_goal_distance_m": 0.65,
+    "mean_player_costs": (595.0, 579.0, 576.0),
+}
 
 
 def perturbed_initial_states(
@@ -119,34 +137,186 @@ def solve_games(
         costs,
         x0,
         CONTROL_DIMS,
-        scenario.horizon,
+        scenario.steps,
         terminal_costs=terminal,
         **extra,
         **opts,
     )
 
 
-def _latents(solution: ilqgames.Solution, latent: str) -> np.ndarray:
-    """The latent strategy vector of every game of a batch of solutions, shape (B, d)."""
+@functools.lru_cache(maxsize=8)
+def _response_fn(scenario: Scenario, steps: int) -> Any:
+    """The jitted, batched closed-loop rollout of feedback strategies of ``steps`` controls."""
+    dynamics = game_functions(scenario)[0]
+
+    def one(start, xs, us, P, alpha):  # noqa: ANN001, ANN202
+        def policy(x, k):  # noqa: ANN001, ANN202
+            return us[k] - P[k] @ (x - xs[k]) - alpha[k]
+
+        return ilqgames.rollout(dynamics, start, policy, steps)[0]
+
+    return jax.jit(jax.vmap(one))
+
+
+def policy_response(
+    xs: np.ndarray,
+    us: np.ndarray,
+    P: np.ndarray,
+    alpha: np.ndarray | None = None,
+    start: np.ndarray | None = None,
+    scenario: Scenario = NOMINAL,
+) -> np.ndarray:
+    """The closed-loop response of feedback strategies: each rolled out from one common start.
+
+    The strategy of a game is the affine feedback policy
+    :math:`u_k = u^{ref}_k - P_k (x_k - x^{ref}_k) - \\alpha_k` about its equilibrium
+    ``(xs, us)``; from its own start it reproduces ``xs`` (with ``alpha = 0``). Rolled out from the
+    same ``start`` for every game, the responses compare the strategies themselves rather than
+    the games' different starts.
+
+    Parameters
+    ----------
+    xs : array, shape (B, horizon, 12)
+    us : array, shape (B, steps, 6)
+    P : array, shape (B, steps, 6, 12)
+    alpha : array, shape (B, steps, 6), optional
+        The feedforward terms; default none (the equilibrium strategy itself).
+    start : array, shape (12,), optional
+        The common start (default the scenario's nominal one).
+    scenario : Scenario
+
+    Returns
+    -------
+    ndarray, shape (B, horizon, 12)
+    """
+    xs, us, P = (np.asarray(a, dtype=np.float32) for a in (xs, us, P))
+    if (
+        xs.ndim != 3
+        or us.shape[:2] != (len(xs), xs.shape[1] - 1)
+        or P.shape != (*us.shape, xs.shape[2])
+    ):
+        raise _fail(
+            "xs, us, P",
+            f"arrays of shapes {xs.shape}, {us.shape}, {P.shape}",
+            "(B, T + 1, n), (B, T, m) and (B, T, m, n)",
+        )
+    alpha = np.zeros_like(us) if alpha is None else np.asarray(alpha, dtype=np.float32)
+    start = scenario.x0 if start is None else np.asarray(start, dtype=float)
+    starts = np.broadcast_to(start.astype(np.float32), (len(xs), xs.shape[2]))
+    return np.asarray(_response_fn(scenario, us.shape[1])(starts, xs, us, P, alpha), dtype=float)
+
+
+def game_latents(
+    xs: np.ndarray,
+    latent: str,
+    us: np.ndarray | None = None,
+    P: np.ndarray | None = None,
+    alpha: np.ndarray | None = None,
+    scenario: Scenario = NOMINAL,
+    start: np.ndarray | None = None,
+) -> np.ndarray:
+    """The latent strategy vector of every game, shape (B, d).
+
+    Parameters
+    ----------
+    xs : array, shape (B, horizon, 12)
+        The games' trajectories.
+    latent : {"response", "positions", "states", "strategy"}
+        ``"response"``: the agents' positions along the closed-loop response of the game's
+        feedback strategy from the nominal start (:func:`policy_response`, without the
+        feedforward term), flattened (m); ``"positions"``: the agents' positions along the game
+        itself, flattened (m); ``"states"``: the joint states, flattened; ``"strategy"``: the
+        feedback strategy's raw gains and feedforward terms, ``P`` and ``alpha`` flattened
+        (mixed units, dominated by a few games' large gains: k-means on it needs
+        standardisation and PCA).
+    us, P, alpha : arrays, optional
+        The games' controls, gains and feedforward terms (``us`` and ``P`` for ``"response"``,
+        ``P`` and ``alpha`` for ``"strategy"``).
+    scenario : Scenario
+    start : array, shape (12,), optional
+        The common start of the ``"response"`` (default the scenario's nominal one).
+
+    Returns
+    -------
+    ndarray, shape (B, d)
+        ``"response"`` and ``"positions"`` in the layout (step, agent, x/y).
+    """
     check_choice("latent", latent, LATENTS)
-    xs = np.asarray(solution.xs)
+    xs = np.asarray(xs, dtype=float)
     b = xs.shape[0]
-    if latent == "positions":
-        pos = xs.reshape(b, xs.shape[1], N_AGENTS, STATE_DIM)[..., :2]
-        return pos.reshape(b, -1)
     if latent == "states":
         return xs.reshape(b, -1)
-    return np.concatenate(
-        [np.asarray(solution.P).reshape(b, -1), np.asarray(solution.alpha).reshape(b, -1)],
-        axis=1,
+    if latent == "positions":
+        return xs.reshape(b, xs.shape[1], N_AGENTS, STATE_DIM)[..., :2].reshape(b, -1)
+    needed = {"response": ("us", "P"), "strategy": ("P", "alpha")}[latent]
+    given = {"us": us, "P": P, "alpha": alpha}
+    missing = [name for name in needed if given[name] is None]
+    if missing:
+        raise _fail(
+            ", ".join(missing), None, f"the games' {' and '.join(needed)} for latent {latent!r}"
+        )
+    if latent == "strategy":
+        return np.concatenate(
+            [
+                np.asarray(P, dtype=float).reshape(b, -1),
+                np.asarray(alpha, dtype=float).reshape(b, -1),
+            ],
+            axis=1,
+        )
+    response = policy_response(xs, us, P, start=start, scenario=scenario)
+    return game_latents(response, "positions")
+
+
+def _latents(solution: ilqgames.Solution, latent: str, scenario: Scenario = NOMINAL) -> np.ndarray:
+    """The latent strategy vector of every game of a batch of solutions, shape (B, d)."""
+    return game_latents(
+        solution.xs, latent, us=solution.us, P=solution.P, alpha=solution.alpha, scenario=scenario
     )
+
+
+def solver_statistics(
+    xs: np.ndarray, player_costs: np.ndarray, scenario: Scenario = NOMINAL
+) -> dict[str, Any]:
+    """What the reference reports over a batch of solved games, to put beside
+    :data:`REFERENCE_STATISTICS`: the mean distance of an agent to its goal at the last state
+    (overall and per agent) and each player's mean total cost.
+
+    Parameters
+    ----------
+    xs : array, shape (B, horizon, 12)
+    player_costs : array, shape (B, 3)
+    scenario : Scenario
+
+    Examples
+    --------
+    >>> xs = np.zeros((1, 2, 12))
+    >>> stats = solver_statistics(xs, np.ones((1, 3)))
+    >>> stats["mean_goal_distance_m"] > 2.9, stats["mean_player_costs"]
+    (True, [1.0, 1.0, 1.0])
+    """
+    xs = np.asarray(xs, dtype=float)
+    costs = np.asarray(player_costs, dtype=float)
+    if xs.ndim != 3 or costs.shape != (len(xs), N_AGENTS):
+        raise _fail(
+            "xs, player_costs",
+            f"arrays of shapes {xs.shape}, {costs.shape}",
+            f"(B, T, 12) and (B, {N_AGENTS})",
+        )
+    final = xs[:, -1].reshape(len(xs), N_AGENTS, STATE_DIM)[..., :2]
+    distance = np.linalg.norm(final - scenario.goal_array, axis=-1)
+    return {
+        "n_games": len(xs),
+        "mean_goal_distance_m": float(distance.mean()),
+        "mean_goal_distance_per_agent_m": distance.mean(axis=0).tolist(),
+        "mean_player_costs": costs.mean(axis=0).tolist(),
+    }
 
 
 def solve_dataset(
     n: int = 500,
     seed: int = 0,
     scale: float = 1.0,
-    latent: str = "positions",
+    latent: str = "response",
     scenario: Scenario = NOMINAL,
     slots: int = 16,
     progress: bool = True,
@@ -159,10 +329,11 @@ def solve_dataset(
     ----------
     n, seed, scale
         The initial states, see :func:`perturbed_initial_states`.
-    latent : {"positions", "states", "strategy"}
-        The latent strategy vector of a game: its flattened agent positions (default, the paper's
-        footnote), its flattened joint states, or its feedback strategy (``P`` and ``alpha``
-        flattened).
+    latent : {"response", "positions", "states", "strategy"}
+        The latent strategy vector of a game (:func:`game_latents`): the closed-loop response of
+        its feedback strategy from the nominal start (default), its own flattened agent positions
+        (the paper's footnote), its flattened joint states, or its raw feedback strategy (``P``
+        and ``alpha`` flattened).
     scenario : Scenario
     slots : int
         Games in flight at once in the batched solver.
@@ -176,7 +347,7 @@ def solve_dataset(
     Returns
     -------
     TrajectoryDataset
-        Trajectories of shape (horizon + 1, 12). ``extras``: ``game`` (index), ``x0``,
+        Trajectories of shape (horizon, 12) (the states :math:`x_0, \\ldots, x_{99}`). ``extras``: ``game`` (index), ``x0``,
         ``converged``, ``iterations``, ``status``, ``player_costs``, ``xs``, ``us``, ``P``,
         ``alpha``. ``metadata`` records the settings, the convergence rate and the solve time.
     """
@@ -208,7 +379,7 @@ def solve_dataset(
             raise _fail(f"extras[{key!r}]", "non-finite values", "finite solver output")
     return TrajectoryDataset(
         trajectories=list(np.asarray(sol.xs)[index]),
-        latents=_latents(sol_kept, latent),
+        latents=_latents(sol_kept, latent, scenario),
         agents=AGENTS,
         state_columns=STATE_COLUMNS,
         extras=extras,
@@ -220,6 +391,7 @@ def solve_dataset(
             "scale": float(scale),
             "perturbation_std": dict(PERTURBATION_STD),
             "latent": latent,
+            "response_start": scenario.x0.tolist(),
             "scenario": _jsonable(asdict(scenario)),
             "solver_options": ilqgames.options_dict(**{**SOLVER_OPTIONS, **options}),
             "converged": int(converged.sum()),

@@ -3,12 +3,17 @@
 Each agent ``i`` has the state :math:`s_i = (p_x, p_y, v, \\psi)` and the control
 :math:`a_i = (\\dot v, \\dot\\psi)`; the joint state stacks the three agents in order, the joint
 control likewise. The nominal scenario and the costs are those of the 3-player unicycle example of
-the ILQGames reference code.
+the ILQGames reference code, on its time grid: the states :math:`x_0, \\ldots, x_{99}` at
+:math:`t_k = 0.1\\,k` s (0 to 9.9 s), the 99 controls :math:`u_0, \\ldots, u_{98}` between them, each
+step integrated by two RK4 substeps of 0.05 s, and every player's cost summed over those 100 states
+(state terms) and 99 controls (control terms), the goal term at :math:`x_{99}` alone.
 
 Examples
 --------
->>> NOMINAL.x0.shape, NOMINAL.duration, STATE_COLUMNS[:4]
-((12,), 10.0, ('1.px', '1.py', '1.v', '1.psi'))
+>>> NOMINAL.x0.shape, NOMINAL.horizon, NOMINAL.steps, NOMINAL.duration, STATE_COLUMNS[:4]
+((12,), 100, 99, 10.0, ('1.px', '1.py', '1.v', '1.psi'))
+>>> NOMINAL.goal_steps().tolist()
+[99]
 """
 
 from __future__ import annotations
@@ -17,6 +22,7 @@ import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import jax
 import jax.numpy as jnp
@@ -59,9 +65,13 @@ class Scenario:
     starts : tuple of (px, py, v, psi) per agent
     goals : tuple of (gx, gy) per agent
     dt : float
-        Integration step (s), RK4.
+        Time step (s) between two states.
     horizon : int
-        Number of steps (10 s at 0.1 s).
+        Number of states :math:`x_0, \\ldots, x_{horizon - 1}` at :math:`t_k = k\\,dt` (the
+        reference's number of time steps: 100, a time horizon :math:`T = dt \\cdot horizon` of
+        10 s whose last state is at 9.9 s); :attr:`steps` ``= horizon - 1`` controls between them.
+    rk4_substeps : int
+        RK4 substeps of ``dt / rk4_substeps`` per step (the reference's 2).
     w_control : float
         Each of the agent's own controls toward 0.
     w_speed : float
@@ -71,16 +81,21 @@ class Scenario:
     w_proximity, proximity : float, float
         Its distance to each other agent below ``proximity`` (m, one-sided).
     w_goal, goal_window : float, float
-        Its x and y toward its goal, only at times :math:`t_k \\ge T -` ``goal_window`` (s).
+        Its x and y toward its goal, only at the states with :math:`t_k \\ge T -` ``goal_window``
+        (s): on the reference's grid, :math:`x_{99}` alone.
+
+    Every state term is charged at each of the ``horizon`` states, :math:`x_0` included (a
+    constant, counted as the reference counts it), every control term at each of the ``steps``
+    controls.
 
     Examples
     --------
-    >>> Scenario(horizon=50).duration
-    5.0
-    >>> Scenario(horizon=0)
+    >>> Scenario(horizon=50).duration, Scenario(horizon=50).steps
+    (5.0, 49)
+    >>> Scenario(horizon=1)
     Traceback (most recent call last):
     ...
-    ValueError: horizon: got 0; expected an integer number of steps >= 1
+    ValueError: horizon: got 1; expected an integer number of states >= 2
     """
 
     starts: tuple[tuple[float, float, float, float], ...] = (
@@ -91,6 +106,7 @@ class Scenario:
     goals: tuple[tuple[float, float], ...] = ((3.0, 0.0), (-0.1, -3.0), (0.1, 3.0))
     dt: float = 0.1
     horizon: int = 100
+    rk4_substeps: int = 2
     w_control: float = 10.0
     w_speed: float = 30.0
     w_speed_bounds: float = 50.0
@@ -106,8 +122,13 @@ class Scenario:
         if len(self.goals) != N_AGENTS or any(len(g) != 2 for g in self.goals):
             raise _fail("goals", self.goals, "three (gx, gy) tuples")
         check_number("dt", self.dt, low=0, low_open=True)
-        horizon = check_int("horizon", self.horizon, low=1, what="an integer number of steps")
+        horizon = check_int("horizon", self.horizon, low=2, what="an integer number of states")
         object.__setattr__(self, "horizon", horizon)
+        substeps = check_int(
+            "rk4_substeps", self.rk4_substeps, low=1, what="an integer number of substeps"
+        )
+        object.__setattr__(self, "rk4_substeps", substeps)
+        check_number("goal_window", self.goal_window, low=0)
 
     @property
     def x0(self) -> np.ndarray:
@@ -121,13 +142,30 @@ class Scenario:
 
     @property
     def duration(self) -> float:
-        """The horizon in seconds."""
+        """The time horizon :math:`T = dt \\cdot horizon` (s); the last state is at ``T - dt``."""
         return self.dt * self.horizon
 
+    @property
+    def steps(self) -> int:
+        """Number of controls (the solver's horizon), ``horizon - 1``."""
+        return self.horizon - 1
+
+    @property
+    def times(self) -> np.ndarray:
+        """The times :math:`t_k = k\\,dt` of the states, shape (horizon,)."""
+        return self.dt * np.arange(self.horizon)
+
+    def goal_active(self, k: Any) -> Any:
+        """Whether the goal term acts at state ``k``: :math:`k\\,dt \\ge T -` ``goal_window``.
+
+        Works on ints, numpy and JAX arrays (compared with a tolerance of 1e-6 s).
+        """
+        return k * self.dt >= self.duration - self.goal_window - 1e-6
+
     def goal_steps(self) -> np.ndarray:
-        """The steps ``k`` (of ``0..horizon``) at which the goal cost is active."""
-        k = np.arange(self.horizon + 1)
-        return k[k * self.dt >= self.duration - self.goal_window - 1e-9]
+        """The states ``k`` (of ``0..horizon - 1``) at which the goal cost is active."""
+        k = np.arange(self.horizon)
+        return k[self.goal_active(k)]
 
 
 #: The nominal scenario.
@@ -135,27 +173,100 @@ NOMINAL = Scenario()
 
 
 # ---------------------------------------------------------------------------------------- dynamics
-def _unicycle_rates(x: jax.Array, u: jax.Array) -> jax.Array:
+def _simpson_nodes(dt: float, substeps: int) -> tuple[np.ndarray, np.ndarray]:
+    """Times in ``[0, dt]`` and weights of ``substeps`` RK4 substeps of the unicycle, in closed
+    form (see :func:`unicycle_dynamics`)."""
+    h = dt / substeps
+    times = np.linspace(0.0, dt, 2 * substeps + 1)
+    weights = np.zeros(2 * substeps + 1)
+    for j in range(substeps):
+        weights[2 * j : 2 * j + 3] += h / 6.0 * np.array([1.0, 4.0, 1.0])
+    return times, weights
+
+
+def _agents_along_step(
+    x: jax.Array, u: jax.Array, dt: float, substeps: int
+) -> tuple[jax.Array, ...]:
+    """Every agent's speed, heading and their cosine and sine at the nodes of the step."""
+    times, weights = _simpson_nodes(dt, substeps)
     s = x.reshape(N_AGENTS, STATE_DIM)
     a = u.reshape(N_AGENTS, CONTROL_DIM)
-    v, psi = s[:, 2], s[:, 3]
-    return jnp.stack([v * jnp.cos(psi), v * jnp.sin(psi), a[:, 0], a[:, 1]], axis=1).reshape(-1)
+    tau = jnp.asarray(times, x.dtype)
+    v = s[:, 2:3] + a[:, 0:1] * tau  # (3, nodes)
+    psi = s[:, 3:4] + a[:, 1:2] * tau
+    return s, a, tau, jnp.asarray(weights, x.dtype), v, jnp.cos(psi), jnp.sin(psi)
 
 
-def unicycle_dynamics(x: jax.Array, u: jax.Array, k: jax.Array, dt: float = 0.1) -> jax.Array:
-    """One RK4 step of the three unicycles, controls held over the step.
+@functools.partial(jax.custom_jvp, nondiff_argnums=(3, 4))
+def unicycle_dynamics(
+    x: jax.Array, u: jax.Array, k: jax.Array, dt: float = 0.1, substeps: int = 2
+) -> jax.Array:
+    """One step of ``dt`` of the three unicycles: ``substeps`` RK4 steps of ``dt / substeps``,
+    controls held over the step (the reference's integrator: 2 substeps).
 
     Notes
     -----
     Per agent :math:`\\dot p_x = v\\cos\\psi`, :math:`\\dot p_y = v\\sin\\psi`,
-    :math:`\\dot v = \\dot v_{cmd}`, :math:`\\dot\\psi = \\dot\\psi_{cmd}`;
-    :math:`x_{k+1} = x_k + \\tfrac{dt}{6}(k_1 + 2k_2 + 2k_3 + k_4)`.
+    :math:`\\dot v = \\dot v_{cmd}`, :math:`\\dot\\psi = \\dot\\psi_{cmd}`; each substep of
+    :math:`h = dt / substeps` is :math:`x \\leftarrow x + \\tfrac{h}{6}(k_1 + 2k_2 + 2k_3 + k_4)`.
+
+    With the controls held, :math:`v` and :math:`\\psi` are linear in time, so every RK4 stage
+    sees them exactly, :math:`k_2 = k_3`, and a substep's change of :math:`p_x` is Simpson's rule
+    :math:`\\tfrac{h}{6}(f(0) + 4 f(h/2) + f(h))` of :math:`f(t) = v(t)\\cos\\psi(t)` (likewise
+    :math:`p_y`), :math:`v` and :math:`\\psi` advancing by :math:`h\\,\\dot v_{cmd}` and
+    :math:`h\\,\\dot\\psi_{cmd}`. The step is computed in that form (the same numbers as the
+    RK4 stages, up to rounding, from :math:`2\\,substeps + 1` evaluations of the cosine and sine
+    instead of :math:`4\\,substeps`), and its exact derivative is given in closed form as a
+    ``jax.custom_jvp``, so the solver's ``jax.jacfwd`` linearisation reuses those evaluations for
+    every tangent.
     """
-    k1 = _unicycle_rates(x, u)
-    k2 = _unicycle_rates(x + 0.5 * dt * k1, u)
-    k3 = _unicycle_rates(x + 0.5 * dt * k2, u)
-    k4 = _unicycle_rates(x + dt * k3, u)
-    return x + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    s, a, _, w, v, cos, sin = _agents_along_step(x, u, dt, substeps)
+    return jnp.stack(
+        [
+            s[:, 0] + (w * v * cos).sum(axis=1),
+            s[:, 1] + (w * v * sin).sum(axis=1),
+            s[:, 2] + dt * a[:, 0],
+            s[:, 3] + dt * a[:, 1],
+        ],
+        axis=1,
+    ).reshape(-1)
+
+
+@unicycle_dynamics.defjvp
+def _unicycle_dynamics_jvp(
+    dt: float, substeps: int, primals: tuple, tangents: tuple
+) -> tuple[jax.Array, jax.Array]:
+    x, u, _ = primals
+    dx, du, _ = tangents
+    s, a, tau, w, v, cos, sin = _agents_along_step(x, u, dt, substeps)
+    ds, da = dx.reshape(N_AGENTS, STATE_DIM), du.reshape(N_AGENTS, CONTROL_DIM)
+    out = jnp.stack(
+        [
+            s[:, 0] + (w * v * cos).sum(axis=1),
+            s[:, 1] + (w * v * sin).sum(axis=1),
+            s[:, 2] + dt * a[:, 0],
+            s[:, 3] + dt * a[:, 1],
+        ],
+        axis=1,
+    )
+    # The partial derivatives of the position change, from the primal alone (once, whatever
+    # the number of tangents): in v0, psi0, v_dot and psi_dot; v(t) = v0 + v_dot t and
+    # psi(t) = psi0 + psi_dot t at the nodes.
+    wc, ws = w * cos, w * sin
+    x_v, x_psi = wc.sum(axis=1), -(ws * v).sum(axis=1)
+    x_a, x_w = (wc * tau).sum(axis=1), -(ws * v * tau).sum(axis=1)
+    y_v, y_psi = ws.sum(axis=1), (wc * v).sum(axis=1)
+    y_a, y_w = (ws * tau).sum(axis=1), (wc * v * tau).sum(axis=1)
+    d_out = jnp.stack(
+        [
+            ds[:, 0] + x_v * ds[:, 2] + x_psi * ds[:, 3] + x_a * da[:, 0] + x_w * da[:, 1],
+            ds[:, 1] + y_v * ds[:, 2] + y_psi * ds[:, 3] + y_a * da[:, 0] + y_w * da[:, 1],
+            ds[:, 2] + dt * da[:, 0],
+            ds[:, 3] + dt * da[:, 1],
+        ],
+        axis=1,
+    )
+    return out.reshape(-1), d_out.reshape(-1)
 
 
 # ---------------------------------------------------------------------------------------- costs
@@ -166,7 +277,7 @@ def _safe_norm(d: jax.Array) -> jax.Array:
 
 
 def _state_cost(scenario: Scenario, i: int, x: jax.Array, k: jax.Array) -> jax.Array:
-    """Player i's state terms at step k: speed, speed bounds, proximity, goal (in the window)."""
+    """Player i's state terms at state k: speed, speed bounds, proximity, goal (in the window)."""
     s = x.reshape(N_AGENTS, STATE_DIM)
     v = s[i, 2]
     lo, hi = scenario.speed_bounds
@@ -181,8 +292,9 @@ def _state_cost(scenario: Scenario, i: int, x: jax.Array, k: jax.Array) -> jax.A
             gap = jnp.maximum(scenario.proximity - _safe_norm(s[i, :2] - s[j, :2]), 0.0)
             cost += 0.5 * scenario.w_proximity * gap**2
     goal = jnp.asarray(scenario.goals[i], dtype=x.dtype)
-    active = k * scenario.dt >= scenario.duration - scenario.goal_window - 1e-6
-    cost += jnp.where(active, 0.5 * scenario.w_goal * jnp.sum((s[i, :2] - goal) ** 2), 0.0)
+    cost += jnp.where(
+        scenario.goal_active(k), 0.5 * scenario.w_goal * jnp.sum((s[i, :2] - goal) ** 2), 0.0
+    )
     return cost
 
 
@@ -190,10 +302,14 @@ def _state_cost(scenario: Scenario, i: int, x: jax.Array, k: jax.Array) -> jax.A
 def game_functions(
     scenario: Scenario = NOMINAL,
 ) -> tuple[Callable, tuple[Callable, ...], tuple[Callable, ...]]:
-    """The game of a scenario: ``(dynamics, running costs, terminal costs)``.
+    """The game of a scenario: ``(dynamics, running costs, terminal costs)``, for the solver with
+    ``horizon = scenario.steps``.
 
-    The same scenario returns the same function objects, so the compiled solver is reused.
-    The terminal cost is the state part of the running cost at ``k = horizon``.
+    The running cost of player i at step ``k = 0 .. steps - 1`` is its control terms of
+    :math:`u_k` plus its state terms of :math:`x_k`; the terminal cost is its state terms of the
+    last state :math:`x_{steps}` (``k = horizon - 1``, where the goal term acts), so the total is
+    summed over the ``horizon`` states and ``steps`` controls, nothing beyond. The same scenario
+    returns the same function objects, so the compiled solver is reused.
 
     Examples
     --------
@@ -201,10 +317,10 @@ def game_functions(
     >>> len(costs), len(terminal), game_functions() == (dynamics, costs, terminal)
     (3, 3, True)
     """
-    dt = float(scenario.dt)
+    dt, substeps = float(scenario.dt), int(scenario.rk4_substeps)
 
     def dynamics(x: jax.Array, u: jax.Array, k: jax.Array) -> jax.Array:
-        return unicycle_dynamics(x, u, k, dt)
+        return unicycle_dynamics(x, u, k, dt, substeps)
 
     def running(i: int) -> Callable:
         def cost(x: jax.Array, u: jax.Array, k: jax.Array) -> jax.Array:
@@ -215,7 +331,7 @@ def game_functions(
 
     def terminal(i: int) -> Callable:
         def cost(x: jax.Array) -> jax.Array:
-            return _state_cost(scenario, i, x, jnp.asarray(scenario.horizon))
+            return _state_cost(scenario, i, x, jnp.asarray(scenario.horizon - 1))
 
         return cost
 

@@ -9,7 +9,7 @@ import numpy as np
 
 from stratexplain.tasks.socialnav.game import N_AGENTS, STATE_DIM
 
-__all__ = ["PAIRS", "min_pairwise_distance", "passing_sides", "speeds"]
+__all__ = ["PAIRS", "min_pairwise_distance", "passing_modes", "passing_sides", "speeds"]
 
 #: The pairs of agents (indices), in the order of :func:`passing_sides`.
 PAIRS: tuple[tuple[int, int], ...] = ((0, 1), (0, 2), (1, 2))
@@ -64,6 +64,22 @@ def passing_sides(xs: np.ndarray) -> np.ndarray:
         cross = np.cos(psi) * rel_c[..., 1] - np.sin(psi) * rel_c[..., 0]
         sides.append(np.where(cross >= 0, 1, -1))
     return np.stack(sides, axis=-1)
+
+
+def passing_modes(xs: np.ndarray) -> np.ndarray:
+    """Each game's passing mode in words: the sides of :func:`passing_sides` as ``L``/``R`` for
+    the pairs (1, 2), (1, 3), (2, 3); xs (..., T, 12) -> (...) strings such as ``"L R L"``.
+
+    Examples
+    --------
+    >>> xs = np.zeros((2, 12))
+    >>> xs[:, 4], xs[:, 9] = [3.0, 2.0], [4.0, 5.0]
+    >>> str(passing_modes(xs))
+    'L L L'
+    """
+    sides = passing_sides(xs)
+    words = np.where(sides > 0, "L", "R")
+    return np.apply_along_axis(" ".join, -1, words) if words.ndim > 1 else np.array(" ".join(words))
 
 
 def speeds(xs: np.ndarray) -> np.ndarray:

@@ -7,8 +7,10 @@ strategy cluster (the equilibrium of the cluster's representative game,
 agent is simulated too: it plays some cluster's feedback strategy for its own controls, with
 Gaussian noise on them (:data:`PARTNER_TYPES`). Whether the person adhered to the explained
 strategy is decided, as in the paper, by the strategy cluster its rolled-out trajectory belongs to:
-the cluster whose mean path of that agent (over the cluster's games) is nearest to the person's
-path (:func:`assign_cluster`).
+the rolled-out game is given the latent strategy vector of the dataset's kind (its positions, its
+states, or the closed-loop response of its feedback strategy from the common start), and the person
+goes to the cluster whose centre, in the clustering's latent space and on the person's own
+coordinates, is nearest (:func:`assign_cluster`).
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from stratexplain._validation import check_choice, check_int, check_number
 from stratexplain._validation import fail as _fail
 from stratexplain.clustering import StrategyClusters
 from stratexplain.data import TrajectoryDataset
+from stratexplain.tasks.socialnav.dataset import game_latents, policy_response
 from stratexplain.tasks.socialnav.game import CONTROL_DIM, N_AGENTS, NOMINAL, STATE_DIM
 
 __all__ = [
@@ -33,6 +36,7 @@ __all__ = [
     "assign_cluster",
     "cluster_policies",
     "play_navigation",
+    "rollout_latent",
     "simulate_navigation",
     "unicycle_step",
 ]
@@ -43,23 +47,28 @@ PARTNER_TYPES: tuple[str, ...] = ("follower", "random", "switcher")
 the explained one and changes to another cluster's strategy half-way through the horizon."""
 
 
-def unicycle_step(x: np.ndarray, u: np.ndarray, dt: float = 0.1) -> np.ndarray:
-    """One RK4 step of the three unicycles in numpy (the same equations as
-    :func:`stratexplain.tasks.socialnav.game.unicycle_dynamics`): per agent
-    :math:`\\dot p_x = v\\cos\\psi, \\dot p_y = v\\sin\\psi, \\dot v = a_0, \\dot\\psi = a_1`."""
+def unicycle_step(x: np.ndarray, u: np.ndarray, dt: float = 0.1, substeps: int = 2) -> np.ndarray:
+    """One step of the three unicycles in numpy, ``substeps`` RK4 steps of ``dt / substeps`` (the
+    same equations and integrator as :func:`stratexplain.tasks.socialnav.game.unicycle_dynamics`):
+    per agent :math:`\\dot p_x = v\\cos\\psi, \\dot p_y = v\\sin\\psi, \\dot v = a_0,
+    \\dot\\psi = a_1`."""
+    a = np.asarray(u, dtype=float).reshape(N_AGENTS, CONTROL_DIM)
 
     def rates(state: np.ndarray) -> np.ndarray:
         s = state.reshape(N_AGENTS, STATE_DIM)
-        a = u.reshape(N_AGENTS, CONTROL_DIM)
         return np.stack(
             [s[:, 2] * np.cos(s[:, 3]), s[:, 2] * np.sin(s[:, 3]), a[:, 0], a[:, 1]], axis=1
         ).reshape(-1)
 
-    k1 = rates(x)
-    k2 = rates(x + 0.5 * dt * k1)
-    k3 = rates(x + 0.5 * dt * k2)
-    k4 = rates(x + dt * k3)
-    return x + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    h = dt / substeps
+    x = np.asarray(x, dtype=float)
+    for _ in range(substeps):
+        k1 = rates(x)
+        k2 = rates(x + 0.5 * h * k1)
+        k3 = rates(x + 0.5 * h * k2)
+        k4 = rates(x + h * k3)
+        x = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    return x
 
 
 @dataclass(frozen=True, eq=False)
@@ -138,46 +147,109 @@ def cluster_policies(
     return tuple(out)
 
 
-def _mean_paths(dataset: TrajectoryDataset, clusters: StrategyClusters, agent: int) -> np.ndarray:
-    paths = np.stack(
-        [
-            np.asarray(t, dtype=float).reshape(len(t), N_AGENTS, STATE_DIM)[:, agent, :2]
-            for t in dataset.trajectories
-        ]
-    )
-    return np.stack([paths[clusters.members(c)].mean(axis=0) for c in range(clusters.k)])
-
-
-def assign_cluster(
-    trajectory: np.ndarray, dataset: TrajectoryDataset, clusters: StrategyClusters, agent: int = 0
-) -> tuple[int, np.ndarray]:
-    """The strategy cluster a rolled-out trajectory belongs to, judged by one agent's path.
+def rollout_latent(
+    trajectory: np.ndarray,
+    dataset: TrajectoryDataset,
+    controls: np.ndarray | None = None,
+    gains: np.ndarray | None = None,
+) -> np.ndarray:
+    """The latent strategy vector of a rolled-out game, of the kind the dataset's games have.
 
     Parameters
     ----------
-    trajectory : array of shape (T + 1, 12)
+    trajectory : array of shape (T, 12)
+        The rolled-out game, as long as the dataset's games.
+    dataset : TrajectoryDataset
+        Solved games; ``metadata["latent"]`` names their latent (``"positions"`` when absent).
+    controls : array of shape (T - 1, 6), optional
+        The controls applied in the game (for the ``"response"`` latent).
+    gains : array of shape (T - 1, 6, 12), optional
+        Feedback gains to read the game as a feedback strategy about its own trajectory and
+        controls (for ``"response"``): :func:`play_navigation` gives the explained strategy's, the
+        only gains the robots know. The response then starts from ``metadata["response_start"]``.
+
+    Returns
+    -------
+    ndarray, shape (d,)
+    """
+    kind = str(dataset.metadata.get("latent", "positions"))
+    traj = np.asarray(trajectory, dtype=float)
+    if kind == "strategy":
+        raise _fail(
+            "dataset",
+            "games with the latent 'strategy' (raw gains)",
+            "a latent that a rolled-out trajectory has: 'response', 'positions' or 'states'",
+        )
+    if kind != "response":
+        return game_latents(traj[None], kind)[0]
+    if controls is None or gains is None:
+        raise _fail(
+            "controls, gains",
+            None,
+            "the game's controls and feedback gains, to give it the 'response' latent",
+        )
+    start = dataset.metadata.get("response_start")
+    response = policy_response(
+        traj[None],
+        np.asarray(controls, dtype=float)[None],
+        np.asarray(gains, dtype=float)[None],
+        start=None if start is None else np.asarray(start, dtype=float),
+    )
+    return game_latents(response, "positions")[0]
+
+
+def assign_cluster(
+    trajectory: np.ndarray,
+    dataset: TrajectoryDataset,
+    clusters: StrategyClusters,
+    agent: int = 0,
+    controls: np.ndarray | None = None,
+    gains: np.ndarray | None = None,
+) -> tuple[int, np.ndarray]:
+    """The strategy cluster a rolled-out trajectory belongs to: the nearest cluster centre in the
+    clustering's latent space, on one agent's coordinates.
+
+    The game gets the latent of the dataset's kind (:func:`rollout_latent`); the distance to a
+    centre :math:`z^*_c` is the root-mean-square over time of the agent's part of the latent
+    (its position, or its state for the ``"states"`` latent), so the robots, who play the
+    explained strategy by construction, do not decide.
+
+    Parameters
+    ----------
+    trajectory : array of shape (T, 12)
     dataset, clusters
-        The solved games and their strategy clusters.
+        The solved games and their strategy clusters (centres in the latent space).
     agent : int
-        The agent (0, 1 or 2) whose path decides, the person's.
+        The agent (0, 1 or 2) whose part decides, the person's.
+    controls, gains
+        For the ``"response"`` latent, see :func:`rollout_latent`.
 
     Returns
     -------
     (int, ndarray)
-        The nearest cluster and the root-mean-square distance (m) of the path to each cluster's
-        mean path of that agent.
+        The nearest cluster and the root-mean-square distance of the agent's part of the latent to
+        each cluster centre's (m for positions and responses).
     """
     agent = check_int("agent", agent, low=0, high=N_AGENTS - 1, what="an agent index")
     traj = np.asarray(trajectory, dtype=float)
-    means = _mean_paths(dataset, clusters, agent)
-    if traj.shape != (means.shape[1], N_AGENTS * STATE_DIM):
+    length = len(dataset.trajectories[0])
+    if traj.shape != (length, N_AGENTS * STATE_DIM):
         raise _fail(
             "trajectory",
             f"an array of shape {traj.shape}",
-            f"shape ({means.shape[1]}, 12) like the dataset's games",
+            f"shape ({length}, 12) like the dataset's games",
         )
-    path = traj.reshape(len(traj), N_AGENTS, STATE_DIM)[:, agent, :2]
-    rms = np.sqrt(((means - path[None]) ** 2).sum(axis=2).mean(axis=1))
+    z = rollout_latent(traj, dataset, controls=controls, gains=gains)
+    centers = np.asarray(clusters.centers, dtype=float)
+    if centers.shape[1] != z.size or z.size % (length * N_AGENTS):
+        raise _fail(
+            "clusters",
+            f"centres of size {centers.shape[1]}",
+            f"centres in the dataset's latent space (size {z.size})",
+        )
+    mine = z.reshape(length, N_AGENTS, -1)[:, agent]
+    theirs = centers.reshape(len(centers), length, N_AGENTS, -1)[:, :, agent]
+    rms = np.sqrt(((theirs - mine[None]) ** 2).sum(axis=2).mean(axis=1))
     return int(np.argmin(rms)), rms
 
 
@@ -195,7 +267,8 @@ class NavigationGame:
     assigned : int
         The cluster the person's trajectory was assigned to.
     distances : ndarray, shape (k,)
-        RMS distance of the person's path to each cluster's mean path (m).
+        RMS distance of the person's part of the game's latent to each cluster centre's
+        (:func:`assign_cluster`).
     xs : ndarray, shape (T + 1, 12)
     us : ndarray, shape (T, 6)
     closest_approach : float
@@ -248,6 +321,7 @@ def play_navigation(
     dt: float = 0.1,
     dataset: TrajectoryDataset | None = None,
     clusters: StrategyClusters | None = None,
+    substeps: int = 2,
 ) -> NavigationGame:
     """Roll out one game: the robots play cluster ``explained``'s strategy, the person its own.
 
@@ -274,6 +348,8 @@ def play_navigation(
         Integration step (s).
     dataset, clusters
         The solved games and their clusters, for the adherence assignment (required).
+    substeps : int
+        RK4 substeps per step (the game's 2).
 
     Returns
     -------
@@ -313,11 +389,13 @@ def play_navigation(
             played = int(others[int(rng.integers(len(others)))])
         u = robots.controls(x, t)
         u[mine] = policies[played].controls(x, t)[mine] + noise[t]
-        x = unicycle_step(x, u, dt)
+        x = unicycle_step(x, u, dt, substeps)
         xs.append(x.copy())
         us.append(u)
     traj = np.array(xs)
-    assigned, distances = assign_cluster(traj, dataset, clusters, human)
+    assigned, distances = assign_cluster(
+        traj, dataset, clusters, human, controls=np.array(us), gains=robots.P
+    )
     pos = traj.reshape(len(traj), N_AGENTS, STATE_DIM)[..., :2]
     gaps = [
         np.linalg.norm(pos[:, i] - pos[:, j], axis=1).min()

@@ -65,7 +65,7 @@ class SocialNavigation:
     agents: tuple[str, ...] = AGENTS
 
     def dataset(
-        self, n: int, seed: int = 0, latent: str = "positions", **options: Any
+        self, n: int, seed: int = 0, latent: str = "response", **options: Any
     ) -> TrajectoryDataset:
         """``n`` solved perturbed games, see
         :func:`~stratexplain.tasks.socialnav.dataset.solve_dataset` (``options`` go there).

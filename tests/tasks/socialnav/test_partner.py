@@ -8,11 +8,13 @@ import pytest
 
 from stratexplain.clustering import cluster_strategies
 from stratexplain.data import TrajectoryDataset
+from stratexplain.tasks.socialnav.dataset import game_latents
 from stratexplain.tasks.socialnav.partner import (
     PARTNER_TYPES,
     assign_cluster,
     cluster_policies,
     play_navigation,
+    rollout_latent,
     simulate_navigation,
     unicycle_step,
 )
@@ -36,20 +38,35 @@ def _game(turn: float, rng: np.random.Generator) -> dict[str, np.ndarray]:
     }
 
 
-@pytest.fixture(scope="module")
-def games():
+def _dataset(latent: str) -> tuple[TrajectoryDataset, object]:
     rng = np.random.default_rng(0)
     turns = [-0.4] * 6 + [0.0] * 6 + [0.4] * 6
     solved = [_game(t, rng) for t in turns]
-    xs = np.stack([g["xs"] for g in solved])
-    positions = xs.reshape(len(xs), HORIZON + 1, 3, 4)[..., :2].reshape(len(xs), -1)
+    extras = {key: np.stack([g[key] for g in solved]) for key in ("xs", "us", "P", "alpha")}
+    xs = extras["xs"]
+    if latent == "response":
+        # Gains that steer each agent's heading back to the game's (a real feedback strategy).
+        extras["P"][:, :, [1, 3, 5], [3, 7, 11]] = 2.0
+    latents = game_latents(
+        xs, latent, us=extras["us"], P=extras["P"], alpha=extras["alpha"], start=START
+    )
+    metadata = {"latent": latent, "response_start": START.tolist()} if latent == "response" else {}
     dataset = TrajectoryDataset(
-        trajectories=list(xs), latents=positions, agents=("1", "2", "3"),
+        trajectories=list(xs), latents=latents, agents=("1", "2", "3"),
         state_columns=tuple(f"{a}.{f}" for a in "123" for f in ("px", "py", "v", "psi")),
-        extras={key: np.stack([g[key] for g in solved]) for key in ("xs", "us", "P", "alpha")},
+        extras=extras, metadata=metadata,
     )  # fmt: skip
-    clusters = cluster_strategies(dataset, k=3, seed=0)
-    return dataset, clusters
+    return dataset, cluster_strategies(dataset, k=3, seed=0)
+
+
+@pytest.fixture(scope="module")
+def games():
+    return _dataset("positions")
+
+
+@pytest.fixture(scope="module")
+def response_games():
+    return _dataset("response")
 
 
 def test_numpy_dynamics_match_the_task_s_jax_dynamics():
@@ -118,6 +135,46 @@ def test_adherence_is_the_nearest_cluster_of_the_person_s_path(games):
     for game in kept:
         cluster, rms = assign_cluster(game.xs, dataset, clusters, agent=0)
         assert cluster == game.assigned == int(np.argmin(rms))
+
+
+def test_with_the_response_latent_adherence_is_the_nearest_centre_of_that_latent(response_games):
+    dataset, clusters = response_games
+    assert sorted(clusters.sizes.tolist()) == [6, 6, 6]
+    policies = cluster_policies(dataset, clusters)
+    for c, policy in enumerate(policies):
+        game = play_navigation(
+            policies, c, "follower", control_noise=0.0, start_noise=0.0,
+            dataset=dataset, clusters=clusters,
+        )  # fmt: skip
+        # The noiseless game is the representative itself, so its latent is the representative's.
+        z = rollout_latent(game.xs, dataset, controls=game.us, gains=policy.P)
+        np.testing.assert_allclose(z, dataset.latents[policy.game], atol=1e-4)
+        assert game.assigned == c
+    records, kept = simulate_navigation(
+        dataset, clusters, n_games=6, seed=1, keep=True, control_noise=0.05
+    )
+    assert records[records["partner"] == "follower"]["adhered"].all()
+    randoms = records[records["partner"] == "random"]
+    assert randoms["assignment_correct"].mean() >= 0.9
+    for game in kept[:5]:
+        centers = clusters.centers.reshape(3, HORIZON + 1, 3, 2)[:, :, 0]
+        z = rollout_latent(game.xs, dataset, controls=game.us, gains=policies[game.explained].P)
+        mine = z.reshape(HORIZON + 1, 3, 2)[:, 0]
+        rms = np.sqrt(((centers - mine) ** 2).sum(axis=2).mean(axis=1))
+        np.testing.assert_allclose(game.distances, rms, rtol=1e-6)
+    with pytest.raises(ValueError, match=r"^controls, gains: got None"):
+        assign_cluster(kept[0].xs, dataset, clusters)
+
+
+def test_a_raw_strategy_latent_cannot_place_a_rolled_out_trajectory(games):
+    dataset, clusters = games
+    raw = TrajectoryDataset(
+        trajectories=dataset.trajectories, latents=dataset.latents, agents=dataset.agents,
+        state_columns=dataset.state_columns, extras=dataset.extras,
+        metadata={"latent": "strategy"},
+    )  # fmt: skip
+    with pytest.raises(ValueError, match=r"^dataset: got games with the latent 'strategy'"):
+        assign_cluster(dataset.trajectories[0], raw, clusters)
 
 
 def test_same_seed_same_game(games):

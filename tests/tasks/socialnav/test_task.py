@@ -2,17 +2,24 @@
 
 from __future__ import annotations
 
+import numpy as np
+import pandas as pd
 import pytest
+from sklearn.metrics import adjusted_rand_score
 
+from analysis.run import load_profile
+from stratexplain.clustering import cluster_strategies
+from stratexplain.data import TrajectoryDataset
 from stratexplain.tasks import Task, get_task
 from stratexplain.tasks import socialnav as sn
+from stratexplain.tasks.socialnav.partner import unicycle_step
 
 
 def test_task_interface(nominal):
     task = sn.SocialNavigation()
     assert isinstance(task, Task)
     cells = task.discretize(nominal.xs)
-    assert cells.shape == (101, 6) and cells.dtype.kind == "i"
+    assert cells.shape == (100, 6) and cells.dtype.kind == "i"
     with pytest.raises(ValueError, match="states"):
         task.discretize(nominal.xs[:, :4])
 
@@ -30,10 +37,60 @@ def test_the_package_exports_what_its_modules_define():
     assert sn.simulate_navigation is sn.partner.simulate_navigation
 
 
+def _smoke_dataset(smoke, parameters):
+    """The games the smoke run solved, read back from the artefact cache of its output folder."""
+    found = []
+    for path in sorted((smoke.output_dir / "cache").glob("dataset-socialnav-*.npz")):
+        ds = TrajectoryDataset.load(path)
+        meta = ds.metadata
+        if (meta["n"], meta["seed"], meta["latent"], meta["scale"]) == (
+            parameters["n_games"], parameters["seed"], parameters["latent"], parameters["scale"]
+        ):  # fmt: skip
+            found.append(ds)
+    assert len(found) == 1, f"expected the run's one dataset in the cache, found {len(found)}"
+    return found[0]
+
+
 @pytest.mark.notebook
-def test_smoke_notebook_records_solver_and_cluster_metrics(smoke):
+def test_smoke_notebook_metrics_match_what_its_saved_games_give(smoke):
     metrics = smoke.metrics("socialnav_strategies")
+    _, runs = load_profile("smoke")
+    parameters = next(r for r in runs if r.name == "socialnav_strategies").parameters
+    ds = _smoke_dataset(smoke, parameters)
+    assert metrics["n_games"] == len(ds) == parameters["n_games"]
+    converged = np.asarray(ds.extras["converged"], dtype=bool)
+    assert metrics["n_converged"] == int(converged.sum())
+    assert metrics["convergence_rate"] == pytest.approx(converged.mean())
     assert metrics["nominal_converged"] and 5 <= metrics["nominal_iterations"] <= 20
-    assert metrics["convergence_rate"] >= 0.9
-    assert 2 <= metrics["k"] <= 6 and str(metrics["k"]) in metrics["silhouette"]
-    assert metrics["solve_seconds_total"] > 0 and metrics["n_games"] == 12
+    games = ds.subset(converged)
+    e = games.extras
+    # The response latent, recomputed by hand: each game's feedback strategy, no feedforward,
+    # rolled out from the nominal start with the numpy integrator.
+    for g in range(len(games)):
+        x, path = sn.NOMINAL.x0.copy(), [sn.NOMINAL.x0.copy()]
+        for k in range(sn.NOMINAL.steps):
+            x = unicycle_step(x, e["us"][g][k] - e["P"][g][k] @ (x - e["xs"][g][k]))
+            path.append(x)
+        positions = np.array(path).reshape(-1, 3, 4)[..., :2].reshape(-1)
+        np.testing.assert_allclose(games.latents[g], positions, atol=2e-3)
+    # k, the clusters and their agreement with the passing modes, from those latents.
+    k_range = range(2, min(parameters["k_max"], parameters["n_games"] - 1) + 1)
+    clusters = cluster_strategies(games.latents, k_range=k_range, seed=parameters["seed"])
+    assert metrics["k"] == clusters.k and str(clusters.k) in metrics["silhouette"]
+    assert sorted(metrics["cluster_sizes"]) == sorted(clusters.sizes.tolist())
+    sides = sn.passing_sides(np.asarray(e["xs"]))
+    modes = [" ".join(map(str, row)) for row in sides]
+    assert metrics["ari_clusters_vs_passing_modes"] == pytest.approx(
+        adjusted_rand_score(modes, clusters.labels)
+    )
+    assert metrics["passing_modes"] == len(set(modes))
+    table = pd.read_csv(smoke.output_dir / "tables" / "socialnav_strategies__passing_modes.csv")
+    assert table.drop(columns=table.columns[0]).to_numpy().sum() == len(games)
+    # The 500-game statistics of the solver summary, here over the smoke run's games.
+    final = np.asarray(ds.extras["xs"])[:, -1].reshape(-1, 3, 4)[..., :2]
+    distance = np.linalg.norm(final - sn.NOMINAL.goal_array, axis=-1).mean()
+    assert metrics["mean_goal_distance_m"] == pytest.approx(distance, rel=1e-6)
+    np.testing.assert_allclose(
+        metrics["mean_player_costs"], np.asarray(ds.extras["player_costs"]).mean(axis=0), rtol=1e-6
+    )
+    assert metrics["latents"]["response"]["k"] == clusters.k

@@ -1,0 +1,85 @@
+"""The latents compared against the passing modes, and k over data seeds (hand-made games)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from sklearn.metrics import adjusted_rand_score
+
+from stratexplain.clustering import cluster_strategies
+from stratexplain.data import TrajectoryDataset
+from stratexplain.tasks import socialnav as sn
+from stratexplain.tasks.socialnav.partner import unicycle_step
+
+HORIZON = 30
+START = np.array([-3.0, 0.0, 0.5, 0.0, -0.1, 3.0, 0.5, -np.pi / 2, 0.1, -3.0, 0.5, np.pi / 2])
+
+
+def _games(seed: int, n_per_turn: int = 5) -> TrajectoryDataset:
+    """Open-loop games in which every agent turns at one of three rates (plus jitter)."""
+    rng = np.random.default_rng(seed)
+    xs, us = [], []
+    for turn in [-0.5] * n_per_turn + [0.0] * n_per_turn + [0.5] * n_per_turn:
+        u = np.zeros((HORIZON, 6))
+        u[:, 1::2] = turn + rng.normal(0, 0.01, size=(HORIZON, 3))
+        path = [START + rng.normal(0, 0.02, size=12)]
+        for step in u:
+            path.append(unicycle_step(path[-1], step))
+        xs.append(np.array(path))
+        us.append(u)
+    xs, us = np.array(xs), np.array(us)
+    extras = {
+        "xs": xs,
+        "us": us,
+        "P": np.zeros((*us.shape, 12)),
+        "alpha": rng.normal(0, 1e-3, size=us.shape),
+        "converged": np.ones(len(xs), dtype=bool),
+    }
+    latents = sn.game_latents(xs, "response", us=us, P=extras["P"], start=START)
+    return TrajectoryDataset(
+        trajectories=list(xs), latents=latents, agents=sn.AGENTS, state_columns=sn.STATE_COLUMNS,
+        extras=extras, metadata={"latent": "response", "response_start": START.tolist()},
+    )  # fmt: skip
+
+
+def test_each_latent_is_clustered_and_compared_with_the_passing_modes():
+    ds = _games(0)
+    table = sn.compare_latents(ds, ("response", "positions", "strategy"), k_range=range(2, 6))
+    assert table["latent"].tolist() == ["response", "positions", "strategy"]
+    assert table["dimension"].tolist() == [(HORIZON + 1) * 6] * 2 + [HORIZON * 6 * 13]
+    assert table["standardize"].tolist() == [False, False, True]
+    response = table.set_index("latent").loc["response"]
+    # The three turning rates are three strategies and three passing modes.
+    modes = sn.passing_modes(ds.extras["xs"])
+    assert len(set(modes)) == 3 and response["k"] == 3
+    clusters = cluster_strategies(ds.latents, k_range=range(2, 6), seed=0)
+    assert response["ari_passing_modes"] == pytest.approx(
+        adjusted_rand_score(modes, clusters.labels)
+    )
+    assert response["ari_passing_modes"] == pytest.approx(1.0)
+    assert response["silhouette"] == pytest.approx(clusters.silhouette_scores()[3])
+
+
+def test_k_over_seeds_solves_each_seed_and_counts_the_converged_games():
+    class Task:
+        calls: list[tuple[int, int, str]] = []
+
+        def dataset(self, n, seed=0, latent="response", **options):
+            self.calls.append((n, seed, latent))
+            ds = _games(seed)
+            converged = np.ones(len(ds), dtype=bool)
+            converged[0] = False  # one game did not converge: it is left out
+            return TrajectoryDataset(
+                trajectories=ds.trajectories, latents=ds.latents, agents=ds.agents,
+                state_columns=ds.state_columns, metadata=ds.metadata,
+                extras={**ds.extras, "converged": converged},
+            )  # fmt: skip
+
+    task = Task()
+    table = sn.k_by_seed(task, [3, 4], n=15, k_range=range(2, 6))
+    assert task.calls == [(15, 3, "response"), (15, 4, "response")]
+    assert table["seed"].tolist() == [3, 4] and table["k"].tolist() == [3, 3]
+    assert table["n"].tolist() == [14, 14] and table["n_converged"].tolist() == [14, 14]
+    assert np.all(table["ari_passing_modes"] > 0.9)
+    with pytest.raises(ValueError, match="^latent: got"):
+        sn.k_by_seed(task, [0], latent="nope")
