@@ -7,8 +7,10 @@ the ffmpeg binary that the ``imageio-ffmpeg`` wheel ships) or GIF files.
 
 from __future__ import annotations
 
+import html
 import os
 import textwrap
+import urllib.parse
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,6 +28,7 @@ __all__ = [
     "StrategyVideo",
     "landmark_figure",
     "landmark_video_frames",
+    "notebook_videos",
     "render_frame",
     "rollout_frames",
     "strategy_video",
@@ -55,10 +58,15 @@ def landmark_figure(
     landmarks: Sequence[Landmark] | np.ndarray,
     captions: Sequence[str] | None = None,
     title: str | None = None,
-    panel_size: float = 2.6,
-    caption_width: int = 28,
+    panel_size: float = 2.0,
+    caption_width: int = 26,
+    max_columns: int = 4,
 ) -> Figure:
-    """The landmark explanation of one strategy: its landmark states in a row, numbered and captioned.
+    """The landmark explanation of one strategy: its landmark states in order, numbered and captioned.
+
+    The panels run left to right in rows of at most ``max_columns``, so that a strategy with many
+    landmarks stays legible at a notebook's width (about 900 px: four panels of 2 inches at the
+    notebook's 110 dpi).
 
     Parameters
     ----------
@@ -75,6 +83,8 @@ def landmark_figure(
         Width and height of each panel, in inches.
     caption_width : int
         Characters per caption line.
+    max_columns : int
+        Panels per row.
 
     Returns
     -------
@@ -87,18 +97,35 @@ def landmark_figure(
         raise ValueError(
             f"captions: got {len(captions)}; expected one per landmark ({len(states)})"
         )
+    check_int("max_columns", max_columns, low=1)
     draw = _draw_fn(task)
     n = len(states)
-    fig = Figure(figsize=(panel_size * n, panel_size + 0.9), layout="constrained")
-    axes = fig.subplots(1, n, squeeze=False)[0]
-    for i, (ax, state) in enumerate(zip(axes, states, strict=True)):
-        draw(state, ax)
-        ax.set_title(f"{i + 1}", fontweight="bold")
-        text = captions[i] if captions is not None else f"Landmark {i + 1}"
-        ax.set_xlabel(_wrap(text, caption_width), fontsize=8)
+    texts = [
+        _wrap(captions[i] if captions is not None else f"Landmark {i + 1}", caption_width)
+        for i in range(n)
+    ]
+    columns = min(n, max_columns)
+    rows = -(-n // columns)
+    # Room under each row for its longest caption (9 pt lines) and above it for the numbers.
+    lines = [
+        max(t.count("\n") + 1 for t in texts[r * columns : (r + 1) * columns]) for r in range(rows)
+    ]
+    heights = [panel_size + 0.25 + 0.16 * k for k in lines]
+    fig = Figure(
+        figsize=(panel_size * columns, sum(heights) + (0.35 if title else 0.0)),
+        layout="constrained",
+    )
+    axes = fig.subplots(rows, columns, squeeze=False, gridspec_kw={"height_ratios": heights})
+    for i, ax in enumerate(axes.flat):
+        if i >= n:
+            fig.delaxes(ax)
+            continue
+        draw(states[i], ax)
+        ax.set_title(f"{i + 1}", fontweight="bold", fontsize=11)
+        ax.set_xlabel(texts[i], fontsize=9)
         ax.set_ylabel("")
     if title:
-        fig.suptitle(title)
+        fig.suptitle(title, fontsize=12)
     return fig
 
 
@@ -300,21 +327,107 @@ def write_video(frames: Sequence[np.ndarray], path: str | os.PathLike, fps: floa
         raise ValueError(f"frames: got frames of shape {shape}; expected (H, W, 3) RGB")
     if fps <= 0:
         raise ValueError(f"fps: got {fps}; expected a positive number of frames per second")
-    import imageio.v2 as imageio
-
     data = [np.asarray(f, dtype=np.uint8) for f in frames]
     with atomic_path(path) as tmp:
         if path.suffix.lower() == ".mp4":
-            writer = imageio.get_writer(
-                tmp, format="FFMPEG", mode="I", fps=fps, codec="libx264",
-                pixelformat="yuv420p", macro_block_size=2, ffmpeg_log_level="error",
-            )  # fmt: skip
-            with writer:
-                for frame in data:
-                    writer.append_data(frame)
+            _encode_mp4(data, tmp, fps)
         else:
+            import imageio.v2 as imageio
+
             imageio.mimsave(tmp, data, format="GIF", duration=1000.0 / fps, loop=0)
     return path
+
+
+def _encode_mp4(frames: Sequence[np.ndarray], path: Path, fps: float) -> None:
+    """Pipe RGB frames to the ``imageio-ffmpeg`` wheel's ffmpeg: H.264, yuv420p.
+
+    imageio's own writer starts ffmpeg with ``preexec_fn=os.setpgrp``, which makes Python run its
+    fork handlers, and JAX's handler warns that ``os.fork()`` is unsafe once JAX runs threads (the
+    warning lands in the notebook). ``process_group=0`` puts ffmpeg in a process group of its own
+    just the same (Ctrl-C in a notebook does not cut a video short) without those handlers.
+    """
+    import subprocess
+    from fractions import Fraction
+
+    import imageio_ffmpeg
+
+    height, width = frames[0].shape[:2]
+    command = [
+        imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-loglevel", "error",
+        "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{width}x{height}",
+        "-r", str(Fraction(fps).limit_denominator()), "-i", "-",
+        "-an", "-vcodec", "libx264", "-pix_fmt", "yuv420p", "-crf", "25", str(path),
+    ]  # fmt: skip
+    process = subprocess.Popen(
+        command, stdin=subprocess.PIPE, stderr=subprocess.PIPE, process_group=0
+    )
+    try:
+        for frame in frames:
+            process.stdin.write(np.ascontiguousarray(frame).tobytes())
+        _, errors = process.communicate()
+    except BaseException:
+        process.kill()
+        process.wait()
+        raise
+    if process.returncode != 0:
+        raise RuntimeError(
+            f"ffmpeg failed writing {path.name} (exit {process.returncode}): "
+            f"{errors.decode(errors='replace').strip()}"
+        )
+
+
+def notebook_videos(
+    paths: Sequence[str | os.PathLike],
+    notebook_dir: str | os.PathLike = ".",
+    captions: Sequence[str] | None = None,
+    width: int = 380,
+) -> Any:
+    """Videos for a notebook's output, side by side, each linked by its path from the notebook.
+
+    The ``<video>`` elements point at the files (``src`` relative to ``notebook_dir``, the folder
+    the notebook is in) instead of embedding them: JupyterLab serves such a link from the
+    notebook's folder, and its sanitizer, which cleans the output of any notebook the user has not
+    marked trusted (papermill's executed copies among them), keeps a relative ``src`` on a
+    ``<video>`` but drops the ``src`` of the ``<source>`` that an embedded video uses. The
+    notebook stays small; keep the files beside it (the output folder's ``media/``).
+
+    Parameters
+    ----------
+    paths : sequence of path-like
+        The video files (MP4 plays in every browser).
+    notebook_dir : path-like
+        The folder of the notebook that shows them: under the batch driver the executed copy lands
+        in its ``output_dir``; a notebook opened in Jupyter runs in its own folder, ``"."``.
+    captions : sequence of str, optional
+        A line above each video.
+    width : int
+        Width of each video, in CSS pixels.
+
+    Returns
+    -------
+    IPython.display.HTML
+        A one-row table of the videos (shown by ``display``).
+
+    Examples
+    --------
+    >>> notebook_videos(["out/media/a.mp4"], notebook_dir="out").data.count("<video")
+    1
+    """
+    from IPython.display import HTML
+
+    paths = [Path(p) for p in paths]
+    if captions is not None and len(captions) != len(paths):
+        raise ValueError(f"captions: got {len(captions)}; expected one per video ({len(paths)})")
+    check_int("width", width, low=1)
+    cells = []
+    for i, path in enumerate(paths):
+        src = urllib.parse.quote(Path(os.path.relpath(path, notebook_dir)).as_posix())
+        caption = f"{html.escape(captions[i])}<br>" if captions is not None else ""
+        cells.append(
+            f'<td style="text-align:left;vertical-align:top">{caption}<video src="{src}" '
+            f'width="{width}" controls loop muted preload="metadata"></video></td>'
+        )
+    return HTML(f"<table><tr>{''.join(cells)}</tr></table>")
 
 
 @dataclass(frozen=True, eq=False)

@@ -128,20 +128,31 @@ def plot_criticality(critical: Any, names: Sequence[str], ax: Axes | None = None
     Returns
     -------
     Axes
-        One curve per strategy (its colour), a dot at each strategy's initial landmark and a
-        dotted line at the threshold ``t``.
+        One curve per strategy (its colour), a dot where each representative passes its
+        strategy's critical state (none for a strategy without one), and a dotted line at the
+        threshold ``t``, labelled on the line. The legend sits below the axes, clear of the
+        curves; the title says when no state is critical.
     """
     if ax is None:
-        _, ax = plt.subplots(figsize=(6, 3))
+        _, ax = plt.subplots(figsize=(6, 3.6))
     for c, group in critical.scores.groupby("strategy"):
         ax.plot(group["time"], group["criticality"], color=strategy_color(c), label=names[c])
         first = group[group["step"] == critical.initial_steps[c]]
         ax.plot(first["time"], first["criticality"], "o", color=strategy_color(c), mec="black")
-    ax.axhline(
-        critical.threshold, color="gray", ls=":", label=f"threshold t = {critical.threshold:.2f}"
-    )
+    t = critical.threshold
+    ax.axhline(t, color="gray", ls=":")
+    ax.annotate(
+        f"threshold t = {t:.2f}", (1.0, t), xycoords=("axes fraction", "data"),
+        xytext=(-2, 3), textcoords="offset points", ha="right", va="bottom", color="#555555",
+        fontsize=9,
+    )  # fmt: skip
+    top = np.nanmax(critical.scores["criticality"].to_numpy(dtype=float), initial=0.0)
+    ax.set_ylim(bottom=0.0, top=1.15 * max(top, t))
     ax.set_xlabel("normalised time of the representative trajectory")
-    ax.set_ylabel("mean pairwise KL")
-    ax.set_title("Strategy criticality (dots: initial landmarks)")
-    ax.legend(frameon=False, fontsize=7, ncol=2)
+    ax.set_ylabel("mean pairwise KL (nats)")
+    if np.any(critical.initial_steps >= 0):
+        ax.set_title("Strategy criticality (dots: critical states)")
+    else:
+        ax.set_title("Strategy criticality: no state above the threshold")
+    ax.legend(frameon=False, fontsize=8, ncol=2, loc="upper center", bbox_to_anchor=(0.5, -0.22))
     return ax

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import nbformat
 import pytest
@@ -48,5 +49,5 @@ def test_notebook_is_committed_clean_with_a_parameters_cell(path):
     assert len(tagged) == 1, "exactly one cell tagged 'parameters'"
     source = tagged[0].source
     for name in ("output_dir", "run_name", "profile", "seed"):
-        assert f"{name} =" in source, f"parameters cell lacks {name}"
+        assert re.search(rf"^{name}(: [^=]+)? = ", source, re.M), f"parameters cell lacks {name}"
     assert nb.metadata["kernelspec"]["name"] == "python3"

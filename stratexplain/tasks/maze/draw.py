@@ -106,7 +106,7 @@ def draw_maze(
     cells = np.where(layout.walls[..., None], to_rgb(WALL), to_rgb(FLOOR))
     ax.imshow(cells, extent=(-0.5, cols - 0.5, rows - 0.5, -0.5), interpolation="nearest", zorder=0)
     ax.add_collection(LineCollection(_floor_edges(layout), colors=GRID, linewidths=0.4, zorder=0.5))
-    corner = {"fontsize": 5.5, "ha": "left", "va": "top", "zorder": 10}
+    corner = {"fontsize": 7, "ha": "left", "va": "top", "zorder": 10}
     for i in range(2):
         er, ec = layout.exits[i]
         ax.add_patch(
@@ -343,7 +343,7 @@ def draw_trajectory(
             c + 0.33,
             r + 0.3,
             str(n),
-            fontsize=6.5,
+            fontsize=8,
             fontweight="bold",
             color=agent_color(agent),
             ha="center",

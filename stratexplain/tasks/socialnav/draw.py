@@ -12,12 +12,13 @@ from typing import Any
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.lines import Line2D
 
 from stratexplain._validation import fail as _fail
 from stratexplain.style import agent_color
 from stratexplain.tasks.socialnav.game import AGENTS, N_AGENTS, STATE_COLUMNS, STATE_DIM
 
-__all__ = ["draw_state", "draw_trajectory"]
+__all__ = ["agent_legend_handles", "draw_state", "draw_trajectory"]
 
 
 def _triangle(
@@ -27,6 +28,25 @@ def _triangle(
         x, y, marker=(3, 0, math.degrees(heading) - 90.0), ms=size, color=color, mec="black",
         mew=0.6, ls="", zorder=5, **kw,
     )  # fmt: skip
+
+
+def _name(ax: Axes, x: float, y: float, agent: str) -> None:
+    """The agent's number beside its triangle, so that a panel needs no legend to be read."""
+    ax.annotate(
+        agent, (x, y), xytext=(6, 4), textcoords="offset points", fontsize=9, fontweight="bold",
+        color=agent_color(agent), zorder=6,
+    )  # fmt: skip
+
+
+def agent_legend_handles() -> list[Line2D]:
+    """Legend entries for the agents (a line in each one's colour, ``agent 1`` ...) and for the
+    markers: a triangle is an agent (pointing along its heading), a diamond its goal."""
+    handles = [Line2D([], [], color=agent_color(a), lw=2, label=f"agent {a}") for a in AGENTS]
+    handles.append(Line2D([], [], ls="", marker="^", color="#999999", mec="black", label="agent"))
+    handles.append(
+        Line2D([], [], ls="", marker="D", color="#999999", mec="black", label="its goal")
+    )
+    return handles
 
 
 def _goals(ax: Axes, goals: np.ndarray, size: float) -> None:
@@ -67,7 +87,7 @@ def draw_state(
     ax : Axes, optional
         Where to draw (default a new 4 x 4 in figure).
     **options
-        ``marker_size`` (11).
+        ``marker_size`` (11), ``names`` (True: each agent's number beside it).
     """
     ax = ax or plt.subplots(figsize=(4, 4))[1]
     s = np.asarray(state, dtype=float).reshape(N_AGENTS, STATE_DIM)
@@ -76,6 +96,8 @@ def draw_state(
     _goals(ax, goals, size)
     for i, agent in enumerate(AGENTS):
         _triangle(ax, s[i, 0], s[i, 1], s[i, 3], agent_color(agent), size)
+        if options.get("names", True):
+            _name(ax, s[i, 0], s[i, 1], agent)
     _frame(ax, np.concatenate([s[:, :2], goals]))
     return ax
 
@@ -94,7 +116,8 @@ def draw_trajectory(
         Where to draw (default a new 4 x 4 in figure).
     **options
         ``marker_size`` (11), ``alpha`` (1), ``linewidth`` (1.8), ``starts`` (True: triangles at
-        the starts), ``goals`` (True: diamonds at the goals).
+        the starts), ``goals`` (True: diamonds at the goals), ``names`` (True: each agent's
+        number beside its start).
 
     Examples
     --------
@@ -126,6 +149,8 @@ def draw_trajectory(
         )
         if options.get("starts", True):
             _triangle(ax, s[0, i, 0], s[0, i, 1], s[0, i, 3], agent_color(agent), size)
+            if options.get("names", True):
+                _name(ax, s[0, i, 0], s[0, i, 1], agent)
     if options.get("goals", True):
         _goals(ax, goals, size)
     _frame(ax, np.concatenate([s[:, :, :2].reshape(-1, 2), goals]))

@@ -17,6 +17,7 @@ from matplotlib.figure import Figure
 
 from stratexplain._validation import fail as _fail
 from stratexplain.style import strategy_color
+from stratexplain.tasks.socialnav.draw import agent_legend_handles
 from stratexplain.tasks.socialnav.partner import PARTNER_TYPES, NavigationGame
 from stratexplain.tasks.socialnav.task import SocialNavigation
 
@@ -52,8 +53,18 @@ def plot_navigation_games(
     kinds = list(kinds)
     if not kinds:
         raise _fail("kinds", "no kinds of person", "at least one")
-    fig, axes = plt.subplots(1, len(kinds), figsize=(4.0 * len(kinds), 4.0), squeeze=False)
-    for ax, kind in zip(axes[0], kinds, strict=True):
+    columns = min(len(kinds), 2)  # two panels a row: legible at a notebook's width
+    rows = -(-len(kinds) // columns)
+    fig, axes = plt.subplots(
+        rows,
+        columns,
+        figsize=(4.1 * columns, 4.0 * rows + 0.5),
+        squeeze=False,
+        layout="constrained",
+    )
+    for ax in axes.flat[len(kinds) :]:
+        fig.delaxes(ax)
+    for ax, kind in zip(axes.flat, kinds, strict=False):
         game = next(
             (
                 g
@@ -71,6 +82,13 @@ def plot_navigation_games(
             fontsize=9,
             color=strategy_color(game.assigned),
         )
+    fig.legend(
+        handles=agent_legend_handles(),
+        loc="outside lower center",
+        ncol=5,
+        frameon=False,
+        fontsize=9,
+    )
     return fig
 
 
