@@ -11,6 +11,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from stratexplain._validation import check_int
 from stratexplain.narration.explanation import Explanation
 
 __all__ = ["plot_explanation"]
@@ -25,11 +26,13 @@ def plot_explanation(
     wrap: int = 30,
     title: str | None = None,
     color: Any = None,
+    max_columns: int = 4,
 ) -> Figure:
-    """Draw the landmark states of one explanation in a row, with the text under each step.
+    """Draw the landmark states of one explanation, with the text under each step.
 
     Panel ``k + 1`` shows landmark ``k + 1``; under it is the text of the pair
-    ``(landmark k, landmark k + 1)``: what happened to get there.
+    ``(landmark k, landmark k + 1)``: what happened to get there. The panels run left to right
+    in rows of at most ``max_columns``, so that the figure stays legible at a notebook's width.
 
     Parameters
     ----------
@@ -44,6 +47,8 @@ def plot_explanation(
         Figure title; default names the strategy, backend and model.
     color : matplotlib colour, optional
         Colour of the title.
+    max_columns : int
+        Panels per row.
 
     Returns
     -------
@@ -60,17 +65,25 @@ def plot_explanation(
     >>> len(fig.axes)  # a panel per landmark, and a caption under each
     4
     """
+    check_int("max_columns", max_columns, low=1)
     n = len(explanation.states)
+    columns = min(n, max_columns)
+    rows = -(-n // columns)
     fig, axes = plt.subplots(
-        2, n, figsize=(panel_size * n, panel_size * 1.5), squeeze=False,
-        height_ratios=[1.0, 0.32], layout="constrained",
+        2 * rows, columns, figsize=(panel_size * columns, panel_size * 1.5 * rows),
+        squeeze=False, height_ratios=[1.0, 0.32] * rows, layout="constrained",
     )  # fmt: skip
     orders = explanation.orders
-    for k, (ax, state) in enumerate(zip(axes[0], explanation.states, strict=True)):
-        draw_state(np.asarray(state), ax=ax)
-        ax.set_title("start" if orders[k] == 0 else f"landmark {orders[k]}", fontsize=9)
-        below = axes[1, k]
+    for k in range(rows * columns):
+        row, col = divmod(k, columns)
+        ax, below = axes[2 * row, col], axes[2 * row + 1, col]
         below.set_axis_off()
+        if k >= n:
+            ax.remove()
+            below.remove()
+            continue
+        draw_state(np.asarray(explanation.states[k]), ax=ax)
+        ax.set_title("start" if orders[k] == 0 else f"landmark {orders[k]}", fontsize=9)
         caption = "" if k == 0 else textwrap.fill(explanation.texts[k - 1], wrap)
         below.text(0.5, 1.0, caption, transform=below.transAxes, ha="center", va="top", fontsize=8)
     model = f", {explanation.model}" if explanation.model else ""

@@ -134,3 +134,20 @@ def test_the_figure_has_a_panel_per_landmark_and_the_texts(found):
             assert text in captions
     finally:
         matplotlib.pyplot.close(fig)
+
+
+def test_the_figure_wraps_into_rows_of_at_most_max_columns():
+    states = [np.array([2, 3, 0, 7, 5, 0]), np.array([1, 4, 0, 3, 8, 1])] * 3
+    ex = explain_states(states, MAZE)
+    fig = plot_explanation(ex, maze.TASK.draw_state, max_columns=4)
+    try:
+        panels = [ax for ax in fig.axes if ax.get_title()]
+        assert len(panels) == 6
+        columns = {round(ax.get_position().x0, 3) for ax in panels}
+        rows = {round(ax.get_position().y0, 3) for ax in panels}
+        assert len(columns) == 4 and len(rows) == 2
+        assert fig.get_size_inches()[0] == pytest.approx(4 * 2.4)
+    finally:
+        matplotlib.pyplot.close(fig)
+    with pytest.raises(ValueError, match="max_columns"):
+        plot_explanation(ex, maze.TASK.draw_state, max_columns=0)
