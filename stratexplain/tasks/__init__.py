@@ -1,7 +1,8 @@
 """Collaborative tasks, each implementing the :class:`~stratexplain.tasks.base.Task` interface.
 
-Three ship with the package: ``"maze"`` (the collaborative maze), ``"socialnav"`` (3-agent social
-navigation) and ``"synthetic"`` (a minimal worked example). :func:`get_task` makes one by name, so
+Four ship with the package: ``"maze"`` (the collaborative maze), ``"socialnav"`` (3-agent social
+navigation), ``"overcooked"`` (the Overcooked-AI human-human trials, one kitchen per task) and
+``"synthetic"`` (a minimal worked example). :func:`get_task` makes one by name, so
 notebooks can take the task as a parameter.
 """
 
@@ -17,6 +18,7 @@ __all__ = ["TASKS", "Task", "get_task"]
 # name -> (module, class); imported lazily so that, e.g., the maze does not import JAX.
 TASKS: dict[str, tuple[str, str]] = {
     "maze": ("stratexplain.tasks.maze", "MazeTask"),
+    "overcooked": ("stratexplain.tasks.overcooked", "OvercookedTask"),
     "socialnav": ("stratexplain.tasks.socialnav", "SocialNavigation"),
     "synthetic": ("stratexplain.tasks.synthetic", "SyntheticTask"),
 }

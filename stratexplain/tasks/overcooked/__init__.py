@@ -1,0 +1,88 @@
+"""The Overcooked-AI human-human trials (Carroll et al., NeurIPS 2019) as a task of real teams.
+
+The recordings ship with overcooked-ai 1.1.0 and are read from the installed package
+(``pip install overcooked-ai==1.1.0``). One job per module; their public names are re-exported
+here:
+
+- :mod:`~stratexplain.tasks.overcooked.trials`: finding, reading and parsing the trials
+  (:func:`load_trials`, cached in-process);
+- :mod:`~stratexplain.tasks.overcooked.layouts`: the five kitchens as overcooked-ai MDPs;
+- :mod:`~stratexplain.tasks.overcooked.encoding`: states as vectors and back;
+- :mod:`~stratexplain.tasks.overcooked.events`: pick-ups, put-downs, plating, serving;
+- :mod:`~stratexplain.tasks.overcooked.episodes`: a trial cut into soup episodes and their roles;
+- :mod:`~stratexplain.tasks.overcooked.dataset`: the episodes as a dataset with strategy vectors,
+  :func:`trial_summary`, :func:`role_table`, :func:`role_crosstab`;
+- :mod:`~stratexplain.tasks.overcooked.strategies`: each cluster's division of labour;
+- :mod:`~stratexplain.tasks.overcooked.draw`, :mod:`~stratexplain.tasks.overcooked.words`:
+  pictures and words;
+- :mod:`~stratexplain.tasks.overcooked.task`: :class:`OvercookedTask`, one kitchen as a
+  :class:`~stratexplain.tasks.base.Task`.
+
+Examples
+--------
+>>> from stratexplain.tasks import get_task
+>>> task = get_task("overcooked", layout="asymmetric_advantages")
+>>> ds = task.dataset(10, seed=0)
+>>> len(ds), ds.agents, ds.metadata["layout"]
+(10, ('P1', 'P2'), 'asymmetric_advantages')
+"""
+
+from __future__ import annotations
+
+from stratexplain.tasks.overcooked.dataset import (
+    ROLE_FEATURES,
+    SUMMARY_COLUMNS,
+    episode_dataset,
+    latent_columns,
+    layout_episodes,
+    role_crosstab,
+    role_table,
+    trial_layout,
+    trial_summary,
+)
+from stratexplain.tasks.overcooked.encoding import AGENTS, decode_state, state_columns
+from stratexplain.tasks.overcooked.episodes import SoupEpisode, role_combination, soup_episodes
+from stratexplain.tasks.overcooked.events import EVENT_KINDS, trial_events
+from stratexplain.tasks.overcooked.layouts import LAYOUTS, PAPER_NAMES, Layout, layout_of
+from stratexplain.tasks.overcooked.strategies import cluster_names, division_of_labour
+from stratexplain.tasks.overcooked.task import JOINT_ACTIONS, OvercookedTask
+from stratexplain.tasks.overcooked.trials import (
+    INSTALL_HINT,
+    HumanDataUnavailable,
+    Trial,
+    load_trials,
+    parse_seconds,
+)
+
+__all__ = [
+    "AGENTS",
+    "EVENT_KINDS",
+    "INSTALL_HINT",
+    "JOINT_ACTIONS",
+    "LAYOUTS",
+    "PAPER_NAMES",
+    "ROLE_FEATURES",
+    "SUMMARY_COLUMNS",
+    "HumanDataUnavailable",
+    "Layout",
+    "OvercookedTask",
+    "SoupEpisode",
+    "Trial",
+    "cluster_names",
+    "decode_state",
+    "division_of_labour",
+    "episode_dataset",
+    "latent_columns",
+    "layout_episodes",
+    "layout_of",
+    "load_trials",
+    "parse_seconds",
+    "role_combination",
+    "role_crosstab",
+    "role_table",
+    "soup_episodes",
+    "state_columns",
+    "trial_events",
+    "trial_layout",
+    "trial_summary",
+]
