@@ -10,10 +10,12 @@ A profile is a YAML file under ``analysis/profiles/``::
         notebook: strategy_clustering.ipynb  # under notebooks/
         parameters: {n_per_strategy: 40}
         cell_timeout: 600                    # optional, seconds per cell (default 1800)
+        after: [maze_strategies]             # optional, runs (earlier in the list) it waits for
+        sweep: {seed: "0:20"}                # optional, one run per value (see Sweeps)
 
 Each run gets ``output_dir``, ``run_name`` and ``profile`` on top of its parameters, and
-``cache_dir`` (``<output folder>/cache``, shared by the runs and kept between them) when its
-parameters cell declares it. ``-p key=value`` overrides a parameter (the value read as YAML) of
+``cache_dir`` (``<output folder>/cache``, shared by the runs and kept between them) and
+``sweeps_dir`` (``<output folder>/sweeps``) when its parameters cell declares them. ``-p key=value`` overrides a parameter (the value read as YAML) of
 every selected notebook that declares it; a value of another type than the notebook's default is
 refused before anything runs.
 
@@ -31,6 +33,39 @@ replace the run's previous ones. When it fails, the run's previous outputs move 
 the other runs go on, and the command exits 1 naming every failure. A bad request (an unknown
 profile, run or parameter, a ``-p`` value that is not YAML or of the wrong type) exits 2 with one
 line saying what was wrong.
+
+Sweeps
+------
+``--sweep seed=0:20`` (``start:stop``, stop excluded, integers) or ``--sweep key=a,b,c`` (each
+value read as YAML) expands every selected run whose notebook declares ``key`` into one run per
+value, named ``<run>__key=value``; several ``--sweep`` give their product
+(``<run>__seed=3__scale=0.5``). A run's ``sweep:`` in the profile does the same (a value is a list
+or a ``"start:stop"`` text); ``--sweep`` replaces a profile's sweep of the same key. Values are
+checked like ``-p`` values and must be scalars (they name files). When every run of a sweep is
+done, ``sweeps/<run>.csv`` holds one row per value: the run's name, the swept values, whether it
+succeeded, and its metrics flattened to scalars (``a.b`` for nested keys), written atomically.
+
+Ordering
+--------
+In-process, runs execute in the profile's order. ``after`` names runs that must be done (every
+run of a sweep, and its sweep table written) before this one starts; it may name only runs
+listed earlier, so the profile's order already respects it. Runs that are not selected are
+taken as done. Runs only read each other's results through the cache and the sweep tables.
+The cache is safe under concurrent writers (each entry is written atomically, so two runs that
+compute the same entry both leave a whole file), so ``after`` only saves the duplicated work.
+
+On a Dask cluster
+-----------------
+``--scheduler ADDRESS`` submits each run to a ``dask.distributed`` scheduler (``local:N``
+starts a ``LocalCluster`` of N single-threaded worker processes on 127.0.0.1) and gathers the
+results as they finish. The output folder must be on a file system that the driver and every
+worker see under the same path. A worker executes its run into a fresh staging folder of its own
+(``.staging/<run>/<attempt>/``) and returns; the driver alone moves files: it installs the
+staged outputs of the attempt that succeeded, or retires the previous ones as above, so an
+attempt on a worker that died or was given up never touches the outputs. A run whose worker
+dies is tried once more (the ``LocalCluster``'s scheduler allows one worker death per run; on an
+external cluster, its ``distributed.scheduler.allowed-failures`` decides); if that one fails
+too, the run fails with the worker's death as its error and the others go on.
 """
 
 from __future__ import annotations
@@ -38,6 +73,7 @@ from __future__ import annotations
 import argparse
 import ast
 import contextlib
+import glob
 import json
 import os
 import re
@@ -56,12 +92,13 @@ PROFILES = REPO / "analysis" / "profiles"
 NOTEBOOKS = REPO / "notebooks"
 OUTPUT = REPO / "analysis" / "output"
 KERNEL = "python3"
-RESERVED = ("output_dir", "run_name", "profile", "cache_dir")
+RESERVED = ("output_dir", "run_name", "profile", "cache_dir", "sweeps_dir")
 CELL_TIMEOUT = 1800.0
 """Seconds one notebook cell may run before the run fails (a run's ``cell_timeout`` overrides it)."""
 STAGING = ".staging"
 ATTIC = "attic"
 CACHE = "cache"
+SWEEPS = "sweeps"
 SUMMARY = "run_summary.json"
 PROG = "python -m analysis.run"
 
@@ -77,6 +114,18 @@ class Run:
     notebook: Path
     parameters: Mapping[str, Any]
     cell_timeout: float = 1800.0
+    after: tuple[str, ...] = ()
+    """Runs that must be done before this one starts (names of profile entries)."""
+    sweep: Mapping[str, Any] = field(default_factory=dict)
+    """In a profile entry: its ``sweep:`` (key -> list of values). In a run of a sweep: the
+    values of this run (key -> value), applied over the parameters and the overrides."""
+    base: str = ""
+    """The profile entry a run of a sweep comes from; empty for a run that is not swept."""
+
+    @property
+    def entry(self) -> str:
+        """The name of the profile entry the run comes from."""
+        return self.base or self.name
 
 
 @dataclass
@@ -104,12 +153,12 @@ def _check_run_name(profile: str, index: int, name: Any) -> str:
         or not _RUN_NAME.match(name)
         or "__" in name
         or name.endswith("_")
-        or name in (ATTIC, CACHE)
+        or name in (ATTIC, CACHE, SWEEPS)
     ):
         raise ValueError(
             f"profile {profile!r}: runs[{index}].name: got {name!r}; expected a file-name-safe "
             "name (letters, digits, '_', '-', '.'; no '__', not ending in '_', not "
-            f"{ATTIC!r} or {CACHE!r}), since outputs are named '<run>__<output>'"
+            f"{ATTIC!r}, {CACHE!r} or {SWEEPS!r}), since outputs are named '<run>__<output>'"
         )
     return name
 
@@ -122,7 +171,8 @@ def load_profile(name: str) -> tuple[dict[str, Any], list[Run]]:
     ValueError
         On an unknown profile, a file that is not YAML, no runs, a run without a notebook or with
         a notebook not under ``notebooks/``, a name used twice or unfit to name files, a parameter
-        the driver sets itself, or a ``cell_timeout`` that is not a positive number of seconds.
+        the driver sets itself, a ``cell_timeout`` that is not a positive number of seconds, an
+        ``after`` that names no earlier run, or a ``sweep`` that is not a mapping of lists.
     """
     path = PROFILES / f"{name}.yaml"
     if not path.is_file():
@@ -166,8 +216,36 @@ def load_profile(name: str) -> tuple[dict[str, Any], list[Run]]:
             raise ValueError(
                 f"profile {name!r}: runs[{i}].cell_timeout is {timeout!r}; expected seconds > 0"
             )
-        runs.append(Run(run_name, notebook, params, float(timeout)))
+        after = entry.get("after") or []
+        if isinstance(after, str):
+            after = [after]
+        if not isinstance(after, list) or any(a not in seen - {run_name} for a in after):
+            raise ValueError(
+                f"profile {name!r}: runs[{i}].after is {after!r}; expected a list of the names of "
+                f"runs listed before it, among {sorted(seen - {run_name})}"
+            )
+        sweep = _profile_sweep(name, i, entry.get("sweep"))
+        runs.append(Run(run_name, notebook, params, float(timeout), tuple(after), sweep))
     return raw, runs
+
+
+def _profile_sweep(profile: str, index: int, spec: Any) -> dict[str, list[Any]]:
+    """A profile entry's ``sweep:`` as key -> values (a list, or a ``"start:stop"`` text)."""
+    if spec is None:
+        return {}
+    where = f"profile {profile!r}: runs[{index}].sweep"
+    if not isinstance(spec, dict) or not spec:
+        raise ValueError(f"{where}: got {spec!r}; expected a mapping such as {{seed: '0:20'}}")
+    out = {}
+    for key, values in spec.items():
+        if isinstance(values, str):
+            values = _parse_range(f"{where}.{key}", values)
+        if not isinstance(values, list) or not values:
+            raise ValueError(
+                f"{where}.{key}: got {values!r}; expected a non-empty list or 'start:stop'"
+            )
+        out[str(key)] = values
+    return out
 
 
 def _yaml_problem(err: yaml.YAMLError) -> str:
@@ -205,6 +283,128 @@ def parse_overrides(pairs: Iterable[str]) -> dict[str, Any]:
     return overrides
 
 
+_RANGE = re.compile(r"^\s*([-+]?\d+)\s*:\s*([-+]?\d+)\s*$")
+_SWEEP_EXPECTED = "key=start:stop (integers, stop excluded) or key=a,b,c"
+
+
+def _parse_range(where: str, text: str) -> list[int]:
+    """``"0:20"`` as ``[0, ..., 19]``."""
+    match = _RANGE.match(text)
+    if not match or int(match[1]) >= int(match[2]):
+        raise ValueError(f"{where}: got {text!r}; expected start:stop with integers start < stop")
+    return list(range(int(match[1]), int(match[2])))
+
+
+def parse_sweeps(pairs: Iterable[str]) -> dict[str, list[Any]]:
+    """Parse ``--sweep`` values: ``key=start:stop`` (a range of integers) or ``key=a,b,c``.
+
+    Each value of a list is read as YAML, as ``-p`` reads its value.
+
+    Raises
+    ------
+    ValueError
+        One line, ``--sweep <key>: got <value>; expected ...``, for a pair without ``=``, a bad
+        range, an empty or non-YAML value, a non-scalar value, or a key given twice.
+
+    Examples
+    --------
+    >>> parse_sweeps(["seed=0:3", "scale=0.1,0.3"])
+    {'seed': [0, 1, 2], 'scale': [0.1, 0.3]}
+    """
+    sweeps: dict[str, list[Any]] = {}
+    for pair in pairs:
+        key, sep, text = pair.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise ValueError(f"--sweep: got {pair!r}; expected {_SWEEP_EXPECTED}")
+        where = f"--sweep {key}"
+        if key in sweeps:
+            raise ValueError(f"{where}: given twice; expected each key once")
+        if ":" in text and _RANGE.match(text):
+            sweeps[key] = _parse_range(where, text)
+            continue
+        if not text.strip() or (":" in text and re.match(r"^[\s\d:+-]*$", text)):
+            raise ValueError(f"{where}: got {text!r}; expected {_SWEEP_EXPECTED}")
+        values = []
+        for part in text.split(","):
+            try:
+                parsed = parse_overrides([f"{key}={part}"])[key] if part.strip() else None
+            except ValueError as err:
+                raise ValueError(str(err).replace("-p ", "--sweep ", 1)) from None
+            if part.strip() == "" or isinstance(parsed, list | dict):
+                raise ValueError(
+                    f"{where}: got {text!r}; expected {_SWEEP_EXPECTED}, each value a number, "
+                    "true/false or text"
+                )
+            values.append(parsed)
+        sweeps[key] = values
+    return sweeps
+
+
+def _value_name(value: Any) -> str:
+    return str(value).lower() if isinstance(value, bool) else str(value)
+
+
+def expand_sweeps(runs: Sequence[Run], sweeps: Mapping[str, Sequence[Any]]) -> list[Run]:
+    """Each run with a sweep (its profile's, with ``sweeps`` over it) as one run per value.
+
+    ``sweeps`` (from ``--sweep``) applies to the runs whose notebook declares its keys; a run
+    whose notebook declares none of them keeps only its profile sweep. The values are checked
+    against the notebook's parameter types (as ``-p`` values are).
+
+    Raises
+    ------
+    ValueError
+        On a key that no run declares, a value of the wrong type, a key the driver sets, or a
+        value that cannot name a file.
+    """
+    from itertools import product
+
+    clash = [k for k in RESERVED if k in sweeps]
+    if clash:
+        raise ValueError(f"--sweep: {clash} are set by the driver; they cannot be swept")
+    declared = {r.notebook: notebook_parameters(r.notebook) for r in runs}
+    unknown = sorted(set(sweeps) - set().union(*(set(d) for d in declared.values())))
+    if unknown:
+        raise ValueError(f"--sweep: no selected notebook has the parameter(s) {unknown}")
+    out: list[Run] = []
+    for run in runs:
+        params = declared[run.notebook]
+        spec = {**run.sweep, **{k: list(v) for k, v in sweeps.items() if k in params}}
+        if not spec:
+            out.append(run)
+            continue
+        for key, values in spec.items():
+            option = "--sweep" if key in sweeps else f"run {run.name}: sweep"
+            if key not in params:
+                raise ValueError(f"{option} {key}: {run.notebook.name} has no parameter {key!r}")
+            for value in values:
+                check_override(key, value, run.notebook, params[key], option=option)
+        for point in product(*spec.values()):
+            values = dict(zip(spec, point, strict=True))
+            name = "__".join([run.name, *(f"{k}={_value_name(v)}" for k, v in values.items())])
+            if not _SWEPT_NAME.match(name) or any(isinstance(v, list | dict) for v in point):
+                raise ValueError(
+                    f"--sweep: the values {values} give the run name {name!r}; expected scalar "
+                    "values of letters, digits, '_', '-', '.' (they name files)"
+                )
+            out.append(
+                Run(
+                    name,
+                    run.notebook,
+                    run.parameters,
+                    run.cell_timeout,
+                    run.after,
+                    values,
+                    run.name,
+                )
+            )
+    return out
+
+
+_SWEPT_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.=-]*$")
+
+
 def notebook_parameters(notebook: Path) -> dict[str, dict[str, Any]]:
     """A notebook's ``parameters`` cell as papermill inspects it: name -> type, default, help."""
     import papermill
@@ -230,10 +430,12 @@ _TYPES: dict[str, tuple[tuple[type, ...], str]] = {
 def _parameter_type(info: Mapping[str, Any]) -> str | None:
     """The type a parameter expects: its annotation, else its default's; None for any."""
     annotated = str(info.get("inferred_type_name") or "None")
+    # Optional[int]: int (check_override lets None through); list[str]: list
+    annotated = re.sub(r"^Optional\[(.*)\]$", r"\1", annotated).split("[", 1)[0]
     if annotated in _TYPES:
         return annotated
     if annotated != "None":
-        return None  # an annotation we do not judge (Optional[...], unions, ...)
+        return None  # an annotation we do not judge (unions, ...)
     try:
         default = ast.literal_eval(str(info.get("default")))
     except (ValueError, SyntaxError, TypeError, MemoryError, RecursionError):
@@ -248,20 +450,25 @@ def _parameter_type(info: Mapping[str, Any]) -> str | None:
     return None  # None or another literal: any value
 
 
-def check_override(name: str, value: Any, notebook: Path, info: Mapping[str, Any]) -> Any:
+def check_override(
+    name: str, value: Any, notebook: Path, info: Mapping[str, Any], option: str = "-p"
+) -> Any:
     """``value`` if it fits the type of parameter ``name`` of ``notebook``, else a ValueError.
 
     The type is the parameter's annotation, or that of its default (a default of None accepts
-    anything); an integer fits a float parameter, a boolean fits only a boolean one.
+    anything); an integer fits a float parameter, a boolean fits only a boolean one. ``option``
+    names the command-line option in the message (``-p`` or ``--sweep``).
     """
     kind = _parameter_type(info)
-    if kind is None:
+    optional = str(info.get("inferred_type_name")).startswith("Optional[")
+    if kind is None or (value is None and optional):
         return value
     types, wanted = _TYPES[kind]
     fits = isinstance(value, types) and (kind == "bool" or not isinstance(value, bool))
     if not fits:
         raise ValueError(
-            f"-p {name}: got {value!r}; expected {wanted}, the type of {name} in {notebook.name} "
+            f"{option} {name}: got {value!r}; expected {wanted}, the type of {name} in "
+            f"{notebook.name} "
             f"(default {info.get('default')})"
         )
     return value
@@ -290,10 +497,16 @@ def run_files(output_dir: Path, run_name: str) -> list[Path]:
     ``<run>.failed.ipynb``, the attic, the cache and the staging folder are not among them.
     """
     files = [output_dir / f"{run_name}.ipynb", output_dir / "metrics" / f"{run_name}.json"]
+    prefix = f"{run_name}__"
     if output_dir.is_dir():
         for folder in sorted(output_dir.iterdir()):
-            if folder.is_dir() and folder.name not in (ATTIC, CACHE, STAGING, "metrics"):
-                files.extend(sorted(folder.glob(f"{run_name}__*")))
+            if folder.is_dir() and folder.name not in (ATTIC, CACHE, STAGING, SWEEPS, "metrics"):
+                files.extend(
+                    f
+                    for f in sorted(folder.glob(f"{glob.escape(prefix)}*"))
+                    # '<run>__seed=3__...' belongs to a run of a sweep (output names hold no '=')
+                    if "=" not in f.name[len(prefix) :].split("__")[0]
+                )
     return [f for f in files if f.is_file()]
 
 
@@ -338,6 +551,85 @@ def _point_at(notebook: Path, staging: Path, output_dir: Path) -> None:
     nbformat.write(nb, str(notebook))
 
 
+def run_parameters(
+    run: Run,
+    output_dir: Path,
+    profile: str,
+    overrides: Mapping[str, Any],
+    declared: set[str],
+    staging: Path,
+) -> dict[str, Any]:
+    """The parameters papermill gives a run: its own, the overrides it declares, its sweep
+    values, and those the driver sets (``output_dir`` is the staging folder)."""
+    params = dict(run.parameters)
+    params.update({k: v for k, v in overrides.items() if k in declared})
+    params.update(run.sweep)
+    params.update(output_dir=str(staging), run_name=run.name, profile=profile)
+    if "cache_dir" in declared:
+        params["cache_dir"] = str(output_dir / CACHE)
+    if "sweeps_dir" in declared:
+        params["sweeps_dir"] = str(output_dir / SWEEPS)
+    return params
+
+
+def stage(run: Run, staging: Path, params: Mapping[str, Any]) -> tuple[bool, float, str]:
+    """Execute a run with papermill into ``staging`` (emptied first); moves nothing else.
+
+    Returns
+    -------
+    ok, seconds, error
+        Whether the notebook ran through, how long it took, and the short error when it did not.
+    """
+    import papermill
+
+    shutil.rmtree(staging, ignore_errors=True)
+    staging.mkdir(parents=True)
+    start = time.perf_counter()
+    try:
+        papermill.execute_notebook(
+            str(run.notebook),
+            str(staging / f"{run.name}.ipynb"),
+            parameters=dict(params),
+            kernel_name=KERNEL,
+            cwd=str(REPO),
+            progress_bar=False,
+            log_output=False,
+            execution_timeout=run.cell_timeout,
+            # The kernel's start-up warnings (TCP without encryption) are not the run's news.
+            extra_arguments=["--IPKernelApp.log_level=ERROR"],
+        )
+    except Exception as err:  # papermill's execution error, or a kernel that died
+        return False, time.perf_counter() - start, _short_error(err)
+    return True, time.perf_counter() - start, ""
+
+
+def settle(
+    run: Run, output_dir: Path, staging: Path, ok: bool, seconds: float, error: str
+) -> Outcome:
+    """Move a staged run into place: its outputs on success, else retire the previous ones.
+
+    On success the staged outputs replace the run's previous ones; on failure the previous ones
+    move to ``attic/<run>/`` and the executed copy (when there is one) becomes
+    ``<run>.failed.ipynb``.
+    """
+    staged = staging / f"{run.name}.ipynb"
+    final = output_dir / f"{run.name}.ipynb"
+    failed = output_dir / f"{run.name}.failed.ipynb"
+    if not ok:
+        _retire(output_dir, run.name)
+        if staged.is_file():
+            _point_at(staged, staging, output_dir)
+            _move(staged, failed)
+        else:
+            failed.unlink(missing_ok=True)
+        return Outcome(run, False, seconds, failed, error=error)
+    _point_at(staged, staging, output_dir)
+    _install(staging, output_dir, run.name)
+    metrics_path = output_dir / "metrics" / f"{run.name}.json"
+    metrics = json.loads(metrics_path.read_text()) if metrics_path.is_file() else {}
+    return Outcome(run, True, seconds, final, metrics=metrics, cache=metrics.get("cache"))
+
+
 def execute(
     run: Run,
     output_dir: Path,
@@ -350,50 +642,14 @@ def execute(
     On success the staged outputs replace the run's previous ones; on failure the previous ones
     move to ``attic/<run>/`` and the executed copy becomes ``<run>.failed.ipynb``.
     """
-    import papermill
-
     declared = declared_parameters(run.notebook) if declared is None else declared
     staging = output_dir / STAGING / run.name
-    shutil.rmtree(staging, ignore_errors=True)
-    staging.mkdir(parents=True)
-    params = dict(run.parameters)
-    params.update({k: v for k, v in overrides.items() if k in declared})
-    params.update(output_dir=str(staging), run_name=run.name, profile=profile)
-    if "cache_dir" in declared:
-        params["cache_dir"] = str(output_dir / CACHE)
-    staged = staging / f"{run.name}.ipynb"
-    final = output_dir / f"{run.name}.ipynb"
-    failed = output_dir / f"{run.name}.failed.ipynb"
-    start = time.perf_counter()
+    params = run_parameters(run, output_dir, profile, overrides, declared, staging)
     try:
-        try:
-            papermill.execute_notebook(
-                str(run.notebook),
-                str(staged),
-                parameters=params,
-                kernel_name=KERNEL,
-                cwd=str(REPO),
-                progress_bar=False,
-                log_output=False,
-                execution_timeout=run.cell_timeout,
-            )
-        except Exception as err:  # papermill's execution error, or a kernel that died
-            seconds = time.perf_counter() - start
-            _retire(output_dir, run.name)
-            if staged.is_file():
-                _point_at(staged, staging, output_dir)
-                _move(staged, failed)
-            else:
-                failed.unlink(missing_ok=True)
-            return Outcome(run, False, seconds, failed, error=_short_error(err))
-        seconds = time.perf_counter() - start
-        _point_at(staged, staging, output_dir)
-        _install(staging, output_dir, run.name)
+        ok, seconds, error = stage(run, staging, params)
+        return settle(run, output_dir, staging, ok, seconds, error)
     finally:
         shutil.rmtree(staging, ignore_errors=True)
-    metrics_path = output_dir / "metrics" / f"{run.name}.json"
-    metrics = json.loads(metrics_path.read_text()) if metrics_path.is_file() else {}
-    return Outcome(run, True, seconds, final, metrics=metrics, cache=metrics.get("cache"))
 
 
 def _short_error(err: Exception) -> str:
@@ -435,14 +691,47 @@ def write_summary(output_dir: Path, runs: Sequence[Run], outcomes: Sequence[Outc
     """Update ``run_summary.json`` atomically: the entries of ``outcomes`` replace those runs'.
 
     Entries of the profile's other runs are kept; entries of runs no longer in the profile are
-    dropped. Entries follow the profile's order.
+    dropped. Entries follow the profile's order, a sweep's runs (``<run>__key=value``) after their
+    run's place, in the order of ``runs`` when they are among them.
     """
     from stratexplain._io import atomic_write_text
 
     by_run = {e["run"]: e for e in read_summary(output_dir)}
     by_run.update({o.run.name: _entry(o) for o in outcomes})
-    entries = [by_run[r.name] for r in runs if r.name in by_run]
+    rank = {}
+    for r in runs:
+        rank.setdefault(r.entry, len(rank))
+        rank.setdefault(r.name, len(rank))
+
+    def place(name: str) -> tuple[int, int]:
+        return (rank[name], 0) if name in rank else (rank[name.split("__")[0]], 1)
+
+    kept = [n for n in by_run if n in rank or n.split("__")[0] in rank]
+    entries = [by_run[n] for n in sorted(kept, key=place)]
     return atomic_write_text(output_dir / SUMMARY, json.dumps(entries, indent=2) + "\n")
+
+
+def write_sweep_table(output_dir: Path, entry: str, outcomes: Sequence[Outcome]) -> Path:
+    """Write ``sweeps/<entry>.csv`` atomically: one row per run of the sweep.
+
+    Columns: ``run``, the swept keys, ``ok``, ``run_seconds`` (the driver's), then every scalar
+    of the run's metrics (nested keys joined with '.', list items by index) that is not one of
+    those. A failed run's metrics are empty.
+    """
+    import pandas as pd
+
+    from stratexplain._io import atomic_path
+    from stratexplain.robustness import flatten_metrics
+
+    rows = []
+    for o in outcomes:
+        row = {"run": o.run.name, **o.run.sweep, "ok": o.ok, "run_seconds": round(o.seconds, 2)}
+        rows.append(
+            {**row, **{k: v for k, v in flatten_metrics(o.metrics).items() if k not in row}}
+        )
+    with atomic_path(output_dir / SWEEPS / f"{entry}.csv") as tmp:
+        pd.DataFrame(rows).to_csv(tmp, index=False)
+    return output_dir / SWEEPS / f"{entry}.csv"
 
 
 def run_profile(
@@ -451,15 +740,27 @@ def run_profile(
     overrides: Mapping[str, Any] | None = None,
     output_dir: Path | None = None,
     progress: bool = True,
+    sweeps: Mapping[str, Sequence[Any]] | None = None,
+    scheduler: str | None = None,
 ) -> list[Outcome]:
     """Execute a profile's runs (or those named by ``only``) and return their outcomes.
+
+    Parameters
+    ----------
+    profile, only, overrides, output_dir, progress
+        The profile, the runs selected, ``-p`` overrides, the output folder, a tqdm bar.
+    sweeps : mapping, optional
+        ``--sweep`` values (key -> values): each selected run whose notebook declares the key
+        becomes one run per value (see the module's docstring).
+    scheduler : str, optional
+        ``local:N`` or a dask scheduler's address: run the notebooks there. None: in-process.
 
     Raises
     ------
     ValueError
         Before anything runs: on a bad profile or selection, an override of a parameter the
         driver sets, that no selected notebook declares, or whose value is not of the type of the
-        notebook's parameter.
+        notebook's parameter; on a bad sweep or scheduler.
     """
     from tqdm.auto import tqdm
 
@@ -479,17 +780,57 @@ def run_profile(
             for notebook, params in parameters.items():
                 if key in params:
                     check_override(key, value, notebook, params[key])
+    sweeps = dict(sweeps or {})
+    both = sorted(set(sweeps) & set(overrides))
+    if both:
+        raise ValueError(f"--sweep {both[0]}: also given with -p; expected one of the two")
+    expanded = expand_sweeps(chosen, sweeps)
+    if scheduler is not None:
+        from analysis.cluster import parse_scheduler
+
+        parse_scheduler(scheduler)
     output_dir = (output_dir or OUTPUT / profile).resolve()
     output_dir.mkdir(parents=True, exist_ok=True)
-    outcomes = []
-    bar = tqdm(chosen, desc=f"profile {profile}", unit="notebook", disable=not progress)
-    for run in bar:
-        bar.set_postfix_str(run.name)
-        outcomes.append(execute(run, output_dir, profile, overrides, set(parameters[run.notebook])))
-        write_summary(output_dir, runs, outcomes)
+    ordered = runs + [r for r in expanded if r.base]
+    size = {r.entry: sum(x.entry == r.entry for x in expanded) for r in expanded}
+    by_entry: dict[str, list[Outcome]] = {}
+    outcomes: list[Outcome] = []
+    bar = tqdm(total=len(expanded), desc=f"profile {profile}", unit="notebook",
+               disable=not progress)  # fmt: skip
+
+    def done(outcome: Outcome) -> None:
+        outcomes.append(outcome)
+        bar.update(1)
+        bar.set_postfix_str(outcome.run.name)
+        write_summary(output_dir, ordered, outcomes)
+        group = by_entry.setdefault(outcome.run.entry, [])
+        group.append(outcome)
+        if outcome.run.base and len(group) == size[outcome.run.entry]:
+            order = [r.name for r in expanded]
+            group.sort(key=lambda o: order.index(o.run.name))
+            write_sweep_table(output_dir, outcome.run.entry, group)
+
+    try:
+        if scheduler is None:
+            for run in expanded:
+                bar.set_postfix_str(run.name)
+                declared = set(parameters[run.notebook])
+                done(execute(run, output_dir, profile, overrides, declared))
+        else:
+            from analysis.cluster import connect, run_on_cluster
+
+            def params(run: Run, staging: Path) -> dict[str, Any]:
+                declared = set(parameters[run.notebook])
+                return run_parameters(run, output_dir, profile, overrides, declared, staging)
+
+            with connect(scheduler) as client:
+                run_on_cluster(client, expanded, output_dir, params, done)
+    finally:
+        bar.close()
     with contextlib.suppress(OSError):  # other runs' staging folders (interrupted) stay
         (output_dir / STAGING).rmdir()
-    return outcomes
+    order = [r.name for r in expanded]
+    return sorted(outcomes, key=lambda o: order.index(o.run.name))
 
 
 def _cache_words(cache: Any) -> str:
@@ -540,6 +881,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         metavar="KEY=VALUE",
         help="override a parameter of every selected notebook that declares it",
     )
+    parser.add_argument(
+        "--sweep",
+        action="append",
+        default=[],
+        metavar="KEY=VALUES",
+        help="one run per value: key=start:stop or key=a,b,c (repeatable: their product)",
+    )
+    parser.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run the notebooks on a dask.distributed scheduler; local:N starts N workers here",
+    )
     parser.add_argument("--output-dir", type=Path, help="default: analysis/output/<profile>")
     parser.add_argument("--list", action="store_true", help="list the profile's runs and exit")
     args = parser.parse_args(argv)
@@ -547,11 +900,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.list:
             _, runs = load_profile(args.profile)
             for r in runs:
-                print(f"{r.name}: notebooks/{r.notebook.name} {dict(r.parameters)}")
+                extra = "".join(
+                    f" {word} {value}" for word, value in (("after", list(r.after)),
+                                                          ("sweep", dict(r.sweep))) if value
+                )  # fmt: skip
+                print(f"{r.name}: notebooks/{r.notebook.name} {dict(r.parameters)}{extra}")
             return 0
         overrides = parse_overrides(args.parameter)
+        sweeps = parse_sweeps(args.sweep)
+        if args.scheduler is not None:
+            from analysis.cluster import parse_scheduler
+
+            parse_scheduler(args.scheduler)
         output_dir = (args.output_dir or OUTPUT / args.profile).resolve()
-        outcomes = run_profile(args.profile, args.only, overrides, output_dir)
+        outcomes = run_profile(
+            args.profile, args.only, overrides, output_dir, sweeps=sweeps, scheduler=args.scheduler
+        )
     except ValueError as err:
         print(f"{PROG}: error: {' '.join(str(err).split())}", file=sys.stderr)
         return 2

@@ -37,12 +37,15 @@ from stratexplain._io import atomic_path, atomic_write_text
 __all__ = ["Outputs", "read_metrics"]
 
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
+_RUN_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.=-]*$")
+"""A run name may also hold '=': a sweep's runs are named ``<run>__seed=3``."""
 
 
-def _check_name(kind: str, name: str) -> str:
-    if not isinstance(name, str) or not _NAME.match(name):
+def _check_name(kind: str, name: str, pattern: re.Pattern[str] = _NAME) -> str:
+    if not isinstance(name, str) or not pattern.match(name):
+        allowed = "'_', '-', '.', '='" if pattern is _RUN_NAME else "'_', '-', '.'"
         raise ValueError(
-            f"{kind}: got {name!r}; expected a file-name-safe name (letters, digits, '_', '-', '.')"
+            f"{kind}: got {name!r}; expected a file-name-safe name (letters, digits, {allowed})"
         )
     return name
 
@@ -88,7 +91,7 @@ class Outputs:
 
     def __init__(self, output_dir: str | os.PathLike, run_name: str) -> None:
         self.root = Path(output_dir)
-        self.run_name = _check_name("run_name", run_name)
+        self.run_name = _check_name("run_name", run_name, _RUN_NAME)
         self._metrics: dict[str, Any] = {}
 
     def path(self, kind: str, name: str, suffix: str) -> Path:

@@ -133,9 +133,21 @@ def test_shipped_profiles_load():
             for key, value in run.parameters.items():
                 driver.check_override(key, value, run.notebook, declared[key])
             assert {"output_dir", "run_name", "profile"} <= set(declared), (name, run.name)
-    # the smoke profile is a small copy of the paper's: the same runs, in the same order
+            assert set(run.sweep) <= set(declared), (name, run.name)
+            driver.expand_sweeps([run], {})  # the sweep's values fit the parameters' types
+    # the smoke profile is a small copy of the paper's: the same runs, in the same order, but for
+    # the paper's seed sweeps and what reads them (the robustness runs)
+    _, paper = driver.load_profile("paper")
+    swept = {r.name for r in paper if r.sweep}
+    robustness = swept | {r.name for r in paper if set(r.after) & swept}
+    assert robustness >= {"robustness_maze", "robustness_socialnav", "robustness"}
     assert names["smoke"] == [n for n in names["paper"] if n in set(names["smoke"])]
-    assert len(names["smoke"]) >= len(names["paper"]) - 1
+    # a paper run the smoke profile leaves out (the other Overcooked layouts, the social
+    # navigation's explanation text) runs a notebook that the smoke profile runs as well
+    _, smoke = driver.load_profile("smoke")
+    left_out = [r for r in paper if r.name not in set(names["smoke"]) | robustness]
+    assert {r.notebook for r in left_out} <= {r.notebook for r in smoke}
+    assert len(left_out) <= 5, [r.name for r in left_out]
 
 
 def test_a_cell_past_its_timeout_fails_the_run(sandbox):

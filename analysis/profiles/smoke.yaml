@@ -65,3 +65,16 @@ runs:
       freeze_seconds: 1.0
       ablation_thresholds: []
       n_shuffles: 1
+  - name: overcooked_cramped_room
+    notebook: overcooked_strategies.ipynb
+    parameters:
+      layout: cramped_room
+      n_episodes: 24
+      k_max: 4
+      n_state_clusters: 6
+      n_shuffles: 1
+      fps: 2
+      frame_stride: 6
+      freeze_seconds: 0.5
+      video_workers: 1
+      figure_formats: [png]

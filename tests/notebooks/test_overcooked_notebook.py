@@ -12,7 +12,7 @@ from stratexplain.tasks.overcooked import trial_summary
 
 pytestmark = pytest.mark.notebook
 
-RUN = "overcooked_strategies"
+RUN = "overcooked_cramped_room"
 
 
 def _table(smoke, name: str) -> pd.DataFrame:

@@ -36,9 +36,12 @@ def test_smoke_run_succeeds_and_writes_metrics(smoke, run_name):
 
 def test_every_notebook_is_in_both_profiles():
     notebooks = {p.name for p in NOTEBOOKS.glob("*.ipynb")}
-    for profile in ("smoke", "paper"):
-        _, runs = load_profile(profile)
-        assert notebooks == {r.notebook.name for r in runs}, profile
+    _, runs = load_profile("paper")
+    assert notebooks == {r.notebook.name for r in runs}, "paper"
+    # The summary of seed sweeps needs a sweep's table; tests/test_dask.py runs it on a sweep of
+    # the smoke profile's maze run.
+    _, runs = load_profile("smoke")
+    assert notebooks - {"robustness.ipynb"} == {r.notebook.name for r in runs}, "smoke"
 
 
 @pytest.mark.parametrize("path", sorted(NOTEBOOKS.glob("*.ipynb")), ids=lambda p: p.name)

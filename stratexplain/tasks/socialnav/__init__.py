@@ -47,6 +47,7 @@ from stratexplain.tasks.socialnav.dataset import (
     policy_response,
     solve_dataset,
     solve_games,
+    solve_games_on,
     solver_statistics,
 )
 from stratexplain.tasks.socialnav.game import (
@@ -125,6 +126,7 @@ __all__ = [
     "simulate_navigation",
     "solve_dataset",
     "solve_games",
+    "solve_games_on",
     "solver_statistics",
     "speeds",
     "strategy_policies",

@@ -144,6 +144,55 @@ def solve_games(
     )
 
 
+def _solve_chunk(
+    x0: np.ndarray, scenario: Scenario, slots: int, x64: bool, options: dict[str, Any]
+) -> tuple[np.ndarray, ...]:
+    """On a worker: :func:`solve_games` of one chunk, its fields as numpy arrays."""
+    with jax.enable_x64(x64):
+        sol = solve_games(x0, scenario=scenario, slots=slots, progress=False, **options)
+    return tuple(np.asarray(f) for f in sol)
+
+
+def solve_games_on(
+    client: Any,
+    x0: np.ndarray,
+    scenario: Scenario = NOMINAL,
+    slots: int = 16,
+    chunks: int | None = None,
+    progress: bool = False,
+    **options: Any,
+) -> ilqgames.Solution:
+    """:func:`solve_games` of a batch ``x0`` (B, 12) on the workers of a Dask ``client``.
+
+    The games are split into ``chunks`` contiguous chunks (default: one per worker), solved
+    where the scheduler places them, and put back in order. Each worker process compiles the
+    solver once and keeps it (JAX's jit cache lives per process), so later calls on the same
+    workers reuse it. Every game runs the iterations it would alone; a chunk of at least
+    ``slots`` games keeps the slots' array shape, and then the results equal a local solve's
+    to the bit.
+    """
+    from tqdm.auto import tqdm
+
+    x0 = np.asarray(x0, dtype=float)
+    if x0.ndim != 2:
+        raise _fail("x0", x0.shape, "a batch of initial states, shape (B, 12)")
+    workers = max(1, len(client.scheduler_info().get("workers", {})))
+    chunks = check_int("chunks", workers if chunks is None else chunks, low=1)
+    parts = [p for p in np.array_split(np.arange(len(x0)), min(chunks, len(x0))) if len(p)]
+    x64 = bool(jax.config.read("jax_enable_x64"))
+    futures = [
+        client.submit(_solve_chunk, x0[p], scenario, slots, x64, dict(options), pure=False)
+        for p in parts
+    ]
+    from distributed import as_completed
+
+    with tqdm(total=len(x0), desc="ILQGames (dask)", unit="game", disable=not progress) as bar:
+        for future in as_completed(futures):
+            bar.update(len(parts[futures.index(future)]))
+    fields = list(zip(*client.gather(futures), strict=True))
+    return ilqgames.Solution(*(np.concatenate(f) for f in fields))
+
+
 @functools.lru_cache(maxsize=8)
 def _response_fn(scenario: Scenario, steps: int) -> Any:
     """The jitted, batched closed-loop rollout of feedback strategies of ``steps`` controls."""
@@ -321,6 +370,8 @@ def solve_dataset(
     slots: int = 16,
     progress: bool = True,
     drop_failed: bool = False,
+    client: Any = None,
+    chunks: int | None = None,
     **options: Any,
 ) -> TrajectoryDataset:
     """Solve ``n`` perturbed games and collect them as a :class:`TrajectoryDataset`.
@@ -341,6 +392,11 @@ def solve_dataset(
         Show a tqdm bar of finished games.
     drop_failed : bool
         Keep only the games that converged (``extras["game"]`` keeps their original indices).
+    client : distributed.Client, optional
+        Solve on a Dask cluster: the games are split into ``chunks`` contiguous chunks, each
+        solved by :func:`solve_games` on a worker (see :func:`solve_games_on`). None: here.
+    chunks : int, optional
+        With ``client``: how many chunks (default one per worker).
     **options
         Override :data:`SOLVER_OPTIONS`.
 
@@ -354,7 +410,10 @@ def solve_dataset(
     check_choice("latent", latent, LATENTS)
     x0 = perturbed_initial_states(n, seed=seed, scale=scale, scenario=scenario)
     start = time.perf_counter()
-    sol = solve_games(x0, scenario=scenario, slots=slots, progress=progress, **options)
+    if client is None:
+        sol = solve_games(x0, scenario=scenario, slots=slots, progress=progress, **options)
+    else:
+        sol = solve_games_on(client, x0, scenario, slots, chunks, progress, **options)
     seconds = time.perf_counter() - start
     converged = np.asarray(sol.converged, dtype=bool)
     keep = converged if drop_failed else np.ones(len(x0), dtype=bool)

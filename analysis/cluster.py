@@ -1,0 +1,207 @@
+"""Running a profile's notebooks on a ``dask.distributed`` cluster (``run.py --scheduler``).
+
+A worker executes a run into a staging folder of its own and returns what happened; the driver
+(this process) moves the files (:func:`analysis.run.settle`), so only the attempt that succeeded
+is ever installed. The driver and the workers must share the output folder's file system under
+the same path.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import re
+import shutil
+import time
+import uuid
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from distributed import Client
+
+    from analysis.run import Outcome, Run
+
+__all__ = ["connect", "parse_scheduler", "run_on_cluster", "stage_attempt"]
+
+ALLOWED_FAILURES = 1
+"""Worker deaths a run survives on a ``LocalCluster`` this module starts: one retry."""
+
+_LOCAL = re.compile(r"^local:(\d+)$")
+_ADDRESS = re.compile(r"^((tcp|tls|ucx|ws|wss)://)?[A-Za-z0-9_.\[\]:-]+:\d{1,5}$")
+_EXPECTED = (
+    "expected local:N (N >= 1 worker processes on this machine) or the address of a running "
+    "scheduler such as tcp://10.0.0.5:8786"
+)
+
+
+def parse_scheduler(text: str) -> tuple[str, int | str]:
+    """``("local", N)`` for ``local:N``, ``("address", text)`` for a scheduler's address.
+
+    Raises
+    ------
+    ValueError
+        ``--scheduler: got ...; expected ...`` for anything else.
+
+    Examples
+    --------
+    >>> parse_scheduler("local:2"), parse_scheduler("tcp://127.0.0.1:8786")
+    (('local', 2), ('address', 'tcp://127.0.0.1:8786'))
+    """
+    if not isinstance(text, str):
+        raise ValueError(f"--scheduler: got {text!r}; {_EXPECTED}")
+    local = _LOCAL.match(text.strip())
+    if local:
+        n = int(local[1])
+        if n < 1:
+            raise ValueError(f"--scheduler: got {text!r}; {_EXPECTED}")
+        return "local", n
+    if text.startswith("local") or not _ADDRESS.match(text.strip()):
+        raise ValueError(f"--scheduler: got {text!r}; {_EXPECTED}")
+    return "address", text.strip()
+
+
+@contextlib.contextmanager
+def connect(scheduler: str, timeout: float = 10.0) -> Iterator[Client]:
+    """A client of the scheduler ``scheduler`` names (starting a ``LocalCluster`` for ``local:N``).
+
+    Raises
+    ------
+    ValueError
+        On a value :func:`parse_scheduler` refuses, or a scheduler that does not answer within
+        ``timeout`` seconds.
+    """
+    import logging
+
+    from distributed import Client, LocalCluster
+
+    kind, value = parse_scheduler(scheduler)
+    if kind == "local":
+        cluster = LocalCluster(
+            n_workers=int(value),
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+            scheduler_kwargs={"allowed_failures": ALLOWED_FAILURES},
+        )
+        try:
+            with Client(cluster) as client:
+                yield client
+        finally:
+            cluster.close()
+        return
+    try:
+        client = Client(str(value), timeout=timeout)
+    except (OSError, TimeoutError) as err:
+        raise ValueError(
+            f"--scheduler: got {scheduler!r}, which did not answer within {timeout:g} s "
+            f"({type(err).__name__}); expected a running dask scheduler"
+        ) from None
+    with client:
+        yield client
+
+
+def stage_attempt(run: Run, staging_root: str, params: Mapping[str, Any]) -> dict[str, Any]:
+    """On a worker: execute ``run`` into a fresh folder under ``staging_root``; move nothing."""
+    from analysis.run import stage
+
+    attempt = Path(staging_root) / f"attempt-{uuid.uuid4().hex[:12]}"
+    ok, seconds, error = stage(run, attempt, {**params, "output_dir": str(attempt)})
+    return {"ok": ok, "seconds": seconds, "error": error, "staging": str(attempt)}
+
+
+def _latest_attempt(staging_root: Path) -> Path:
+    """The attempt folder written last (a dead worker's partial notebook), or a missing path."""
+    attempts = sorted(staging_root.glob("attempt-*"), key=lambda p: p.stat().st_mtime)
+    return attempts[-1] if attempts else staging_root / "attempt-none"
+
+
+def _death_message(err: BaseException) -> str:
+    from distributed import KilledWorker
+
+    if isinstance(err, KilledWorker):
+        return (
+            f"KilledWorker: the worker running this notebook died ({ALLOWED_FAILURES + 1} "
+            "attempts on a LocalCluster; the scheduler's allowed-failures elsewhere); "
+            "the other runs went on"
+        )
+    return f"{type(err).__name__}: {err}".splitlines()[0][:500]
+
+
+def run_on_cluster(
+    client: Client,
+    runs: Sequence[Run],
+    output_dir: Path,
+    parameters: Callable[[Run, Path], dict[str, Any]],
+    done: Callable[[Outcome], None],
+) -> list[Outcome]:
+    """Submit every run (each once its ``after`` runs are done), settle each as it finishes.
+
+    Parameters
+    ----------
+    client : distributed.Client
+    runs : sequence of Run
+        The runs to execute (sweeps expanded).
+    output_dir : Path
+        The profile's output folder, on a file system the workers share.
+    parameters : callable
+        ``parameters(run, staging_root)``: the run's papermill parameters.
+    done : callable
+        Called with each outcome as soon as it is settled (progress, summary, sweep tables),
+        before the runs waiting for it are submitted.
+
+    Returns
+    -------
+    list of Outcome
+        In the order of ``runs``.
+    """
+    from distributed import as_completed
+
+    from analysis.run import STAGING, settle
+
+    remaining: dict[str, int] = {}
+    for run in runs:
+        remaining[run.entry] = remaining.get(run.entry, 0) + 1
+    pending = list(runs)
+    in_flight: dict[str, tuple[Run, float]] = {}
+    finished: dict[str, Outcome] = {}
+    queue = as_completed()
+
+    def submit_ready() -> None:
+        for run in [r for r in pending if all(remaining.get(d, 0) == 0 for d in r.after)]:
+            pending.remove(run)
+            staging_root = output_dir / STAGING / run.name
+            future = client.submit(
+                stage_attempt,
+                run,
+                str(staging_root),
+                parameters(run, staging_root),
+                key=f"notebook-{run.name}-{uuid.uuid4().hex[:8]}",
+                pure=False,
+                retries=1,
+            )
+            in_flight[future.key] = (run, time.perf_counter())
+            queue.add(future)
+
+    submit_ready()
+    for future in queue:
+        run, start = in_flight.pop(future.key)
+        staging_root = output_dir / STAGING / run.name
+        try:
+            result = future.result()
+            staging = Path(result["staging"])
+            args = (result["ok"], result["seconds"], result["error"])
+        except Exception as err:  # the worker died (KilledWorker) or the task itself raised
+            staging = _latest_attempt(staging_root)
+            args = (False, time.perf_counter() - start, _death_message(err))
+        try:
+            outcome = settle(run, output_dir, staging, *args)
+        finally:
+            shutil.rmtree(staging_root, ignore_errors=True)
+        finished[run.name] = outcome
+        done(outcome)
+        remaining[run.entry] -= 1
+        submit_ready()
+    return [finished[r.name] for r in runs]

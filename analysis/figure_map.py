@@ -1,0 +1,233 @@
+"""The paper's figures and tables, and the notebook runs that regenerate each (the README's map).
+
+The README's table "What regenerates what" is this map rendered by :func:`markdown`; the report
+(``python -m analysis.report``) names on each run's page the rows of the paper it regenerates.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+__all__ = ["FIGURE_MAP", "FigureMapRow", "markdown", "rows_for"]
+
+
+@dataclass(frozen=True)
+class FigureMapRow:
+    """One row of the map: a figure, table or section of the paper and what regenerates it."""
+
+    paper: str
+    """The paper's figure, table or section, in words."""
+    notebook: str
+    """The notebook under ``notebooks/``."""
+    runs: tuple[str, ...]
+    """The paper profile's runs of the notebook that regenerate it."""
+    outputs: str
+    """The outputs under ``analysis/output/paper/`` (Markdown)."""
+
+
+FIGURE_MAP: tuple[FigureMapRow, ...] = (
+    FigureMapRow(
+        (
+            "Fig. 4, left and right: the maze's clustered latent strategy space and each "
+            "cluster's strategy"
+        ),
+        "maze_strategies.ipynb",
+        ("maze_strategies",),
+        "`figures/maze_strategies__fig4_strategy_clusters.png`",
+    ),
+    FigureMapRow(
+        (
+            "Sec. IV-A, silhouette analysis and t-SNE of the maze's strategies; how often each k "
+            "is picked over seeds 0-19"
+        ),
+        "maze_strategies.ipynb",
+        ("maze_strategies",),
+        (
+            "`figures/maze_strategies__silhouette.png`, `__tsne.png`; "
+            "`tables/maze_strategies__silhouette.csv`, `__k_over_seeds.md`, `__k_counts.md`"
+        ),
+    ),
+    FigureMapRow(
+        "Fig. 7, left: t-SNE of the social-navigation strategies",
+        "socialnav_strategies.ipynb",
+        ("socialnav_strategies",),
+        "`figures/socialnav_strategies__tsne.png`",
+    ),
+    FigureMapRow(
+        "Fig. 7, right: the representative game of each cluster",
+        "socialnav_strategies.ipynb",
+        ("socialnav_strategies",),
+        "`figures/socialnav_strategies__strategies.png`",
+    ),
+    FigureMapRow(
+        (
+            "Sec. VII, silhouette analysis, solver convergence and statistics against the "
+            "reference, passing modes, the latents compared"
+        ),
+        "socialnav_strategies.ipynb",
+        ("socialnav_strategies",),
+        (
+            "`figures/socialnav_strategies__silhouette.png`; "
+            "`tables/socialnav_strategies__passing_modes.md`, `__solver_summary.md`, "
+            "`__reference_comparison.md`, `__latent_comparison.md`"
+        ),
+    ),
+    FigureMapRow(
+        "Fig. 3 / Fig. 1: a strategy's landmark explanation, images and text",
+        "landmarks.ipynb",
+        ("landmarks_maze",),
+        "`figures/landmarks_maze__landmarks_strategy<i>.png`",
+    ),
+    FigureMapRow(
+        "Sec. IV-B, the landmarks of every strategy (kind, coverage, order, state)",
+        "landmarks.ipynb",
+        ("landmarks_maze", "landmarks_socialnav"),
+        (
+            "`tables/landmarks_<task>__landmarks.md`; `__state_assignments.csv` (the state "
+            "cluster of every state, from which each coverage can be recomputed)"
+        ),
+    ),
+    FigureMapRow(
+        (
+            "App. A, strategy-critical states: each cluster's policy estimated from its games, "
+            "the scored states, what each part contributes (shuffled labels, smoothing, "
+            "threshold)"
+        ),
+        "landmarks.ipynb",
+        ("landmarks_maze", "landmarks_socialnav"),
+        (
+            "`figures/landmarks_<task>__criticality.png`; "
+            "`tables/landmarks_<task>__critical_states.md`, `__scored_states.md`, "
+            "`__critical_ablation.md`"
+        ),
+    ),
+    FigureMapRow(
+        "Sec. IV-D, video explanation (baseline)",
+        "landmarks.ipynb",
+        ("landmarks_maze", "landmarks_socialnav"),
+        "`media/landmarks_<task>__video_strategy<i>.mp4`",
+    ),
+    FigureMapRow(
+        "Sec. IV-E, landmark video (frozen on each landmark state)",
+        "landmarks.ipynb",
+        ("landmarks_maze", "landmarks_socialnav"),
+        "`media/landmarks_<task>__landmark_video_strategy<i>.mp4`",
+    ),
+    FigureMapRow(
+        "App. B, the game description and landmark description prompts, word for word",
+        "explanation_text.ipynb",
+        ("explanation_text",),
+        "`tables/explanation_text__game_description.md`, `__explanations.md` (every prompt)",
+    ),
+    FigureMapRow(
+        "Sec. IV-C, text of every landmark pair",
+        "explanation_text.ipynb",
+        ("explanation_text", "explanation_text_socialnav"),
+        (
+            "`tables/explanation_text*__explanations.md`; "
+            "`figures/explanation_text*__strategy_<i>.png`"
+        ),
+    ),
+    FigureMapRow(
+        "Sec. VI-B, robot partner: success, steps, belief (eq. 3)",
+        "robot_partner.ipynb",
+        ("robot_partner",),
+        (
+            "`figures/robot_partner__success_steps_identification.png`, "
+            "`__belief_over_time.png`, `__frames.png`; `tables/robot_partner__success_rate.md`, "
+            "`__summary.md`, `__landmarks.md`"
+        ),
+    ),
+    FigureMapRow(
+        (
+            "Sec. VI-B, the ablation: the robot with its landmarks, with the wrong landmarks, "
+            "with none"
+        ),
+        "robot_partner.ipynb",
+        ("robot_partner",),
+        (
+            "`figures/robot_partner__ablation.png`; `tables/robot_partner__ablation.md`; "
+            "`metrics/robot_partner.json` (`ablation`)"
+        ),
+    ),
+    FigureMapRow(
+        "Sec. VIII, study part 3: a robot that does not say its strategy, a person who adapts",
+        "robot_partner.ipynb",
+        ("robot_partner",),
+        "`tables/robot_partner__part3.md`; `metrics/robot_partner.json` (`part3`)",
+    ),
+    FigureMapRow(
+        "Sec. VII-B, robots' feedback strategies with a simulated person",
+        "robot_partner.ipynb",
+        ("robot_partner",),
+        (
+            "`figures/robot_partner__socialnav_games.png`; "
+            "`tables/robot_partner__socialnav_summary.md`"
+        ),
+    ),
+    FigureMapRow(
+        (
+            "Sec. VIII, box plots of task duration, fluency, adherence, strategies explored, "
+            "new-partner duration (synthetic data)"
+        ),
+        "study_analysis.ipynb",
+        ("study_analysis",),
+        "`figures/study_analysis__synthetic_<measure>.png`",
+    ),
+    FigureMapRow(
+        "Sec. VIII, ANOVA, Bonferroni post hoc, Cronbach's alpha (synthetic data)",
+        "study_analysis.ipynb",
+        ("study_analysis",),
+        (
+            "`tables/study_analysis__synthetic_results.md`, `__synthetic_posthoc.md`, "
+            "`__synthetic_fluency_alpha.md`"
+        ),
+    ),
+    FigureMapRow(
+        "Sec. VIII, the reported statistics checked for consistency; power analysis",
+        "study_analysis.ipynb",
+        ("study_analysis",),
+        (
+            "`tables/study_analysis__reported_consistency.md`, `__reported_disagreements.md`, "
+            "`__power_analysis.md`"
+        ),
+    ),
+    FigureMapRow(
+        "Sec. IV-A on any dataset (default: a synthetic one)",
+        "strategy_clustering.ipynb",
+        ("strategy_clustering",),
+        "`figures/strategy_clustering__silhouette.png`, `__tsne.png`",
+    ),
+    FigureMapRow(
+        (
+            "Robustness over seeds 0-19: how often each k is picked, the ARI against the true "
+            "strategies, the landmarks and their coverage per strategy (maze and social "
+            "navigation)"
+        ),
+        "robustness.ipynb",
+        ("robustness",),
+        (
+            "`figures/robustness__k_counts.png`, `__over_seeds.png`, `__landmarks.png`; "
+            "`tables/robustness__k_counts.md`, `__summary.md`, `__landmarks.md`; "
+            "`sweeps/<run>.csv`"
+        ),
+    ),
+)
+
+
+def rows_for(run: str) -> list[FigureMapRow]:
+    """The rows a run regenerates; a run of a sweep (``<run>__seed=3``) counts as its run."""
+    entry = run.split("__")[0]
+    return [row for row in FIGURE_MAP if entry in row.runs]
+
+
+def markdown() -> str:
+    """The map as the README's Markdown table."""
+    lines = [
+        "| Paper | Notebook | Profile run | Output under `analysis/output/paper/` |",
+        "|---|---|---|---|",
+    ]
+    for row in FIGURE_MAP:
+        runs = ", ".join(f"`{r}`" for r in row.runs)
+        lines.append(f"| {row.paper} | `{row.notebook}` | {runs} | {row.outputs} |")
+    return "\n".join(lines)

@@ -1,0 +1,129 @@
+"""The HTML report of a profile's outputs, opened in a real (headless) browser."""
+
+from __future__ import annotations
+
+import re
+import shutil
+import time
+from pathlib import Path
+from urllib.parse import unquote, urlparse
+
+import pytest
+
+from analysis import figure_map, report
+from analysis import run as driver
+from tests.browser import console_errors, headless_chromium, save_screenshot
+
+REPO = Path(__file__).resolve().parent.parent
+RUNS = ("strategy_clustering", "study_analysis", "landmarks_maze")
+"""Smoke runs the report is built from: figures, tables, landmark captions and videos."""
+VIDEO_TIMEOUT = 60.0
+"""Seconds a page's videos get to load their metadata (a loaded machine is slow at it)."""
+
+
+def readme_rows() -> list[tuple[str, str, tuple[str, ...]]]:
+    lines = (REPO / "README.md").read_text(encoding="utf-8").splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith("| Paper | Notebook |"))
+    rows = []
+    for line in lines[start + 2 :]:
+        if not line.startswith("|"):
+            break
+        paper, notebook, runs, _ = (c.strip() for c in line.strip("|").split(" | "))
+        rows.append((paper, notebook.strip("`"), tuple(r.strip(" `") for r in runs.split(","))))
+    return rows
+
+
+def test_the_figure_map_agrees_with_the_readme_and_the_paper_profile():
+    in_code = {(r.paper, r.notebook, r.runs) for r in figure_map.FIGURE_MAP}
+    missing = [row for row in readme_rows() if row not in in_code]
+    assert not missing, f"README rows that analysis/figure_map.py lacks: {missing}"
+    _, runs = driver.load_profile("paper")
+    names = {r.name: r.notebook.name for r in runs}
+    for row in figure_map.FIGURE_MAP:
+        assert (driver.NOTEBOOKS / row.notebook).is_file(), row.notebook
+        for run in row.runs:
+            assert names.get(run) == row.notebook, (row.paper, run)
+    assert figure_map.rows_for("maze_strategies__seed=3") == figure_map.rows_for("maze_strategies")
+    assert figure_map.markdown().count("\n") == len(figure_map.FIGURE_MAP) + 1
+
+
+def test_a_folder_without_runs_is_refused(tmp_path, capsys):
+    assert report.main(["--profile", "smoke", "--output-dir", str(tmp_path)]) == 2
+    (line,) = capsys.readouterr().err.splitlines()
+    assert "holds no run_summary.json" in line and line.startswith("python -m analysis.report")
+
+
+@pytest.fixture(scope="module")
+def smoke_report(smoke, tmp_path_factory):
+    for name in RUNS:
+        smoke.metrics(name)  # executed once per test session, shared with the other tests
+    out = tmp_path_factory.mktemp("report") / "smoke"
+    shutil.copytree(smoke.output_dir, out, ignore=shutil.ignore_patterns("cache", "attic"))
+    index = report.build_report(out, "smoke", progress=False)
+    return out, index
+
+
+def test_the_report_has_a_page_per_run_with_its_outputs(smoke_report):
+    out, index = smoke_report
+    html = index.read_text(encoding="utf-8")
+    for name in RUNS:
+        assert f'href="report/{name}.html"' in html
+    page = (out / "report" / "landmarks_maze.html").read_text(encoding="utf-8")
+    assert "Fig. 3 / Fig. 1" in page  # the paper's figure it regenerates
+    assert page.count("<video") >= 2 and 'src="../media/landmarks_maze__' in page
+    assert "<table" in page and "landmarks_maze__landmarks_strategy1.png" in page
+    metrics = driver.read_summary(out)
+    assert {e["run"] for e in metrics} >= set(RUNS)
+    assert (out / "report" / "notebooks" / "landmarks_maze.html").is_file()
+    assert not re.search(r'(src|href)="(/|https?:)', page), "only relative links"
+
+
+def _check_page(session, path: Path) -> dict[str, int]:
+    session.get(path.as_uri())
+    deadline = time.monotonic() + 20
+    script = "return Array.from(document.images).every(i => i.complete)"
+    while not session.execute_script(script) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    broken = session.execute_script(
+        "return Array.from(document.images).filter(i => !(i.naturalWidth > 0)).map(i => i.src)"
+    )
+    assert not broken, f"{path.name}: images that did not load: {broken}"
+    script = "return Array.from(document.querySelectorAll('video')).map(v => v.readyState)"
+    states = session.execute_script(script)
+    deadline = time.monotonic() + VIDEO_TIMEOUT
+    while states and min(states) < 1 and time.monotonic() < deadline:
+        time.sleep(0.2)
+        states = session.execute_script(script)
+    detail = session.execute_script(
+        "return Array.from(document.querySelectorAll('video'))"
+        ".map(v => [v.currentSrc, v.networkState, v.error && v.error.message])"
+    )
+    assert all(s >= 1 for s in states), f"{path.name}: videos without metadata: {detail}"
+    links = session.execute_script(
+        "return Array.from(document.querySelectorAll('a[href]')).map(a => a.href)"
+    )
+    for link in links:
+        url = urlparse(link)
+        assert url.scheme == "file", f"{path.name}: a link off the disk: {link}"
+        assert Path(unquote(url.path)).exists(), f"{path.name}: a broken link: {link}"
+    errors = console_errors(session)
+    assert not errors, f"{path.name}: console errors: {errors}"
+    images = session.execute_script("return document.images.length")
+    return {"images": images, "videos": len(states), "links": len(links)}
+
+
+@pytest.mark.browser
+def test_the_report_opens_from_disk_in_a_browser(smoke_report):
+    out, index = smoke_report
+    with headless_chromium() as session:
+        seen = {"index": _check_page(session, index)}
+        save_screenshot(session, out / "screenshots" / "index.png")
+        for name in RUNS:
+            seen[name] = _check_page(session, out / "report" / f"{name}.html")
+        save_screenshot(session, out / "screenshots" / "landmarks_maze.png")
+        seen["notebook"] = _check_page(
+            session, out / "report" / "notebooks" / "landmarks_maze.html"
+        )
+    assert seen["index"]["links"] >= len(RUNS)
+    assert seen["landmarks_maze"]["videos"] >= 2 and seen["landmarks_maze"]["images"] >= 4
+    assert (out / "screenshots" / "index.png").stat().st_size > 10_000
