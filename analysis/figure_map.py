@@ -212,6 +212,29 @@ FIGURE_MAP: tuple[FigureMapRow, ...] = (
             "`sweeps/<run>.csv`"
         ),
     ),
+    FigureMapRow(
+        (
+            "Beyond the paper: Sec. IV on real teams, the Overcooked-AI human-human trials "
+            "(Carroll et al. 2019): trials, silhouette analysis, t-SNE, each cluster's division "
+            "of labour checked against the count of role combinations, landmarks, critical "
+            "states, texts, videos"
+        ),
+        "overcooked_strategies.ipynb",
+        (
+            "overcooked_cramped_room",
+            "overcooked_asymmetric_advantages",
+            "overcooked_coordination_ring",
+            "overcooked_random3",
+            "overcooked_random0",
+        ),
+        (
+            "`figures/overcooked_<layout>__kitchen.png`, `__silhouette.png`, `__tsne.png`, "
+            "`__landmarks_strategy<i>.png`; `tables/overcooked_<layout>__trials.md`, "
+            "`__division_of_labour.md`, `__role_combinations.md`, `__clusters_vs_roles.md`, "
+            "`__landmarks.md`, `__texts.md`, `__critical_states.md`; "
+            "`media/overcooked_<layout>__landmark_video_strategy<i>.mp4`"
+        ),
+    ),
 )
 
 
