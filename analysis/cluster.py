@@ -31,7 +31,7 @@ _LOCAL = re.compile(r"^local:(\d+)$")
 _ADDRESS = re.compile(r"^((tcp|tls|ucx|ws|wss)://)?[A-Za-z0-9_.\[\]:-]+:\d{1,5}$")
 _EXPECTED = (
     "expected local:N (N >= 1 worker processes on this machine) or the address of a running "
-    "scheduler such as tcp://10.0.0.5:8786"
+    "scheduler such as tcp://scheduler-host:8786"
 )
 
 

@@ -12,8 +12,12 @@ import shutil
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import pytest
+
+if TYPE_CHECKING:
+    from selenium import webdriver
 
 INSTALL = "apt-get install -y chromium chromium-driver"
 
@@ -36,7 +40,7 @@ def require_chromium() -> tuple[str, str]:
 
 
 @contextmanager
-def headless_chromium(width: int = 1280, height: int = 1000) -> Iterator["webdriver.Chrome"]:  # noqa: F821
+def headless_chromium(width: int = 1280, height: int = 1000) -> Iterator[webdriver.Chrome]:
     """A headless Chromium session that records the console; quits on exit."""
     from selenium import webdriver
     from selenium.webdriver.chrome.service import Service

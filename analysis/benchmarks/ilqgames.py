@@ -8,12 +8,21 @@ measured in the same process, as a table; the largest batch with one worker thre
 default workers; and where one iteration's time goes. Every time is also
 given as a ratio to the C++ reference (about 20 ms per solve, median, single thread).
 
+Then the dataset's 500 games (``perturbed_initial_states(500, seed=0, scale=0.3)``) in one
+timed solve after compilation, in games per second on the default device and, when that is an
+accelerator, on the CPU too (in a new process). With ``--reference PATH`` (the executable that
+``analysis/benchmarks/reference/build.sh`` builds from the ILQGames C++ code) it also runs the C++
+reference on the same 500 starts, two processes of 250 games at once (one per core), and its
+nominal solve, back to back with ours, and prints both times, their ratio and both solvers'
+statistics (mean distance to goal at the last state, mean player costs, iterations), which say
+whether the two solve the same games.
+
 This is where the solver's speed figures come from (compile times, milliseconds per game, the
 speed-ups of batching and of worker threads, the cost of each part of an iteration); they depend
 on the CPU and on its load, so measure them on the machine in question::
 
     python -m analysis.benchmarks.ilqgames [--batches 1 10 100 500] [--slots 16] [--workers 2]
-        [--skip-cache-check] [--skip-workers-check]
+        [--skip-cache-check] [--skip-workers-check] [--reference PATH] [--only-games]
 """
 
 from __future__ import annotations
@@ -102,8 +111,17 @@ def _pieces(x0: np.ndarray, batch: int) -> dict[str, float]:
         return ilqgames.rollout(dynamics, x, lambda xx, k: u[k], horizon)[0]
 
     xs = jax.jit(jax.vmap(roll))(x0, us)
-    lin = jax.jit(jax.vmap(lambda a, b: ilqgames.linearize(dynamics, a[:-1], b, ks)))
-    quad = jax.jit(jax.vmap(lambda a, b: [ilqgames.quadratize(g, a[:-1], b, ks) for g in costs]))
+    approx = game.approximations  # the task's closed forms where it gives them, else autodiff
+    if approx.linearize is None:
+        lin = jax.jit(jax.vmap(lambda a, b: ilqgames.linearize(dynamics, a[:-1], b, ks)))
+    else:
+        lin = jax.jit(jax.vmap(lambda a, b: approx.linearize(a[:-1], b, ks)))
+    if approx.quadratize is None:
+        quad = jax.jit(
+            jax.vmap(lambda a, b: [ilqgames.quadratize(g, a[:-1], b, ks) for g in costs])
+        )
+    else:
+        quad = jax.jit(jax.vmap(lambda a, b: approx.quadratize(a[:-1], b, ks)))
     lq = jax.jit(jax.vmap(lambda a, b: _lq_about(game, a, b)))
     P, alpha = lq(xs, us)
 
@@ -128,12 +146,149 @@ def _pieces(x0: np.ndarray, batch: int) -> dict[str, float]:
         ms(lambda: lq(xs, us)),
     )
     return {
-        "linearize (jacfwd)": lin_ms,
+        "linearize": lin_ms,
         "quadratize (3 players)": quad_ms,
         "backward (coupled Riccati)": max(lq_ms - lin_ms - quad_ms, 0.0),
         "one line-search rollout": ms(lambda: tr(x0, xs, us, P, alpha)),
         "whole iteration": ms(lambda: it(state)),
     }
+
+
+def _statistics(sol: ilqgames.Solution) -> dict[str, Any]:
+    """Mean distance to goal at the last state, mean player costs, iterations, converged."""
+    last = np.asarray(sol.xs)[:, -1].reshape(-1, sn.N_AGENTS, sn.STATE_DIM)[:, :, :2]
+    distance = np.linalg.norm(last - sn.NOMINAL.goal_array, axis=-1).mean()
+    return {
+        "mean_goal_distance": float(distance),
+        "mean_player_costs": [float(c) for c in np.asarray(sol.player_costs).mean(axis=0)],
+        "mean_iterations": float(np.mean(sol.iterations)),
+        "converged": float(np.mean(sol.converged)),
+    }
+
+
+def _write_states(path: str, states: np.ndarray) -> None:
+    """The reference's input: the number of games, then one joint state a line (our order)."""
+    with open(path, "w") as out:
+        out.write(f"{len(states)}\n")
+        for row in states:
+            out.write(" ".join(repr(float(v)) for v in row) + "\n")
+
+
+def _run_reference(path: str, games: np.ndarray, processes: int, repeats: int) -> dict[str, Any]:
+    """The C++ reference: its nominal solve ``repeats`` times, then ``games`` split among
+    ``processes`` processes run at once; seconds and statistics."""
+    with tempfile.TemporaryDirectory() as tmp:
+        empty = os.path.join(tmp, "none.txt")
+        _write_states(empty, games[:0])
+        nominal = json.loads(
+            subprocess.run(
+                [path, empty, str(repeats)], capture_output=True, text=True, check=True
+            ).stdout
+        )
+        files = []
+        for p, part in enumerate(np.array_split(games, processes)):
+            files.append(os.path.join(tmp, f"games{p}.txt"))
+            _write_states(files[-1], part)
+        start = time.perf_counter()
+        procs = [subprocess.Popen([path, f], stdout=subprocess.PIPE, text=True) for f in files]
+        outs = [json.loads(proc.communicate()[0]) for proc in procs]
+        wall = time.perf_counter() - start
+        if any(proc.returncode for proc in procs):
+            raise RuntimeError(f"reference {path} failed")
+    n = sum(o["games"] for o in outs)
+    mean = lambda key: sum(o[key] * o["games"] for o in outs) / n  # noqa: E731
+    return {
+        "nominal_min_s": min(nominal["nominal_s"]),
+        "nominal_median_s": statistics.median(nominal["nominal_s"]),
+        "nominal_iterations": nominal["nominal_iterations"],
+        "batch_s": max(o["batch_s"] for o in outs),  # the slower process, solving alone
+        "batch_wall_s": wall,  # with the processes' start
+        "mean_goal_distance": mean("mean_goal_distance"),
+        "mean_player_costs": [
+            sum(o["mean_player_costs"][i] * o["games"] for o in outs) / n for i in range(3)
+        ],
+        "mean_iterations": mean("mean_iterations"),
+        "converged": mean("converged"),
+    }
+
+
+def _games_per_second(games: np.ndarray, slots: int, workers: int | None) -> tuple[float, Any]:
+    """Seconds of one solve of ``games`` after compilation, and its solution."""
+    sn.solve_games(games[: slots + 1], slots=slots, workers=workers)  # compile
+    start = time.perf_counter()
+    sol = sn.solve_games(games, slots=slots, workers=workers)
+    return time.perf_counter() - start, sol
+
+
+_CPU_CHILD = """
+import json, sys
+from analysis.benchmarks.ilqgames import _games_per_second
+from stratexplain.tasks import socialnav as sn
+games = sn.perturbed_initial_states(500, seed=0, scale=0.3)
+seconds, _ = _games_per_second(games, int(sys.argv[1]), None)
+print(json.dumps({"seconds": seconds}))
+"""
+
+
+def _dataset_games(args: argparse.Namespace) -> None:
+    """The 500 games of the dataset: ours (and the C++ reference), games per second, ratios."""
+    games = sn.perturbed_initial_states(500, seed=0, scale=0.3)
+    platform = jax.devices()[0].platform
+    print(f"\nthe dataset's {len(games)} games (seed 0, scale 0.3), one solve after compilation:")
+    reference = None
+    if args.reference:
+        reference = _run_reference(args.reference, games, args.reference_processes, 20)
+    seconds, sol = _games_per_second(games, args.slots, args.workers)
+    sn.SocialNavigation().solve()
+    nominal = []
+    for _ in range(20):
+        start = time.perf_counter()
+        sn.SocialNavigation().solve()
+        nominal.append(time.perf_counter() - start)
+    ours = {**_statistics(sol), "batch_s": seconds}
+    print(
+        f"  ours on {platform} ({len(jax.devices())} device(s), {args.slots} slots, workers "
+        f"{args.workers or _default_workers()}): {seconds:.2f} s = {len(games) / seconds:.1f} "
+        f"games/s; nominal solve {1000 * min(nominal):.1f} / {1000 * statistics.median(nominal):.1f}"
+        " ms (min / median of 20)"
+    )
+    if platform != "cpu":
+        env = {**os.environ, "JAX_PLATFORMS": "cpu"}
+        out = subprocess.run(
+            [sys.executable, "-c", _CPU_CHILD, str(args.slots)],
+            env=env, capture_output=True, text=True, check=True,
+        )  # fmt: skip
+        cpu_s = json.loads(out.stdout.strip().splitlines()[-1])["seconds"]
+        print(f"  ours on cpu: {cpu_s:.2f} s = {len(games) / cpu_s:.1f} games/s")
+    rows = [("ours", ours)]
+    if reference is not None:
+        rows.append(("C++ reference", reference))
+        print(
+            f"  C++ reference, {args.reference_processes} processes at once: {reference['batch_s']:.2f} s"
+            f" (slower process; {reference['batch_wall_s']:.2f} s with their start) = "
+            f"{len(games) / reference['batch_s']:.1f} games/s; nominal solve "
+            f"{1000 * reference['nominal_min_s']:.1f} / {1000 * reference['nominal_median_s']:.1f} ms"
+        )
+        print(
+            f"  ratio ours / reference: batch {seconds / reference['batch_s']:.2f}x (goal <= 0.5), "
+            f"nominal median {statistics.median(nominal) / reference['nominal_median_s']:.2f}x "
+            "(goal <= 1)"
+        )
+    print(
+        f"  {'':<14} {'goal dist m':>11} {'mean player costs':>26} {'mean it':>8} {'converged':>9}"
+    )
+    for name, st in rows:
+        costs = ", ".join(f"{c:.0f}" for c in st["mean_player_costs"])
+        print(
+            f"  {name:<14} {st['mean_goal_distance']:>11.3f} {costs:>26} "
+            f"{st['mean_iterations']:>8.2f} {st['converged']:>9.3f}"
+        )
+    if reference is not None:
+        same = abs(ours["mean_goal_distance"] - reference["mean_goal_distance"]) < 0.05 and all(
+            abs(a - b) < 0.05 * b
+            for a, b in zip(ours["mean_player_costs"], reference["mean_player_costs"], strict=True)
+        )
+        print(f"  same games solved (goal distance within 0.05 m, costs within 5%): {same}")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -151,12 +306,26 @@ def main(argv: list[str] | None = None) -> int:
         "--skip-workers-check", action="store_true", help="skip the one-worker comparison"
     )
     parser.add_argument("--skip-cache-check", action="store_true")
+    parser.add_argument(
+        "--reference", default=None, help="the C++ reference executable (reference/build.sh)"
+    )
+    parser.add_argument(
+        "--reference-processes", type=int, default=2, help="reference processes run at once"
+    )
+    parser.add_argument(
+        "--only-games", action="store_true", help="only the dataset's 500 games (and reference)"
+    )
     args = parser.parse_args(argv)
+    if args.reference and not os.access(args.reference, os.X_OK):
+        parser.error(f"--reference: {args.reference!r} is not an executable file")
 
     print(
         f"jax {jax.__version__} on {jax.devices()[0].platform}, {os.cpu_count()} CPU(s), "
         f"XLA_FLAGS={os.environ.get('XLA_FLAGS', '')!r}; C++ reference {REFERENCE_MS:.0f} ms/solve"
     )
+    if args.only_games:
+        _dataset_games(args)
+        return 0
     if not args.skip_cache_check:
         with tempfile.TemporaryDirectory() as cache:
             cold = _child_compile(cache, args.slots)
@@ -236,6 +405,7 @@ def main(argv: list[str] | None = None) -> int:
     single_p = _pieces(games, 1)
     for name in batch_p:
         print(f"  {name:<28} {batch_p[name]:7.3f} / {single_p[name]:7.3f}")
+    _dataset_games(args)
     return 0
 
 

@@ -13,7 +13,8 @@ operating point (:func:`linearize`, :func:`quadratize`: ``jax.jacfwd``/``jax.hes
 time), solves the feedback Nash LQ game by the coupled Riccati recursion (:func:`solve_lq_game`)
 and rolls the new affine strategies out with a backtracking line search on the feedforward term
 and a trust region. The iteration is a ``lax.while_loop``, so a whole solve jits
-(:func:`make_solver`). A batch (:func:`solve` with ``x0`` of shape ``(B, n)``) advances a fixed
+(:func:`make_solver`). A game may give these approximations in closed form instead
+(:class:`Approximations`). A batch (:func:`solve` with ``x0`` of shape ``(B, n)``) advances a fixed
 number of games at once with one vmapped, jitted iteration, and a finished game's place is taken by
 the next game of the batch, so no game waits for the slowest one, and one compiled function serves
 every batch of at least ``slots`` games.
@@ -52,8 +53,11 @@ from stratexplain.ilqgames.cache import enable_compilation_cache
 from stratexplain.ilqgames.lq import solve_lq_game
 from stratexplain.ilqgames.problem import (
     STATUS_REASONS,
+    Approximations,
+    PlayerCosts,
     Solution,
     SolverOptions,
+    approximations_of,
     options_dict,
 )
 from stratexplain.ilqgames.problem import Array as Array
@@ -65,8 +69,11 @@ from stratexplain.ilqgames.trajectory import feedback_policy, player_costs, roll
 
 __all__ = [
     "STATUS_REASONS",
+    "Approximations",
+    "PlayerCosts",
     "Solution",
     "SolverOptions",
+    "approximations_of",
     "enable_compilation_cache",
     "feedback_policy",
     "linearize",

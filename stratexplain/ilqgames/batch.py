@@ -6,8 +6,13 @@ the next game of the batch takes its place, so no game waits for the slowest one
 runs exactly the iterations it would alone; the compiled function always sees the same shape, so
 one compilation serves every batch of at least ``slots`` games.
 
-The slots are split among ``workers`` threads (default one per CPU core, at most 2,
-:func:`_default_workers`). Worker ``w`` takes games ``w, w + workers, ...``, a fixed split, so the
+On an accelerator, or with several devices, the batch runs where JAX puts it: the default
+device, and with more than one device (``jax.devices()``) the slots are sharded over a 1-D mesh of
+the batch axis (:func:`_batch_sharding`), so every device advances its part of the slots in one
+SPMD call; no code change is needed.
+
+On a single CPU device the slots are split among ``workers`` threads (default one per CPU core, at
+most 2, :func:`_default_workers`). Worker ``w`` takes games ``w, w + workers, ...``, a fixed split, so the
 results do not depend on thread timing; the workers call the same compiled function from their own
 threads, and XLA runs the calls concurrently on separate cores.
 
@@ -28,6 +33,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 from jax import lax
+from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
 from stratexplain.ilqgames.iteration import _EMPTY, _FRESH, _is_active, _iterate
 from stratexplain.ilqgames.problem import _CONVERGED, Array, _Game
@@ -51,8 +57,20 @@ def _advance_slots(game: _Game, state: tuple[Array, ...], passes: int) -> tuple[
 
 
 def _default_workers() -> int:
-    """Worker threads of a batch solve: one per CPU core, at most 2."""
+    """Worker threads of a batch solve: one per CPU core, at most 2, on a single CPU device;
+    one on an accelerator or with several devices (the devices share the work instead)."""
+    if jax.default_backend() != "cpu" or jax.device_count() > 1:
+        return 1
     return max(1, min(2, os.cpu_count() or 1))
+
+
+def _batch_sharding() -> NamedSharding | None:
+    """The sharding of a batch's leading axis over all devices (a 1-D mesh ``"batch"``), or
+    ``None`` with a single device."""
+    devices = jax.devices()
+    if len(devices) < 2:
+        return None
+    return NamedSharding(Mesh(np.asarray(devices), ("batch",)), PartitionSpec("batch"))
 
 
 def _solve_slots(
@@ -63,9 +81,12 @@ def _solve_slots(
     passes: int,
     progress: bool,
     workers: int = 1,
+    sharding: NamedSharding | None = None,
 ) -> tuple[np.ndarray, ...]:
     """Solve a batch with ``slots`` games in flight, split among ``workers`` threads; a finished
-    game's place takes the next one of that worker's share.
+    game's place takes the next one of that worker's share. With a ``sharding`` (see
+    :func:`_batch_sharding`) each worker's slots, rounded up to a multiple of the devices, are
+    sharded over the devices.
 
     Every game runs exactly the iterations it would alone; the compiled function sees one shape.
     Worker ``w`` takes games ``w, w + workers, ...`` (a fixed split, so results do not depend on
@@ -85,6 +106,9 @@ def _solve_slots(
     workers = max(1, min(workers, n_games, slots))
     shares = [np.arange(w, n_games, workers) for w in range(workers)]
     c = min(-(-slots // workers), max(len(share) for share in shares))  # slots per worker
+    if sharding is not None:
+        parts = len(sharding.mesh.devices.flat)
+        c = -(-c // parts) * parts
     out = {
         "xs": np.zeros((n_games, horizon + 1, n), dtype), "us": np.zeros((n_games, horizon, m), dtype),
         "P": np.zeros((n_games, horizon, m, n), dtype), "alpha": np.zeros((n_games, horizon, m), dtype),
@@ -110,7 +134,10 @@ def _solve_slots(
             load(slot, g)
         queue = min(c, len(share))
         while (owner >= 0).any():
-            state = fns.advance((it, xs, us, P, alpha, status), passes)
+            state = (it, xs, us, P, alpha, status)
+            if sharding is not None:
+                state = jax.device_put(state, sharding)
+            state = fns.advance(state, passes)
             it, xs, us, P, alpha, status = (np.array(a) for a in state)
             done = np.flatnonzero((owner >= 0) & (status >= 0))
             for slot in done:

@@ -51,12 +51,21 @@ def _lq_about(game: _Game, xs: Array, us: Array) -> tuple[Array, Array]:
         * jnp.einsum("im,ik->imk", owner, owner)
         * jnp.eye(m, dtype=xs.dtype)
     )
-    A, B = linearize(game.dynamics, xs[:-1], us, ks)
-    quads = [quadratize(g, xs[:-1], us, ks) for g in game.costs]
-    Q, N, R, grad_x, grad_u = (jnp.stack(parts) for parts in zip(*quads, strict=True))
+    approx = game.approximations
+    if approx.linearize is None:
+        A, B = linearize(game.dynamics, xs[:-1], us, ks)
+    else:
+        A, B = approx.linearize(xs[:-1], us, ks)
+    if approx.quadratize is None:
+        quads = [quadratize(g, xs[:-1], us, ks) for g in game.costs]
+        Q, N, R, grad_x, grad_u = (jnp.stack(parts) for parts in zip(*quads, strict=True))
+    else:
+        Q, N, R, grad_x, grad_u = approx.quadratize(xs[:-1], us, ks)
     if game.terminal_costs is None:
         QT = jnp.zeros((len(game.costs), n, n), xs.dtype)
         lT = jnp.zeros((len(game.costs), n), xs.dtype)
+    elif approx.quadratize_terminal is not None:
+        QT, lT = approx.quadratize_terminal(xs[-1])
     else:
         QT = jnp.stack([jax.hessian(gT)(xs[-1]) for gT in game.terminal_costs])
         lT = jnp.stack([jax.grad(gT)(xs[-1]) for gT in game.terminal_costs])

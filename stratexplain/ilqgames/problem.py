@@ -2,7 +2,9 @@
 
 A game is given by pure functions over ``(x, u, k)``: the dynamics ``dynamics(x, u, k) -> x_next``
 (``u`` all players' controls concatenated in player order) and one running cost per player
-``g_i(x, u, k) -> scalar``, optionally one terminal cost per player ``g_i^T(x) -> scalar``.
+``g_i(x, u, k) -> scalar``, optionally one terminal cost per player ``g_i^T(x) -> scalar``. A game
+may also give its local approximations in closed form (:class:`Approximations`), used instead of
+automatic differentiation.
 """
 
 from __future__ import annotations
@@ -20,8 +22,10 @@ from stratexplain._validation import fail as _fail
 
 __all__ = [
     "STATUS_REASONS",
+    "Approximations",
     "Array",
     "Dynamics",
+    "PlayerCosts",
     "RunningCost",
     "Solution",
     "SolverOptions",
@@ -33,6 +37,9 @@ Array = jax.Array
 Dynamics = Callable[[Array, Array, Array], Array]
 RunningCost = Callable[[Array, Array, Array], Array]
 TerminalCost = Callable[[Array], Array]
+Linearize = Callable[[Array, Array, Array], tuple[Array, Array]]
+Quadratize = Callable[[Array, Array, Array], tuple[Array, ...]]
+QuadratizeTerminal = Callable[[Array], tuple[Array, Array]]
 
 #: Solver outcome codes (``Solution.status``) and their meaning.
 STATUS_REASONS: dict[int, str] = {
@@ -182,6 +189,78 @@ class Solution(NamedTuple):
         return Solution(*(np.asarray(f)[index] for f in self))
 
 
+class Approximations(NamedTuple):
+    """A game's local approximations in closed form, each replacing automatic differentiation.
+
+    Each is optional (``None``: ``jax.jacfwd`` / ``jax.hessian`` of the game's functions) and
+    must equal the derivatives of the game's own functions: the solver's results then agree
+    with the automatic ones up to rounding. A task gives them for the speed of its game (fewer,
+    larger operations than differentiating term by term); :func:`approximations_of` finds them
+    on the game's functions.
+
+    Attributes
+    ----------
+    linearize : callable, optional
+        ``linearize(xs, us, ks) -> (A, B)`` over a trajectory: ``xs`` (T, n), ``us`` (T, m),
+        ``ks`` (T,) to :math:`A_k = \\partial f / \\partial x` (T, n, n) and
+        :math:`B_k = \\partial f / \\partial u` (T, n, m), as
+        :func:`~stratexplain.ilqgames.linearize`.
+    quadratize : callable, optional
+        ``quadratize(xs, us, ks) -> (Q, N, R, l, r)``: every player's running cost to second
+        order, shapes (N, T, n, n), (N, T, n, m), (N, T, m, m), (N, T, n), (N, T, m) (the
+        player axis first; each player's part as :func:`~stratexplain.ilqgames.quadratize`).
+    quadratize_terminal : callable, optional
+        ``quadratize_terminal(x) -> (QT, lT)``: every player's terminal cost Hessian (N, n, n)
+        and gradient (N, n) at the last state.
+    """
+
+    linearize: Linearize | None = None
+    quadratize: Quadratize | None = None
+    quadratize_terminal: QuadratizeTerminal | None = None
+
+
+class PlayerCosts(tuple):
+    """The players' cost functions (a tuple), carrying their quadratisation in closed form.
+
+    A task's running or terminal costs as a tuple with a ``quadratize`` attribute (see
+    :class:`Approximations`), found by :func:`approximations_of`, so every caller of the solver
+    with these costs gets the closed form.
+
+    Examples
+    --------
+    >>> costs = PlayerCosts([lambda x, u, k: x @ x], quadratize=None)
+    >>> len(costs), costs.quadratize is None, costs == tuple(costs)
+    (1, True, True)
+    """
+
+    quadratize: Callable[..., tuple[Array, ...]] | None
+
+    def __new__(
+        cls, costs: Sequence[Callable], quadratize: Callable[..., tuple[Array, ...]] | None = None
+    ) -> PlayerCosts:
+        self = super().__new__(cls, costs)
+        self.quadratize = quadratize
+        return self
+
+
+def approximations_of(dynamics: Any, costs: Any, terminal_costs: Any) -> Approximations:
+    """The closed-form approximations a game's functions carry as attributes.
+
+    ``dynamics.linearize``, ``costs.quadratize`` (on the sequence of running costs) and
+    ``terminal_costs.quadratize``, each where present (see :class:`Approximations`).
+
+    Examples
+    --------
+    >>> approximations_of(lambda x, u, k: x, [], None)
+    Approximations(linearize=None, quadratize=None, quadratize_terminal=None)
+    """
+    return Approximations(
+        getattr(dynamics, "linearize", None),
+        getattr(costs, "quadratize", None),
+        getattr(terminal_costs, "quadratize", None),
+    )
+
+
 class _Game(NamedTuple):
     """The ILQGames problem of one game, closed over by the jitted pieces."""
 
@@ -191,6 +270,7 @@ class _Game(NamedTuple):
     control_dims: tuple[int, ...]
     horizon: int
     options: SolverOptions
+    approximations: Approximations = Approximations()
 
 
 def _check_horizon_and_dims(horizon: Any, control_dims: Any) -> tuple[int, ...]:
@@ -301,3 +381,44 @@ def _check_problem(
                     f"{name}[{i}]", f"a value of shape {getattr(value, 'shape', None)}", "a scalar"
                 )
     return costs, terminal_costs, dims, int(horizon)
+
+
+def _check_approximations(
+    approximations: Any, n: int, m: int, players: int, terminal: bool, dtype: Any
+) -> Approximations:
+    """Check a game's closed-form approximations on abstract shapes; return them."""
+    if approximations is None:
+        return Approximations()
+    if not isinstance(approximations, Approximations):
+        raise _fail("approximations", repr(approximations), "None or an ilqgames.Approximations")
+    T = 2
+    xs, us = jax.ShapeDtypeStruct((T, n), dtype), jax.ShapeDtypeStruct((T, m), dtype)
+    ks = jax.ShapeDtypeStruct((T,), jnp.int32)
+    N = players
+    checks = (
+        ("linearize", (xs, us, ks), [(T, n, n), (T, n, m)]),
+        ("quadratize", (xs, us, ks), [(N, T, n, n), (N, T, n, m), (N, T, m, m), (N, T, n), (N, T, m)]),
+        ("quadratize_terminal", (jax.ShapeDtypeStruct((n,), dtype),), [(N, n, n), (N, n)]),
+    )  # fmt: skip
+    for name, args, expected in checks:
+        fn = getattr(approximations, name)
+        if fn is None:
+            continue
+        if name == "quadratize_terminal" and not terminal:
+            raise _fail(
+                "approximations.quadratize_terminal", "a function", "None without terminal_costs"
+            )
+        try:
+            out = jax.eval_shape(fn, *args)
+            shapes = [tuple(o.shape) for o in out]
+        except Exception as err:  # the user's function failed on these shapes
+            raise _fail(
+                f"approximations.{name}",
+                f"a function that failed on shapes {[a.shape for a in args]}",
+                f"outputs of shapes {expected} ({type(err).__name__}: {err})",
+            ) from None
+        if shapes != [tuple(e) for e in expected]:
+            raise _fail(
+                f"approximations.{name}", f"outputs of shapes {shapes}", f"shapes {expected}"
+            )
+    return approximations

@@ -18,19 +18,27 @@ import numpy as np
 
 from stratexplain._validation import check_int
 from stratexplain._validation import fail as _fail
-from stratexplain.ilqgames.batch import _advance_slots, _default_workers, _solve_slots
+from stratexplain.ilqgames.batch import (
+    _advance_slots,
+    _batch_sharding,
+    _default_workers,
+    _solve_slots,
+)
 from stratexplain.ilqgames.cache import _ensure_cache
 from stratexplain.ilqgames.iteration import _solve_one
 from stratexplain.ilqgames.problem import (
+    Approximations,
     Array,
     Dynamics,
     RunningCost,
     Solution,
     SolverOptions,
     TerminalCost,
+    _check_approximations,
     _check_horizon_and_dims,
     _check_problem,
     _Game,
+    approximations_of,
 )
 from stratexplain.ilqgames.trajectory import player_costs
 
@@ -83,15 +91,22 @@ def _game(
     horizon: int,
     state_dim: int,
     options: dict[str, Any],
+    approximations: Approximations | None = None,
 ) -> _Game:
-    """The checked problem of one game (enabling the persistent compilation cache first)."""
+    """The checked problem of one game (enabling the persistent compilation cache first);
+    ``approximations`` default to those the game's functions carry (:func:`approximations_of`)."""
     _ensure_cache()
     opts = SolverOptions(**options)
     dtype = jnp.result_type(float)
+    if approximations is None:
+        approximations = approximations_of(dynamics, costs, terminal_costs)
     costs_t, terminal_t, dims, horizon = _check_problem(
         dynamics, costs, terminal_costs, control_dims, horizon, int(state_dim), dtype
     )
-    return _Game(dynamics, costs_t, terminal_t, dims, horizon, opts)
+    approx = _check_approximations(
+        approximations, int(state_dim), sum(dims), len(dims), terminal_t is not None, dtype
+    )
+    return _Game(dynamics, costs_t, terminal_t, dims, horizon, opts, approx)
 
 
 def make_solver(
@@ -103,6 +118,7 @@ def make_solver(
     state_dim: int,
     terminal_costs: Sequence[TerminalCost] | None = None,
     batched: bool = False,
+    approximations: Approximations | None = None,
     **options: Any,
 ) -> Callable[[Array, Array], tuple[Array, ...]]:
     """The jitted solver of one problem, for use inside other JAX code.
@@ -123,7 +139,9 @@ def make_solver(
     >>> fn is make_solver(dynamics, costs, (1,), 5, state_dim=1)
     True
     """
-    game = _game(dynamics, costs, terminal_costs, control_dims, horizon, state_dim, options)
+    game = _game(
+        dynamics, costs, terminal_costs, control_dims, horizon, state_dim, options, approximations
+    )
     fns = _compiled(game)
     return fns.many if batched else fns.one
 
@@ -142,6 +160,7 @@ def solve(
     progress: bool = False,
     x64: bool = False,
     workers: int | None = None,
+    approximations: Approximations | None = None,
     **options: Any,
 ) -> Solution:
     """Find a local feedback Nash equilibrium of an N-player dynamic game by ILQGames.
@@ -177,7 +196,9 @@ def solve(
         For a batch: threads among which the ``slots`` are split, each advancing its own games
         of a fixed share of the batch (game ``g`` goes to worker ``g % workers``) with the same
         compiled iteration; XLA runs their calls concurrently, one CPU core each. Default: one
-        per CPU core, at most 2.
+        per CPU core, at most 2, on a single CPU device; one on an accelerator (GPU) or with
+        several devices, over which the slots are then sharded (``jax.devices()``, a 1-D mesh
+        of the batch axis).
         A game's result does not depend on ``workers``, ``slots`` or its place in the batch
         beyond float32 rounding (see ``x64``).
     x64 : bool
@@ -185,6 +206,12 @@ def solve(
         slower, and results that no longer depend on rounding (in games near a strategy branch,
         float32 rounding, which differs between batch sizes, can steer the iteration to a
         different local equilibrium).
+    approximations : Approximations, optional
+        The game's linearisation and quadratisations in closed form, used instead of automatic
+        differentiation (faster; the same results up to rounding). Default: those the game's
+        functions carry as attributes (``dynamics.linearize``, ``costs.quadratize``,
+        ``terminal_costs.quadratize``; see :func:`~stratexplain.ilqgames.approximations_of`),
+        else automatic differentiation.
     **options
         :class:`~stratexplain.ilqgames.SolverOptions`: ``max_iterations`` (100), ``tolerance``
         (0.1), ``state_regularization`` (0), ``control_regularization`` (0), ``initial_step``
@@ -223,7 +250,7 @@ def solve(
     with jax.enable_x64(True) if x64 else contextlib.nullcontext():
         return _solve(
             dynamics, costs, x0, control_dims, horizon, terminal_costs, initial_controls,
-            slots, passes, progress, workers, options,
+            slots, passes, progress, workers, options, approximations,
         )  # fmt: skip
 
 
@@ -240,6 +267,7 @@ def _solve(
     progress: bool,
     workers: int | None,
     options: dict[str, Any],
+    approximations: Approximations | None = None,
 ) -> Solution:
     """:func:`solve` in the caller's precision."""
     dtype = jnp.result_type(float)
@@ -287,13 +315,14 @@ def _solve(
         check_int(name, value, low=1)
         for name, value in (("slots", slots), ("passes", passes), ("workers", workers))
     )
-    game = _game(dynamics, costs, terminal_costs, control_dims, horizon, n, options)
+    game = _game(dynamics, costs, terminal_costs, control_dims, horizon, n, options, approximations)
     fns = _compiled(game)
     if not batched:
         out = fns.one(jnp.asarray(x0_arr, dtype), jnp.asarray(us0, dtype))
         return Solution(*(np.asarray(a) for a in jax.device_get(out)))
     np_dtype = np.dtype(dtype)
     out = _solve_slots(
-        fns, x0_arr.astype(np_dtype), us0.astype(np_dtype), slots, passes, progress, workers
-    )
+        fns, x0_arr.astype(np_dtype), us0.astype(np_dtype), slots, passes, progress, workers,
+        _batch_sharding(),
+    )  # fmt: skip
     return Solution(*out)

@@ -30,6 +30,7 @@ import numpy as np
 
 from stratexplain._validation import check_int, check_number
 from stratexplain._validation import fail as _fail
+from stratexplain.ilqgames import PlayerCosts
 
 __all__ = [
     "AGENTS",
@@ -42,7 +43,9 @@ __all__ = [
     "STATE_DIM",
     "Scenario",
     "game_functions",
+    "state_quadratization",
     "unicycle_dynamics",
+    "unicycle_linearization",
 ]
 
 AGENTS: tuple[str, ...] = ("1", "2", "3")
@@ -269,6 +272,61 @@ def _unicycle_dynamics_jvp(
     return out.reshape(-1), d_out.reshape(-1)
 
 
+def _jacobian_blocks(
+    x: jax.Array, u: jax.Array, dt: float, substeps: int
+) -> tuple[jax.Array, jax.Array]:
+    """Every agent's (4, 4) and (4, 2) blocks of the step's Jacobians (those of the JVP above)."""
+    _, _, tau, w, v, cos, sin = _agents_along_step(x, u, dt, substeps)
+    wc, ws = w * cos, w * sin
+    one, zero = jnp.ones(N_AGENTS, x.dtype), jnp.zeros(N_AGENTS, x.dtype)
+    a = jnp.stack(
+        [
+            jnp.stack([one, zero, wc.sum(axis=1), -(ws * v).sum(axis=1)], axis=1),
+            jnp.stack([zero, one, ws.sum(axis=1), (wc * v).sum(axis=1)], axis=1),
+            jnp.stack([zero, zero, one, zero], axis=1),
+            jnp.stack([zero, zero, zero, one], axis=1),
+        ],
+        axis=1,
+    )  # (agent, 4, 4)
+    b = jnp.stack(
+        [
+            jnp.stack([(wc * tau).sum(axis=1), -(ws * v * tau).sum(axis=1)], axis=1),
+            jnp.stack([(ws * tau).sum(axis=1), (wc * v * tau).sum(axis=1)], axis=1),
+            jnp.stack([dt * one, zero], axis=1),
+            jnp.stack([zero, dt * one], axis=1),
+        ],
+        axis=1,
+    )  # (agent, 4, 2)
+    return a, b
+
+
+def unicycle_linearization(
+    xs: jax.Array, us: jax.Array, ks: jax.Array, dt: float = 0.1, substeps: int = 2
+) -> tuple[jax.Array, jax.Array]:
+    """The Jacobians of :func:`unicycle_dynamics` along a trajectory, in closed form.
+
+    Parameters
+    ----------
+    xs : array, shape (T, 12)
+    us : array, shape (T, 6)
+    ks : array of int, shape (T,)
+
+    Returns
+    -------
+    A : array, shape (T, 12, 12)
+    B : array, shape (T, 12, 6)
+        Block diagonal (each agent's state moves with its own control alone); equal to
+        ``jax.jacfwd`` of :func:`unicycle_dynamics` (see
+        :func:`stratexplain.ilqgames.linearize`).
+    """
+    a, b = jax.vmap(lambda x, u: _jacobian_blocks(x, u, dt, substeps))(xs, us)
+    eye = jnp.eye(N_AGENTS, dtype=xs.dtype)
+    T = xs.shape[0]
+    A = jnp.einsum("tapq,ab->tapbq", a, eye).reshape(T, N_AGENTS * STATE_DIM, -1)
+    B = jnp.einsum("tapq,ab->tapbq", b, eye).reshape(T, N_AGENTS * STATE_DIM, -1)
+    return A, B
+
+
 # ---------------------------------------------------------------------------------------- costs
 def _safe_norm(d: jax.Array) -> jax.Array:
     sq = jnp.sum(d * d)
@@ -298,6 +356,69 @@ def _state_cost(scenario: Scenario, i: int, x: jax.Array, k: jax.Array) -> jax.A
     return cost
 
 
+def _embeddings(dtype: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Where each agent's position and speed sit in the joint state: (3, 12, 2) and (3, 12)."""
+    position = np.zeros((N_AGENTS, N_AGENTS * STATE_DIM, 2), dtype)
+    speed = np.zeros((N_AGENTS, N_AGENTS * STATE_DIM), dtype)
+    for i in range(N_AGENTS):
+        position[i, STATE_DIM * i, 0] = position[i, STATE_DIM * i + 1, 1] = 1.0
+        speed[i, STATE_DIM * i + 2] = 1.0
+    return position, speed
+
+
+def state_quadratization(
+    scenario: Scenario, xs: jax.Array, ks: jax.Array
+) -> tuple[jax.Array, jax.Array]:
+    """Every player's state terms to second order at the states ``xs`` (T, 12), steps ``ks``.
+
+    Returns
+    -------
+    Q : array, shape (3, T, 12, 12)
+    l : array, shape (3, T, 12)
+        Hessian and gradient of player i's state terms (speed, speed bounds, proximity, goal;
+        see :class:`Scenario`) at each state, in closed form; equal to automatic
+        differentiation of the game's costs (:func:`game_functions`).
+    """
+    dtype = xs.dtype
+    T = xs.shape[0]
+    position, speed = (jnp.asarray(e, dtype) for e in _embeddings(np.dtype(dtype)))
+    s = xs.reshape(T, N_AGENTS, STATE_DIM)
+    # Speed toward 0 and its one-sided bounds (each player's own speed).
+    v = s[:, :, 2]
+    lo, hi = scenario.speed_bounds
+    w_b = scenario.w_speed_bounds
+    h_v = scenario.w_speed + w_b * ((v < lo).astype(dtype) + (v > hi).astype(dtype))
+    g_v = scenario.w_speed * v + w_b * (jnp.minimum(v - lo, 0.0) + jnp.maximum(v - hi, 0.0))
+    Q = jnp.einsum("ti,ix,iy->itxy", h_v, speed, speed)
+    grad_x = jnp.einsum("ti,ix->itx", g_v, speed)
+    # Proximity: 0.5 w (d0 - |p_i - p_j|)^2 while |p_i - p_j| < d0, for each other agent j.
+    p = s[:, :, :2]
+    d = p[:, :, None, :] - p[:, None, :, :]  # (T, i, j, 2): p_i - p_j
+    sq = jnp.sum(d * d, axis=-1)
+    apart = sq > 0
+    rho = jnp.sqrt(jnp.where(apart, sq, 1.0))
+    gap = scenario.proximity - rho
+    active = apart & (gap > 0) & ~jnp.eye(N_AGENTS, dtype=bool)
+    gap = jnp.where(active, gap, 0.0)
+    unit = d / rho[..., None]
+    w_p = scenario.w_proximity
+    grad = -w_p * gap[..., None] * unit  # in p_i; the negative in p_j
+    ratio = (gap / rho)[..., None, None]
+    hess = w_p * (
+        (1.0 + ratio) * unit[..., :, None] * unit[..., None, :] - ratio * jnp.eye(2, dtype=dtype)
+    )
+    hess = jnp.where(active[..., None, None], hess, 0.0)
+    rel = position[:, None] - position[None, :]  # (i, j, 12, 2): d (p_i - p_j) / dx
+    Q = Q + jnp.einsum("ijxa,tijab,ijyb->itxy", rel, hess, rel)
+    grad_x = grad_x + jnp.einsum("ijxa,tija->itx", rel, grad)
+    # The goal, at the states of its window.
+    on = jnp.asarray(scenario.goal_active(ks), dtype) * scenario.w_goal  # (T,)
+    goal = jnp.asarray(scenario.goals, dtype)
+    Q = Q + jnp.einsum("t,ixa,iya->itxy", on, position, position)
+    grad_x = grad_x + jnp.einsum("t,ixa,tia->itx", on, position, p - goal)
+    return Q, grad_x
+
+
 @functools.lru_cache(maxsize=32)
 def game_functions(
     scenario: Scenario = NOMINAL,
@@ -310,6 +431,12 @@ def game_functions(
     last state :math:`x_{steps}` (``k = horizon - 1``, where the goal term acts), so the total is
     summed over the ``horizon`` states and ``steps`` controls, nothing beyond. The same scenario
     returns the same function objects, so the compiled solver is reused.
+
+    The functions carry their derivatives in closed form for the solver
+    (:func:`stratexplain.ilqgames.approximations_of`): ``dynamics.linearize``
+    (:func:`unicycle_linearization`) and the cost tuples' ``quadratize``
+    (:func:`state_quadratization` plus the control terms); the costs are
+    :class:`stratexplain.ilqgames.PlayerCosts`, tuples.
 
     Examples
     --------
@@ -335,5 +462,30 @@ def game_functions(
 
         return cost
 
-    n = N_AGENTS
-    return dynamics, tuple(running(i) for i in range(n)), tuple(terminal(i) for i in range(n))
+    n, m = N_AGENTS * STATE_DIM, N_AGENTS * CONTROL_DIM
+    owner = np.kron(np.eye(N_AGENTS), np.ones(CONTROL_DIM))  # (3, 6): player i's controls
+
+    def linearize(xs: jax.Array, us: jax.Array, ks: jax.Array) -> tuple[jax.Array, ...]:
+        return unicycle_linearization(xs, us, ks, dt, substeps)
+
+    def quadratize(xs: jax.Array, us: jax.Array, ks: jax.Array) -> tuple[jax.Array, ...]:
+        Q, grad_x = state_quadratization(scenario, xs, ks)
+        own = jnp.asarray(owner, xs.dtype)
+        T = xs.shape[0]
+        R = jnp.broadcast_to(
+            scenario.w_control * jax.vmap(jnp.diag)(own)[:, None], (N_AGENTS, T, m, m)
+        )
+        r = scenario.w_control * own[:, None, :] * us[None]
+        return Q, jnp.zeros((N_AGENTS, T, n, m), xs.dtype), R, grad_x, r
+
+    def quadratize_terminal(x: jax.Array) -> tuple[jax.Array, jax.Array]:
+        Q, grad_x = state_quadratization(scenario, x[None], jnp.asarray([scenario.horizon - 1]))
+        return Q[:, 0], grad_x[:, 0]
+
+    dynamics.linearize = linearize  # type: ignore[attr-defined]
+    players = range(N_AGENTS)
+    return (
+        dynamics,
+        PlayerCosts([running(i) for i in players], quadratize=quadratize),
+        PlayerCosts([terminal(i) for i in players], quadratize=quadratize_terminal),
+    )

@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Build the C++ reference of the social navigation benchmark against a checkout of the ILQGames
+# C++ code (https://github.com/HJReachability/ilqgames), without its GUI or examples.
+#
+#   analysis/benchmarks/reference/build.sh PATH_TO_ILQGAMES_CHECKOUT [OUTPUT]
+#
+# Needs g++ (C++17), Eigen3, glog and gflags (Debian/Ubuntu:
+# apt-get install -y libeigen3-dev libgoogle-glog-dev libgflags-dev). Writes the executable to
+# OUTPUT (default: build/ilqgames_reference/three_player_unicycle under the current folder) and
+# prints its path; run it through `python -m analysis.benchmarks.ilqgames --reference PATH`.
+set -euo pipefail
+
+if [[ $# -lt 1 || ! -d "$1/src" || ! -d "$1/include/ilqgames" ]]; then
+  echo "usage: $0 PATH_TO_ILQGAMES_CHECKOUT [OUTPUT]" >&2
+  echo "  (a checkout of the ILQGames C++ code: a folder with src/ and include/ilqgames/)" >&2
+  exit 2
+fi
+checkout="$(cd "$1" && pwd)"
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+output="${2:-build/ilqgames_reference/three_player_unicycle}"
+mkdir -p "$(dirname "$output")"
+objects="$(dirname "$output")/obj"
+mkdir -p "$objects"
+
+# The library sources the harness needs (dynamics, costs, solvers and their utilities).
+sources=(
+  concatenated_dynamical_system single_player_unicycle_4d multi_player_dynamical_system
+  multi_player_integrable_system player_cost quadratic_cost semiquadratic_cost proximity_cost
+  ilq_solver lq_feedback_solver problem operating_point solver_log loop_timer
+  relative_time_tracker lq_open_loop_solver multi_player_flat_system make_directory
+)
+eigen="$(pkg-config --cflags eigen3 2>/dev/null || echo -I/usr/include/eigen3)"
+# ILQGAMES_LOG_DIR: where the library's solver logs would go (the harness writes none).
+flags=(-O3 -DNDEBUG -std=c++17 -w -DILQGAMES_LOG_DIR='"ilqgames_logs"' -I"$checkout/include" $eigen)
+for name in "${sources[@]}"; do
+  src="$checkout/src/$name.cpp"
+  if [[ -f "$src" && ! "$objects/$name.o" -nt "$src" ]]; then
+    g++ "${flags[@]}" -c "$src" -o "$objects/$name.o" &
+  fi
+done
+g++ "${flags[@]}" -c "$here/three_player_unicycle.cpp" -o "$objects/harness.o" &
+wait
+g++ -O3 -o "$output" "$objects"/*.o -lglog -lgflags -lpthread
+echo "$output"
