@@ -13,7 +13,7 @@ import pytest
 from analysis import cluster as dask_runs
 from analysis import run as driver
 from stratexplain.robustness import flatten_metrics
-from tests.test_run import BODY, write_notebook
+from tests.test_run import BODY, make_sandbox
 
 TIMING = ("seconds", "_ms", "_s")
 
@@ -103,18 +103,13 @@ if value == 1:
 
 
 def test_a_worker_that_dies_fails_its_run_only(scheduler, tmp_path, monkeypatch):
-    profiles, notebooks = tmp_path / "profiles", tmp_path / "notebooks"
-    profiles.mkdir()
-    notebooks.mkdir()
-    write_notebook(notebooks / "good.ipynb", BODY)
-    write_notebook(notebooks / "kill.ipynb", KILL + BODY)
-    (profiles / "deadly.yaml").write_text(
+    deadly = (
         "runs:\n"
         "  - {name: dies, notebook: kill.ipynb, parameters: {value: 1}}\n"
         "  - {name: lives, notebook: good.ipynb, parameters: {value: 3}}\n"
     )
-    monkeypatch.setattr(driver, "PROFILES", profiles)
-    monkeypatch.setattr(driver, "NOTEBOOKS", notebooks)
+    notebooks = {"good.ipynb": BODY, "kill.ipynb": KILL + BODY}
+    make_sandbox(tmp_path, monkeypatch, notebooks, {"deadly": deadly})
     out = tmp_path / "out"
     (out / "metrics").mkdir(parents=True)
     (out / "metrics" / "dies.json").write_text('{"value": 0}\n')  # from an earlier run

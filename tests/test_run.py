@@ -37,23 +37,34 @@ out.metrics({"value": value, "profile": profile})
 """
 
 
+def make_sandbox(tmp_path, monkeypatch, notebooks, profiles):
+    """Point the driver at profiles and notebooks of the test's own under ``tmp_path``.
+
+    ``notebooks`` maps file names to notebook bodies; ``profiles`` maps profile names to YAML.
+    """
+    profile_dir, notebook_dir = tmp_path / "profiles", tmp_path / "notebooks"
+    profile_dir.mkdir()
+    notebook_dir.mkdir()
+    for name, body in notebooks.items():
+        write_notebook(notebook_dir / name, body)
+    for name, text in profiles.items():
+        (profile_dir / f"{name}.yaml").write_text(text)
+    monkeypatch.setattr(driver, "PROFILES", profile_dir)
+    monkeypatch.setattr(driver, "NOTEBOOKS", notebook_dir)
+    return tmp_path
+
+
 @pytest.fixture()
 def sandbox(tmp_path, monkeypatch):
-    profiles, notebooks = tmp_path / "profiles", tmp_path / "notebooks"
-    profiles.mkdir()
-    notebooks.mkdir()
-    write_notebook(notebooks / "good.ipynb", BODY)
-    write_notebook(notebooks / "other.ipynb", BODY)
-    (profiles / "mini.yaml").write_text(
+    mini = (
         "defaults: {value: 2}\n"
         "runs:\n"
         "  - {name: first, notebook: good.ipynb}\n"
         "  - {name: broken, notebook: good.ipynb, parameters: {fail: true}}\n"
         "  - {name: third, notebook: other.ipynb, parameters: {value: 5}}\n"
     )
-    monkeypatch.setattr(driver, "PROFILES", profiles)
-    monkeypatch.setattr(driver, "NOTEBOOKS", notebooks)
-    return tmp_path
+    notebooks = {"good.ipynb": BODY, "other.ipynb": BODY}
+    return make_sandbox(tmp_path, monkeypatch, notebooks, {"mini": mini})
 
 
 def test_failure_is_reported_and_other_runs_complete(sandbox, capsys):

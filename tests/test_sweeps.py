@@ -9,23 +9,17 @@ import pandas as pd
 import pytest
 
 from analysis import run as driver
-from tests.test_run import BODY, write_notebook
+from tests.test_run import BODY, make_sandbox
 
 
 @pytest.fixture()
 def mini(tmp_path, monkeypatch):
-    profiles, notebooks = tmp_path / "profiles", tmp_path / "notebooks"
-    profiles.mkdir()
-    notebooks.mkdir()
-    write_notebook(notebooks / "good.ipynb", BODY)
-    (profiles / "mini.yaml").write_text(
+    profile = (
         "runs:\n"
         "  - {name: first, notebook: good.ipynb}\n"
         "  - {name: swept, notebook: good.ipynb, sweep: {value: [4, 6]}, after: [first]}\n"
     )
-    monkeypatch.setattr(driver, "PROFILES", profiles)
-    monkeypatch.setattr(driver, "NOTEBOOKS", notebooks)
-    return tmp_path
+    return make_sandbox(tmp_path, monkeypatch, {"good.ipynb": BODY}, {"mini": profile})
 
 
 def test_parse_sweeps():
