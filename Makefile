@@ -44,7 +44,7 @@ lint: venv
 
 # Regenerate environment.lock from pyproject.toml (needs uv: `pip install uv`).
 lock:
-	uv pip compile pyproject.toml --extra dev --generate-hashes --universal --python-version 3.11 -o environment.lock
+	uv pip compile pyproject.toml --extra dev --generate-hashes --universal --no-strip-extras --python-version 3.11 -o environment.lock
 
 clean-output:
 	rm -rf analysis/output
