@@ -13,7 +13,8 @@ venv: $(STAMP) $(LAB_SETTINGS)
 # Rebuilt only when the lock or the package metadata changes.
 $(STAMP): environment.lock pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check --require-hashes -r environment.lock
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --require-hashes --no-deps -r environment.lock
+	$(BIN)/python -m pip check --disable-pip-version-check >/dev/null || $(BIN)/python -m pip check
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
 	$(BIN)/python -m ipykernel install --sys-prefix --name python3 --display-name "Python 3 (stratexplain)" >/dev/null
 	touch $(STAMP)
@@ -44,7 +45,7 @@ lint: venv
 
 # Regenerate environment.lock from pyproject.toml (needs uv: `pip install uv`).
 lock:
-	uv pip compile pyproject.toml --extra dev --generate-hashes --universal --no-strip-extras --python-version 3.11 -o environment.lock
+	uv pip compile pyproject.toml --extra dev --generate-hashes --universal --python-version 3.11 -o environment.lock
 
 clean-output:
 	rm -rf analysis/output
