@@ -26,8 +26,7 @@ mkdir -p "$objects"
 sources=(
   concatenated_dynamical_system single_player_unicycle_4d multi_player_dynamical_system
   multi_player_integrable_system player_cost quadratic_cost semiquadratic_cost proximity_cost
-  ilq_solver lq_feedback_solver problem operating_point solver_log loop_timer
-  relative_time_tracker lq_open_loop_solver multi_player_flat_system make_directory
+  cost ilq_solver game_solver solve_lq_game operating_point loop_timer solver_log
 )
 eigen="$(pkg-config --cflags eigen3 2>/dev/null || echo -I/usr/include/eigen3)"
 # ILQGAMES_LOG_DIR: where the library's solver logs would go (the harness writes none).

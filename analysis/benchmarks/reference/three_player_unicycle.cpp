@@ -1,15 +1,18 @@
 // The 3-player unicycle game of the social navigation task (DESIGN.md, "Social navigation"),
 // built from the ILQGames C++ library's own classes, as the speed reference of our JAX solver.
 //
-// Dynamics: three SinglePlayerUnicycle4D concatenated (RK4, 2 substeps of 0.05 s per 0.1 s step).
+// Built against the trust-region version of the library (HJReachability/ilqgames at commit
+// 9610e05, January 2020; the line search was later replaced by an Armijo search on a merit
+// function, with which this game does not converge). Everything below is the library's own code:
+// dynamics (three SinglePlayerUnicycle4D concatenated, RK4 with 2 substeps of 0.05 s per 0.1 s
+// step), costs, linearisation, quadraticisation, the coupled-Riccati LQ solve (SolveLQGame), the
+// rollout and the line search (GameSolver::ModifyLQStrategies).
 // Costs per player, every term 0.5 * w * deviation^2: own controls (w 10), speed toward 0 (30),
 // speed below -0.05 or above 2 (50, SemiquadraticCost), distance to each other agent below 1.2 m
 // (50, ProximityCost), x and y toward the goal at t >= 10 - 0.15 s (300, FinalTimeCost), with
 // 5 * I added to the state and own-control Hessians (PlayerCost's regularisation).
-// Solver: the library's ILQSolver (its linearisation, quadraticisation, LQ feedback solver and
-// rollout), with the line search of the trust-region version of ILQGames that our solver
-// implements: first step 0.75, then halving (10 halvings at most), accept a finite rollout whose
-// max |x_new - x_ref| <= 2; converged when an accepted step moved no state entry by 0.1.
+// Solver parameters: first step 0.75, then halving (10 halvings at most), a trust region of 2 on
+// max |x_new - x_ref|, converged when a step moved no state entry by 0.1, at most 100 iterations.
 //
 // Usage: three_player_unicycle STATES_FILE [NOMINAL_REPEATS]
 //   STATES_FILE: a first line with the number of games B, then B lines of 12 numbers, the joint
@@ -18,21 +21,23 @@
 //   object with the timings (seconds) and statistics.
 
 #include <ilqgames/cost/final_time_cost.h>
+#include <ilqgames/cost/player_cost.h>
 #include <ilqgames/cost/proximity_cost.h>
 #include <ilqgames/cost/quadratic_cost.h>
 #include <ilqgames/cost/semiquadratic_cost.h>
 #include <ilqgames/dynamics/concatenated_dynamical_system.h>
 #include <ilqgames/dynamics/single_player_unicycle_4d.h>
 #include <ilqgames/solver/ilq_solver.h>
-#include <ilqgames/solver/problem.h>
 #include <ilqgames/solver/solver_params.h>
-#include <ilqgames/utils/solver_log.h>
+#include <ilqgames/utils/operating_point.h>
+#include <ilqgames/utils/strategy.h>
 #include <ilqgames/utils/types.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -44,6 +49,9 @@ using namespace ilqgames;
 using P = SinglePlayerUnicycle4D;
 
 constexpr int kAgents = 3;
+constexpr float kTimeStep = 0.1;
+constexpr float kTimeHorizon = 10.0;
+constexpr size_t kNumTimeSteps = 100;
 constexpr float kControlWeight = 10.0;
 constexpr float kSpeedWeight = 30.0;
 constexpr float kSpeedBoundWeight = 50.0;
@@ -54,11 +62,6 @@ constexpr float kProximity = 1.2;
 constexpr float kGoalWeight = 300.0;
 constexpr float kGoalWindow = 0.15;
 constexpr float kRegularization = 5.0;
-constexpr float kInitialStep = 0.75;
-constexpr float kStepDecay = 0.5;
-constexpr int kMaxBacktracking = 10;
-constexpr float kTrustRegion = 2.0;
-constexpr float kTolerance = 0.1;
 constexpr int kMaxIterations = 100;
 
 const float kGoals[kAgents][2] = {{3.0, 0.0}, {-0.1, -3.0}, {0.1, 3.0}};
@@ -68,125 +71,48 @@ const float kNominal[kAgents * 4] = {-3.0, 0.0, 0.05, 0.0,  -0.1, 3.0, 0.1, -M_P
 
 Dimension Idx(int agent, Dimension dim) { return agent * P::kNumXDims + dim; }
 
-class UnicycleGame : public Problem {
+std::vector<PlayerCost> MakeCosts() {
+  std::vector<PlayerCost> costs(kAgents, PlayerCost(kRegularization, kRegularization));
+  for (int i = 0; i < kAgents; i++) {
+    auto& cost = costs[i];
+    cost.AddControlCost(i, std::make_shared<QuadraticCost>(kControlWeight, -1, 0.0));
+    const Dimension v = Idx(i, P::kVIdx);
+    cost.AddStateCost(std::make_shared<QuadraticCost>(kSpeedWeight, v, 0.0));
+    cost.AddStateCost(
+        std::make_shared<SemiquadraticCost>(kSpeedBoundWeight, v, kMinSpeed, false));
+    cost.AddStateCost(
+        std::make_shared<SemiquadraticCost>(kSpeedBoundWeight, v, kMaxSpeed, true));
+    for (int j = 0; j < kAgents; j++) {
+      if (j == i) continue;
+      cost.AddStateCost(std::make_shared<ProximityCost>(
+          kProximityWeight, std::make_pair(Idx(i, P::kPxIdx), Idx(i, P::kPyIdx)),
+          std::make_pair(Idx(j, P::kPxIdx), Idx(j, P::kPyIdx)), kProximity));
+    }
+    for (int d = 0; d < 2; d++) {
+      const Dimension dim = Idx(i, d == 0 ? P::kPxIdx : P::kPyIdx);
+      cost.AddStateCost(std::make_shared<FinalTimeCost>(
+          std::make_shared<QuadraticCost>(kGoalWeight, dim, kGoals[i][d]),
+          kTimeHorizon - kGoalWindow));
+    }
+  }
+  return costs;
+}
+
+// The library's ILQSolver, counting its iterations (one linearisation per iteration).
+class CountingSolver : public ILQSolver {
  public:
-  explicit UnicycleGame(const VectorXf& x0) : start_(x0) { Initialize(); }
+  using ILQSolver::ILQSolver;
+  int iterations = 0;
 
  protected:
-  void ConstructDynamics() override {
-    dynamics_.reset(new ConcatenatedDynamicalSystem(
-        {std::make_shared<P>(), std::make_shared<P>(), std::make_shared<P>()}));
-  }
-
-  void ConstructInitialState() override { x0_ = start_; }
-
-  void ConstructPlayerCosts() override {
-    for (int i = 0; i < kAgents; i++)
-      player_costs_.emplace_back("P" + std::to_string(i + 1), kRegularization,
-                                 kRegularization);
-    for (int i = 0; i < kAgents; i++) {
-      auto& cost = player_costs_[i];
-      cost.AddControlCost(i, std::make_shared<QuadraticCost>(kControlWeight, -1, 0.0));
-      const Dimension v = Idx(i, P::kVIdx);
-      cost.AddStateCost(std::make_shared<QuadraticCost>(kSpeedWeight, v, 0.0));
-      cost.AddStateCost(std::make_shared<SemiquadraticCost>(kSpeedBoundWeight, v, kMinSpeed,
-                                                            false));
-      cost.AddStateCost(std::make_shared<SemiquadraticCost>(kSpeedBoundWeight, v, kMaxSpeed,
-                                                            true));
-      for (int j = 0; j < kAgents; j++) {
-        if (j == i) continue;
-        cost.AddStateCost(std::make_shared<ProximityCost>(
-            kProximityWeight, std::make_pair(Idx(i, P::kPxIdx), Idx(i, P::kPyIdx)),
-            std::make_pair(Idx(j, P::kPxIdx), Idx(j, P::kPyIdx)), kProximity));
-      }
-      const Time window = time::kTimeHorizon - kGoalWindow;
-      for (int d = 0; d < 2; d++) {
-        const Dimension dim = Idx(i, d == 0 ? P::kPxIdx : P::kPyIdx);
-        cost.AddStateCost(std::make_shared<FinalTimeCost>(
-            std::make_shared<QuadraticCost>(kGoalWeight, dim, kGoals[i][d]), window));
-      }
-    }
-  }
-
- private:
-  VectorXf start_;
-};
-
-// The library's ILQSolver with the trust-region line search (see the file's header).
-class TrustRegionSolver : public ILQSolver {
- public:
-  TrustRegionSolver(const std::shared_ptr<Problem>& problem, const SolverParams& params)
-      : ILQSolver(problem, params) {}
-
-  struct Result {
-    int iterations = 0;
-    bool converged = false;
-    OperatingPoint op;
-    explicit Result(const OperatingPoint& o) : op(o) {}
-  };
-
-  Result Run() {
-    const VectorXf& x0 = problem_->InitialState();
-    OperatingPoint last(problem_->CurrentOperatingPoint());
-    OperatingPoint current(problem_->CurrentOperatingPoint());
-    last.xs[0] = x0;
-    current.xs[0] = x0;
-    std::vector<Strategy> strategies(problem_->CurrentStrategies());
-    CurrentOperatingPoint(last, strategies, &current);  // the initial controls rolled out
-    Result result(current);
-    while (result.iterations < kMaxIterations && !result.converged) {
-      ComputeLinearization(current, &linearization_);
-      ComputeCostQuadraticization(current, &cost_quadraticization_);
-      strategies = lq_solver_->Solve(linearization_, cost_quadraticization_,
-                                     x0 - current.xs.front());
-      last = current;
-      Scale(kInitialStep, &strategies);
-      bool accepted = false;
-      float change = 0.0;
-      for (int trial = 0; trial <= kMaxBacktracking; trial++) {
-        CurrentOperatingPoint(last, strategies, &current);
-        change = MaxChange(last, current);
-        if (std::isfinite(change) && change <= kTrustRegion) {
-          accepted = true;
-          break;
-        }
-        Scale(kStepDecay, &strategies);
-      }
-      if (!accepted) {
-        current = last;
-        break;
-      }
-      result.iterations++;
-      result.converged = change < kTolerance;
-    }
-    result.op = current;
-    return result;
-  }
-
-  std::vector<float> Costs(const OperatingPoint& op) const {
-    std::vector<float> totals;
-    TotalCosts(op, &totals);
-    return totals;
-  }
-
- private:
-  static void Scale(float factor, std::vector<Strategy>* strategies) {
-    for (auto& s : *strategies)
-      for (auto& alpha : s.alphas) alpha *= factor;
-  }
-
-  static float MaxChange(const OperatingPoint& a, const OperatingPoint& b) {
-    float change = 0.0;
-    for (size_t k = 0; k < a.xs.size(); k++) {
-      const float d = (a.xs[k] - b.xs[k]).cwiseAbs().maxCoeff();
-      if (!std::isfinite(d)) return std::numeric_limits<float>::infinity();
-      change = std::max(change, d);
-    }
-    return change;
+  void ComputeLinearization(const OperatingPoint& op,
+                            std::vector<LinearDynamicsApproximation>* linearization) override {
+    iterations++;
+    ILQSolver::ComputeLinearization(op, linearization);
   }
 };
 
-// Our state order (px, py, v, psi) to the library's (px, py, theta, v) and back.
+// Our state order (px, py, v, psi) to the library's (px, py, theta, v).
 VectorXf ToLibrary(const float* ours) {
   VectorXf x(kAgents * P::kNumXDims);
   for (int i = 0; i < kAgents; i++) {
@@ -205,22 +131,49 @@ struct Solved {
   std::vector<float> costs;
 };
 
-Solved SolveOne(const VectorXf& x0) {
-  auto problem = std::make_shared<UnicycleGame>(x0);
+struct Game {
+  std::shared_ptr<const ConcatenatedDynamicalSystem> dynamics;
+  std::vector<PlayerCost> costs;
   SolverParams params;
-  params.max_solver_iters = kMaxIterations;
-  params.convergence_tolerance = kTolerance;
-  params.state_regularization = kRegularization;
-  params.control_regularization = kRegularization;
-  TrustRegionSolver solver(problem, params);
-  const auto result = solver.Run();
-  const VectorXf& last = result.op.xs.back();
+  Game()
+      : dynamics(new ConcatenatedDynamicalSystem(
+            {std::make_shared<P>(), std::make_shared<P>(), std::make_shared<P>()},
+            kTimeStep)),
+        costs(MakeCosts()) {
+    params.max_solver_iters = kMaxIterations;
+    params.convergence_tolerance = 0.1;
+    params.linesearch = true;
+    params.initial_alpha_scaling = 0.75;
+    params.geometric_alpha_scaling = 0.5;
+    params.max_backtracking_steps = 10;
+    params.trust_region_size = 2.0;
+  }
+};
+
+// One solve from zero controls, as the library's examples start (a zero operating point, whose
+// first iteration rolls out the zero strategies from x0).
+Solved SolveOne(const Game& game, const VectorXf& x0) {
+  // The solver takes the number of steps as size_t(horizon / step), and 10.0f / 0.1f is just
+  // under 100 in float: half a step more gives exactly 100 states.
+  CountingSolver solver(game.dynamics, game.costs, kTimeHorizon + 0.5 * kTimeStep, game.params);
+  std::vector<Strategy> strategies;
+  for (int i = 0; i < kAgents; i++)
+    strategies.emplace_back(kNumTimeSteps, game.dynamics->XDim(), game.dynamics->UDim(i));
+  const OperatingPoint zero(kNumTimeSteps, kAgents, 0.0, game.dynamics);
+  OperatingPoint final_op(zero);
+  std::vector<Strategy> final_strategies(strategies);
+  const bool ok = solver.Solve(x0, zero, strategies, &final_op, &final_strategies);
+  const VectorXf& last = final_op.xs.back();
   float distance = 0.0;
   for (int i = 0; i < kAgents; i++)
     distance += std::hypot(last(Idx(i, P::kPxIdx)) - kGoals[i][0],
                            last(Idx(i, P::kPyIdx)) - kGoals[i][1]) /
                 kAgents;
-  return {result.iterations, result.converged, distance, solver.Costs(result.op)};
+  std::vector<float> totals;
+  for (const auto& cost : game.costs) totals.push_back(cost.Evaluate(final_op, kTimeStep));
+  // Solve returns false on a failed line search and true otherwise, also when it ran out of
+  // iterations.
+  return {solver.iterations, ok && solver.iterations < kMaxIterations, distance, totals};
 }
 
 double Seconds(std::chrono::steady_clock::time_point start) {
@@ -251,18 +204,19 @@ int main(int argc, char** argv) {
     starts.push_back(ToLibrary(ours));
   }
   const int repeats = argc > 2 ? std::atoi(argv[2]) : 0;
+  const Game game;
 
   std::vector<double> nominal_times;
   Solved nominal{0, false, 0.0, {}};
   for (int r = 0; r < repeats; r++) {
     const auto start = std::chrono::steady_clock::now();
-    nominal = SolveOne(ToLibrary(kNominal));
+    nominal = SolveOne(game, ToLibrary(kNominal));
     nominal_times.push_back(Seconds(start));
   }
 
   const auto start = std::chrono::steady_clock::now();
   std::vector<Solved> solved;
-  for (const auto& x0 : starts) solved.push_back(SolveOne(x0));
+  for (const auto& x0 : starts) solved.push_back(SolveOne(game, x0));
   const double batch_s = Seconds(start);
 
   double iterations = 0, converged = 0, distance = 0, costs[kAgents] = {0, 0, 0};
