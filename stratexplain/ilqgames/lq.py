@@ -28,7 +28,7 @@ def solve_lq_game(
     A: Array,
     B: Array,
     Q: Array,
-    N: Array,
+    N: Array | None,
     R: Array,
     q: Array,
     r: Array,
@@ -42,10 +42,11 @@ def solve_lq_game(
     ----------
     A : (T, n, n), B : (T, n, m)
         Dynamics :math:`\\delta x_{k+1} = A_k \\delta x_k + B_k \\delta u_k`.
-    Q : (N, T, n, n), N : (N, T, n, m), R : (N, T, m, m), q : (N, T, n), r : (N, T, m)
+    Q : (N, T, n, n), N : (N, T, n, m) or None, R : (N, T, m, m), q : (N, T, n), r : (N, T, m)
         Each player's stage cost (see :func:`~stratexplain.ilqgames.quadratize`; ``q`` is the
         state gradient :math:`l`); ``R[i]`` is player i's Hessian in the joint control, its block
-        ``R_ij`` the part in player j's control.
+        ``R_ij`` the part in player j's control. ``N=None`` says the costs have no state-control
+        cross terms (the same as zeros, without their arithmetic).
     QT : (N, n, n), lT : (N, n)
         Each player's terminal cost Hessian and gradient.
     control_dims : sequence of int
@@ -90,15 +91,17 @@ def solve_lq_game(
     >>> float(P[0, 0, 0]), float(alpha[0, 0])
     (0.5, 0.0)
     """
-    owner = jnp.asarray(_owner_mask(control_dims), dtype=A.dtype)  # (N, m)
     n = A.shape[-1]
+    owner = jnp.asarray(_owner_mask(control_dims), dtype=A.dtype)  # (N, m)
+    cross = N is not None  # state-control cross terms (N = None: none, skipped)
 
     def step(carry, inputs):
         Z, zeta = carry  # (N, n, n), (N, n)
         a, b, qq, nn, rr, ll, rv = inputs  # one step; player axis leading from qq on
         bz = jnp.einsum("am,iab->imb", b, Z)  # B' Z_i, all rows: (N, m, n)
         s = jnp.einsum("im,imk->mk", owner, bz @ b + rr)  # (m, m)
-        yp = jnp.einsum("im,imn->mn", owner, bz @ a + jnp.swapaxes(nn, 1, 2))
+        yp = bz @ a + jnp.swapaxes(nn, 1, 2) if cross else bz @ a
+        yp = jnp.einsum("im,imn->mn", owner, yp)
         ya = jnp.einsum("im,im->m", owner, jnp.einsum("am,ia->im", b, zeta) + rv)
         x = jnp.linalg.solve(s, jnp.concatenate([yp, ya[:, None]], axis=1))
         p, alpha = x[:, :n], x[:, n]
@@ -106,23 +109,21 @@ def solve_lq_game(
         beta = -b @ alpha
         rp = rr @ p  # (N, m, n)
         ra = rr @ alpha  # (N, m)
-        npm = nn @ p  # (N, n, n)
         zeta_new = (
             jnp.einsum("ba,ib->ia", f, zeta + jnp.einsum("iab,b->ia", Z, beta))
             + ll
             + jnp.einsum("mn,im->in", p, ra - rv)
-            - nn @ alpha
         )
-        z_new = (
-            jnp.einsum("ba,ibc,cd->iad", f, Z, f)
-            + qq
-            + jnp.einsum("mn,imk->ink", p, rp)
-            - npm
-            - jnp.swapaxes(npm, 1, 2)
-        )
+        z_new = jnp.einsum("ba,ibc,cd->iad", f, Z, f) + qq + jnp.einsum("mn,imk->ink", p, rp)
+        if cross:
+            zeta_new = zeta_new - nn @ alpha
+            npm = nn @ p  # (N, n, n)
+            z_new = z_new - npm - jnp.swapaxes(npm, 1, 2)
         z_new = 0.5 * (z_new + jnp.swapaxes(z_new, 1, 2))
         return (z_new, zeta_new), (p, alpha)
 
+    if N is None:
+        N = jnp.zeros((Q.shape[0], A.shape[0], 0), A.dtype)  # scanned along, never read
     per_step = (A, B, *(jnp.swapaxes(v, 0, 1) for v in (Q, N, R, q, r)))
     _, (P, alpha) = lax.scan(step, (QT, lT), per_step, reverse=True)
     return P, alpha

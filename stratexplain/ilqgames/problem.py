@@ -209,6 +209,8 @@ class Approximations(NamedTuple):
         ``quadratize(xs, us, ks) -> (Q, N, R, l, r)``: every player's running cost to second
         order, shapes (N, T, n, n), (N, T, n, m), (N, T, m, m), (N, T, n), (N, T, m) (the
         player axis first; each player's part as :func:`~stratexplain.ilqgames.quadratize`).
+        ``N`` may be ``None`` when no cost couples state and control: the LQ solve then skips
+        those terms.
     quadratize_terminal : callable, optional
         ``quadratize_terminal(x) -> (QT, lT)``: every player's terminal cost Hessian (N, n, n)
         and gradient (N, n) at the last state.
@@ -410,14 +412,16 @@ def _check_approximations(
             )
         try:
             out = jax.eval_shape(fn, *args)
-            shapes = [tuple(o.shape) for o in out]
+            shapes = [None if o is None else tuple(o.shape) for o in out]
         except Exception as err:  # the user's function failed on these shapes
             raise _fail(
                 f"approximations.{name}",
                 f"a function that failed on shapes {[a.shape for a in args]}",
                 f"outputs of shapes {expected} ({type(err).__name__}: {err})",
             ) from None
-        if shapes != [tuple(e) for e in expected]:
+        if name == "quadratize" and len(shapes) == 5 and shapes[1] is None:
+            expected = [e if i != 1 else None for i, e in enumerate(expected)]  # no cross terms
+        if shapes != [None if e is None else tuple(e) for e in expected]:
             raise _fail(
                 f"approximations.{name}", f"outputs of shapes {shapes}", f"shapes {expected}"
             )

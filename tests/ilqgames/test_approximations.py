@@ -53,6 +53,24 @@ def test_closed_form_approximations_are_used_and_give_the_same_solution():
     assert np.max(np.abs(wrong.P - default.P)) > 1e-3
 
 
+def test_a_hook_without_cross_terms_returns_none_for_them():
+    dynamics, costs = WALKERS
+    exact = _autodiff_approximations(dynamics, costs)
+    Q, N, *_ = exact.quadratize(jnp.ones((20, 8)), jnp.ones((20, 4)), jnp.arange(20))
+    assert not np.any(N)  # these costs have no state-control cross terms
+
+    def without(xs, us, ks):  # noqa: ANN001, ANN202
+        Q, _, R, q, r = exact.quadratize(xs, us, ks)
+        return Q, None, R, q, r
+
+    zeros = solve(dynamics, costs, X0_WALKERS, (2, 2), 20, approximations=exact)
+    none = solve(
+        dynamics, costs, X0_WALKERS, (2, 2), 20, approximations=exact._replace(quadratize=without)
+    )
+    for a, b in zip(zeros, none, strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
 def test_the_game_s_functions_carry_their_approximations():
     dynamics, costs = WALKERS
     hooks = _autodiff_approximations(dynamics, costs)

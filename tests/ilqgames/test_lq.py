@@ -35,6 +35,15 @@ def test_solve_lq_game_matches_the_numpy_coupled_riccati_recursion(lq_game):
     P_ref, alpha_ref = numpy_feedback_nash(game)
     np.testing.assert_allclose(P, P_ref, rtol=1e-4, atol=1e-5)
     np.testing.assert_allclose(alpha, alpha_ref, rtol=1e-4, atol=1e-5)
+    # N=None (no cross terms) skips their arithmetic and gives the same result as zeros.
+    P_none, alpha_none = solve_lq_game(
+        jnp.asarray(np.broadcast_to(game["A"], (T, N_X, N_X))),
+        jnp.asarray(np.broadcast_to(game["B"], (T, N_X, M))),
+        over_time["Q"], None, over_time["R"], over_time["q"], over_time["r"],
+        jnp.asarray(np.stack([game["QT0"], game["QT1"]])), jnp.zeros((2, N_X)), DIMS,
+    )  # fmt: skip
+    np.testing.assert_array_equal(P_none, P)
+    np.testing.assert_array_equal(alpha_none, alpha)
 
 
 def test_lq_game_gains_match_the_numpy_coupled_riccati_recursion(lq_game):

@@ -462,7 +462,7 @@ def game_functions(
 
         return cost
 
-    n, m = N_AGENTS * STATE_DIM, N_AGENTS * CONTROL_DIM
+    m = N_AGENTS * CONTROL_DIM
     owner = np.kron(np.eye(N_AGENTS), np.ones(CONTROL_DIM))  # (3, 6): player i's controls
 
     def linearize(xs: jax.Array, us: jax.Array, ks: jax.Array) -> tuple[jax.Array, ...]:
@@ -476,7 +476,7 @@ def game_functions(
             scenario.w_control * jax.vmap(jnp.diag)(own)[:, None], (N_AGENTS, T, m, m)
         )
         r = scenario.w_control * own[:, None, :] * us[None]
-        return Q, jnp.zeros((N_AGENTS, T, n, m), xs.dtype), R, grad_x, r
+        return Q, None, R, grad_x, r  # None: no state-control cross terms
 
     def quadratize_terminal(x: jax.Array) -> tuple[jax.Array, jax.Array]:
         Q, grad_x = state_quadratization(scenario, x[None], jnp.asarray([scenario.horizon - 1]))

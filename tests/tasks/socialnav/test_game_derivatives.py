@@ -37,6 +37,9 @@ def test_closed_forms_equal_automatic_differentiation():
         auto = [np.stack(parts) for parts in zip(*quads, strict=True)]
         assert scenario.goal_active(ks).any()
         for name, got, want in zip("QNRlr", closed.quadratize(xs, us, ks), auto, strict=True):
+            if name == "N":  # the closed form says "no cross terms"; autodiff finds zeros
+                assert got is None and not np.any(want)
+                continue
             np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-10, err_msg=name)
         terminal_auto = jax.jit(
             lambda x: (
