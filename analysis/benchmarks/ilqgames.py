@@ -6,14 +6,16 @@ amortised time per game for batches of perturbed games (default 1, 10, 100 and 5
 the mean over ``--singles`` games solved one at a time) and the batching speedup against batch 1
 measured in the same process, as a table; the largest batch with one worker thread against the
 default workers; and where one iteration's time goes. Every time is also
-given as a ratio to the C++ reference (about 20 ms per solve, median, single thread).
+given as a ratio to DESIGN.md's figure for the C++ reference (20 ms per solve, median, single
+thread); ``--reference`` measures the reference itself.
 
 Then the dataset's 500 games (``perturbed_initial_states(500, seed=0, scale=0.3)``) in one
 timed solve after compilation, in games per second on the default device and, when that is an
 accelerator, on the CPU too (in a new process). With ``--reference PATH`` (the executable that
 ``analysis/benchmarks/reference/build.sh`` builds from the ILQGames C++ code) it also runs the C++
 reference on the same 500 starts, two processes of 250 games at once (one per core), and its
-nominal solve, back to back with ours, and prints both times, their ratio and both solvers'
+nominal solve, back to back with ours over ``--rounds`` alternated rounds, and prints both
+times, every round's ratio with their min and median, and both solvers'
 statistics (mean distance to goal at the last state, mean player costs, iterations), which say
 whether the two solve the same games.
 
@@ -21,8 +23,9 @@ This is where the solver's speed figures come from (compile times, milliseconds 
 speed-ups of batching and of worker threads, the cost of each part of an iteration); they depend
 on the CPU and on its load, so measure them on the machine in question::
 
-    python -m analysis.benchmarks.ilqgames [--batches 1 10 100 500] [--slots 16] [--workers 2]
-        [--skip-cache-check] [--skip-workers-check] [--reference PATH] [--only-games]
+    python -m analysis.benchmarks.ilqgames [--batches 1 10 100 500] [--slots N] [--workers 2]
+        [--skip-cache-check] [--skip-workers-check] [--reference PATH] [--rounds 3]
+        [--only-games]
 """
 
 from __future__ import annotations
@@ -43,7 +46,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from stratexplain import ilqgames
-from stratexplain.ilqgames.batch import _default_workers
+from stratexplain.ilqgames.batch import _default_slots, _default_workers
 from stratexplain.ilqgames.iteration import _fresh_state, _iterate, _lq_about
 from stratexplain.ilqgames.solver import _game
 from stratexplain.tasks import socialnav as sn
@@ -230,28 +233,58 @@ print(json.dumps({"seconds": seconds}))
 """
 
 
+def _nominal_seconds(repeats: int) -> list[float]:
+    """Seconds of ``repeats`` solves of the nominal game (after one to compile)."""
+    sn.SocialNavigation().solve()
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        sn.SocialNavigation().solve()
+        times.append(time.perf_counter() - start)
+    return times
+
+
 def _dataset_games(args: argparse.Namespace) -> None:
-    """The 500 games of the dataset: ours (and the C++ reference), games per second, ratios."""
+    """The 500 games of the dataset: ours (and the C++ reference), games per second, ratios.
+
+    With a reference, ours and the reference's run back to back ``args.rounds`` times (each
+    round: the reference's nominal solves and its two processes, then our batch and our nominal
+    solves), so that both see the same drift in the machine's load; every round's ratio is
+    printed, then their min and median.
+    """
     games = sn.perturbed_initial_states(500, seed=0, scale=0.3)
     platform = jax.devices()[0].platform
     print(f"\nthe dataset's {len(games)} games (seed 0, scale 0.3), one solve after compilation:")
-    reference = None
-    if args.reference:
-        reference = _run_reference(args.reference, games, args.reference_processes, 20)
-    seconds, sol = _games_per_second(games, args.slots, args.workers)
-    sn.SocialNavigation().solve()
-    nominal = []
-    for _ in range(20):
-        start = time.perf_counter()
-        sn.SocialNavigation().solve()
-        nominal.append(time.perf_counter() - start)
-    ours = {**_statistics(sol), "batch_s": seconds}
-    print(
-        f"  ours on {platform} ({len(jax.devices())} device(s), {args.slots} slots, workers "
-        f"{args.workers or _default_workers()}): {seconds:.2f} s = {len(games) / seconds:.1f} "
-        f"games/s; nominal solve {1000 * min(nominal):.1f} / {1000 * statistics.median(nominal):.1f}"
-        " ms (min / median of 20)"
-    )
+    rounds = args.rounds if args.reference else 1
+    batch_ratios, nominal_ratios = [], []
+    for r in range(rounds):
+        reference = None
+        if args.reference:
+            reference = _run_reference(args.reference, games, args.reference_processes, 20)
+        seconds, sol = _games_per_second(games, args.slots, args.workers)
+        nominal = _nominal_seconds(20)
+        ours = {**_statistics(sol), "batch_s": seconds}
+        label = f"  round {r + 1}: " if rounds > 1 else "  "
+        print(
+            f"{label}ours on {platform} ({len(jax.devices())} device(s), {args.slots} slots, "
+            f"workers {args.workers or _default_workers()}): {seconds:.2f} s = "
+            f"{len(games) / seconds:.1f} games/s; nominal solve {1000 * min(nominal):.1f} / "
+            f"{1000 * statistics.median(nominal):.1f} ms (min / median of 20)"
+        )
+        if reference is not None:
+            batch_ratios.append(seconds / reference["batch_s"])
+            nominal_ratios.append(statistics.median(nominal) / reference["nominal_median_s"])
+            print(
+                f"{' ' * len(label)}C++ reference, {args.reference_processes} processes at once: "
+                f"{reference['batch_s']:.2f} s (slower process; {reference['batch_wall_s']:.2f} s "
+                f"with their start) = {len(games) / reference['batch_s']:.1f} games/s; nominal "
+                f"solve {1000 * reference['nominal_min_s']:.1f} / "
+                f"{1000 * reference['nominal_median_s']:.1f} ms"
+            )
+            print(
+                f"{' ' * len(label)}ratio ours / reference: batch {batch_ratios[-1]:.2f}x, "
+                f"nominal median {nominal_ratios[-1]:.2f}x"
+            )
     if platform != "cpu":
         env = {**os.environ, "JAX_PLATFORMS": "cpu"}
         out = subprocess.run(
@@ -260,20 +293,14 @@ def _dataset_games(args: argparse.Namespace) -> None:
         )  # fmt: skip
         cpu_s = json.loads(out.stdout.strip().splitlines()[-1])["seconds"]
         print(f"  ours on cpu: {cpu_s:.2f} s = {len(games) / cpu_s:.1f} games/s")
-    rows = [("ours", ours)]
-    if reference is not None:
-        rows.append(("C++ reference", reference))
+    if batch_ratios:
         print(
-            f"  C++ reference, {args.reference_processes} processes at once: {reference['batch_s']:.2f} s"
-            f" (slower process; {reference['batch_wall_s']:.2f} s with their start) = "
-            f"{len(games) / reference['batch_s']:.1f} games/s; nominal solve "
-            f"{1000 * reference['nominal_min_s']:.1f} / {1000 * reference['nominal_median_s']:.1f} ms"
-        )
-        print(
-            f"  ratio ours / reference: batch {seconds / reference['batch_s']:.2f}x (goal <= 0.5), "
-            f"nominal median {statistics.median(nominal) / reference['nominal_median_s']:.2f}x "
+            f"  ratio ours / reference over {rounds} round(s), min / median: batch "
+            f"{min(batch_ratios):.2f}x / {statistics.median(batch_ratios):.2f}x (goal <= 0.5), "
+            f"nominal {min(nominal_ratios):.2f}x / {statistics.median(nominal_ratios):.2f}x "
             "(goal <= 1)"
         )
+    rows = [("ours", ours)] + ([("C++ reference", reference)] if reference is not None else [])
     print(
         f"  {'':<14} {'goal dist m':>11} {'mean player costs':>26} {'mean it':>8} {'converged':>9}"
     )
@@ -295,7 +322,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--batches", type=int, nargs="+", default=[1, 10, 100, 500])
     parser.add_argument("--repeats", type=int, default=5)
-    parser.add_argument("--slots", type=int, default=16)
+    parser.add_argument(
+        "--slots", type=int, default=None, help="games in flight (default: the solver's)"
+    )
     parser.add_argument(
         "--singles", type=int, default=20, help="games solved one at a time for batch 1"
     )
@@ -313,9 +342,16 @@ def main(argv: list[str] | None = None) -> int:
         "--reference-processes", type=int, default=2, help="reference processes run at once"
     )
     parser.add_argument(
+        "--rounds", type=int, default=3, help="alternated rounds of ours and the reference"
+    )
+    parser.add_argument(
         "--only-games", action="store_true", help="only the dataset's 500 games (and reference)"
     )
     args = parser.parse_args(argv)
+    if args.rounds < 1:
+        parser.error(f"--rounds: got {args.rounds}; expected an integer >= 1")
+    if args.slots is None:
+        args.slots = _default_slots(args.workers or _default_workers())
     if args.reference and not os.access(args.reference, os.X_OK):
         parser.error(f"--reference: {args.reference!r} is not an executable file")
 

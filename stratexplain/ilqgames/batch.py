@@ -19,7 +19,7 @@ threads, and XLA runs the calls concurrently on separate cores.
 On CPU, small games are dominated by XLA's fixed cost per operation on tiny matrices (the
 coupled-Riccati backward pass is a sequence of small operations and small linear solves per step),
 which vmapping over the slots amortises; with too many slots the arrays no longer fit the CPU's
-caches, hence a moderate default (``slots=16``). ``python -m analysis.benchmarks.ilqgames``
+caches, hence a moderate default (16 slots per worker). ``python -m analysis.benchmarks.ilqgames``
 measures the trade-offs on the social navigation game.
 """
 
@@ -62,6 +62,14 @@ def _default_workers() -> int:
     if jax.default_backend() != "cpu" or jax.device_count() > 1:
         return 1
     return max(1, min(2, os.cpu_count() or 1))
+
+
+def _default_slots(workers: int) -> int:
+    """Games in flight by default: 16 per worker thread on a single CPU device; 1024 on an
+    accelerator or with several devices."""
+    if jax.default_backend() != "cpu" or jax.device_count() > 1:
+        return 1024
+    return 16 * workers
 
 
 def _batch_sharding() -> NamedSharding | None:

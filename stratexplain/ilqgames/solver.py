@@ -21,6 +21,7 @@ from stratexplain._validation import fail as _fail
 from stratexplain.ilqgames.batch import (
     _advance_slots,
     _batch_sharding,
+    _default_slots,
     _default_workers,
     _solve_slots,
 )
@@ -155,7 +156,7 @@ def solve(
     *,
     terminal_costs: Sequence[TerminalCost] | None = None,
     initial_controls: Any = None,
-    slots: int = 16,
+    slots: int | None = None,
     passes: int = 1,
     progress: bool = False,
     x64: bool = False,
@@ -183,11 +184,13 @@ def solve(
         Player i's terminal cost ``g_i^T(x) -> scalar`` at ``k = horizon``.
     initial_controls : array_like, shape (horizon, m) or (B, horizon, m), optional
         Controls of the first operating point (default zeros).
-    slots : int
+    slots : int, optional
         For a batch: games in flight at once, split among the ``workers`` (one vmapped, jitted
         iteration advances a worker's games); when a game finishes, the next one of that worker's
-        share takes its place, so no game waits for the slowest of its batch. On CPU about 16 in
-        all suits small games (more makes XLA's tiny-matrix kernels cache-bound).
+        share takes its place, so no game waits for the slowest of its batch. Default: 16 per
+        worker on a CPU (measured best for small games: fewer leave XLA's fixed costs
+        unamortised, more fall out of the caches), 1024 on an accelerator or several devices
+        (a GPU wants wide batches).
     passes : int
         For a batch: iterations per call of the compiled function between refills.
     progress : bool
@@ -311,6 +314,7 @@ def _solve(
         if not np.all(np.isfinite(us0)):
             raise _fail("initial_controls", "non-finite values", "finite controls")
     workers = _default_workers() if workers is None else workers
+    slots = _default_slots(workers) if slots is None else slots
     slots, passes, workers = (
         check_int(name, value, low=1)
         for name, value in (("slots", slots), ("passes", passes), ("workers", workers))

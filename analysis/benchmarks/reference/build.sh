@@ -1,8 +1,13 @@
 #!/usr/bin/env bash
 # Build the C++ reference of the social navigation benchmark against a checkout of the ILQGames
-# C++ code (https://github.com/HJReachability/ilqgames), without its GUI or examples.
+# C++ code (https://github.com/HJReachability/ilqgames), without its GUI or examples, at the
+# trust-region version of its solver, commit 9610e05 (January 2020):
 #
-#   analysis/benchmarks/reference/build.sh PATH_TO_ILQGAMES_CHECKOUT [OUTPUT]
+#   git clone https://github.com/HJReachability/ilqgames && git -C ilqgames checkout 9610e05
+#   analysis/benchmarks/reference/build.sh ilqgames [OUTPUT]
+#
+# (Later versions replaced the trust-region line search by an Armijo search on a merit function
+# and changed the solver's interface; the harness does not build against them.)
 #
 # Needs g++ (C++17), Eigen3, glog and gflags (Debian/Ubuntu:
 # apt-get install -y libeigen3-dev libgoogle-glog-dev libgflags-dev). Writes the executable to
@@ -13,6 +18,11 @@ set -euo pipefail
 if [[ $# -lt 1 || ! -d "$1/src" || ! -d "$1/include/ilqgames" ]]; then
   echo "usage: $0 PATH_TO_ILQGAMES_CHECKOUT [OUTPUT]" >&2
   echo "  (a checkout of the ILQGames C++ code: a folder with src/ and include/ilqgames/)" >&2
+  exit 2
+fi
+if [[ ! -f "$1/src/game_solver.cpp" || ! -f "$1/src/solve_lq_game.cpp" ]]; then
+  echo "$0: $1 is not the trust-region version of ILQGames (no src/game_solver.cpp or" >&2
+  echo "  src/solve_lq_game.cpp); check out commit 9610e05: git -C $1 checkout 9610e05" >&2
   exit 2
 fi
 checkout="$(cd "$1" && pwd)"

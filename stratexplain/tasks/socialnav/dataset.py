@@ -119,7 +119,7 @@ def perturbed_initial_states(
 def solve_games(
     x0: np.ndarray,
     scenario: Scenario = NOMINAL,
-    slots: int = 16,
+    slots: int | None = None,
     progress: bool = False,
     **options: Any,
 ) -> ilqgames.Solution:
@@ -145,7 +145,7 @@ def solve_games(
 
 
 def _solve_chunk(
-    x0: np.ndarray, scenario: Scenario, slots: int, x64: bool, options: dict[str, Any]
+    x0: np.ndarray, scenario: Scenario, slots: int | None, x64: bool, options: dict[str, Any]
 ) -> tuple[np.ndarray, ...]:
     """On a worker: :func:`solve_games` of one chunk, its fields as numpy arrays."""
     with jax.enable_x64(x64):
@@ -157,7 +157,7 @@ def solve_games_on(
     client: Any,
     x0: np.ndarray,
     scenario: Scenario = NOMINAL,
-    slots: int = 16,
+    slots: int | None = None,
     chunks: int | None = None,
     progress: bool = False,
     **options: Any,
@@ -367,7 +367,7 @@ def solve_dataset(
     scale: float = 1.0,
     latent: str = "response",
     scenario: Scenario = NOMINAL,
-    slots: int = 16,
+    slots: int | None = None,
     progress: bool = True,
     drop_failed: bool = False,
     client: Any = None,
@@ -386,8 +386,9 @@ def solve_dataset(
         (the paper's footnote), its flattened joint states, or its raw feedback strategy (``P``
         and ``alpha`` flattened).
     scenario : Scenario
-    slots : int
-        Games in flight at once in the batched solver.
+    slots : int, optional
+        Games in flight at once in the batched solver (default: the solver's, 16 per CPU
+        worker thread; see :func:`stratexplain.ilqgames.solve`).
     progress : bool
         Show a tqdm bar of finished games.
     drop_failed : bool
