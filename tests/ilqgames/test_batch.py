@@ -40,3 +40,18 @@ def test_solution_accessors():
         sol.game(5)
     with pytest.raises(ValueError, match="solution"):
         feedback_policy(sol)
+
+
+def test_default_slots_are_sixteen_per_cpu_worker():
+    import jax
+
+    from stratexplain.ilqgames.batch import _default_slots
+
+    if jax.default_backend() != "cpu" or jax.device_count() > 1:
+        pytest.skip("the CPU default; accelerators and several devices get 1024")
+    assert [_default_slots(w) for w in (1, 2)] == [16, 32]
+    dynamics, costs = WALKERS
+    default = solve(dynamics, costs, X0_WALKERS, (2, 2), 20, workers=2)
+    explicit = solve(dynamics, costs, X0_WALKERS, (2, 2), 20, workers=2, slots=32)
+    for a, b in zip(default, explicit, strict=True):
+        np.testing.assert_array_equal(a, b)

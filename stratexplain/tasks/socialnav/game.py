@@ -356,14 +356,24 @@ def _state_cost(scenario: Scenario, i: int, x: jax.Array, k: jax.Array) -> jax.A
     return cost
 
 
-def _embeddings(dtype: Any) -> tuple[np.ndarray, np.ndarray]:
-    """Where each agent's position and speed sit in the joint state: (3, 12, 2) and (3, 12)."""
-    position = np.zeros((N_AGENTS, N_AGENTS * STATE_DIM, 2), dtype)
-    speed = np.zeros((N_AGENTS, N_AGENTS * STATE_DIM), dtype)
-    for i in range(N_AGENTS):
-        position[i, STATE_DIM * i, 0] = position[i, STATE_DIM * i + 1, 1] = 1.0
-        speed[i, STATE_DIM * i + 2] = 1.0
-    return position, speed
+def _pair_signs() -> np.ndarray:
+    """(i, j, a): the sign of agent a's position in :math:`p_i - p_j` (0 for j = i)."""
+    eye = np.eye(N_AGENTS)
+    signs = eye[:, None, :] - eye[None, :, :]
+    signs[np.arange(N_AGENTS), np.arange(N_AGENTS)] = 0.0
+    return signs
+
+
+def _to_state_blocks(blocks: jax.Array, grads: jax.Array) -> tuple[jax.Array, jax.Array]:
+    """Agent-by-agent position blocks (..., a, b, 2, 2) and gradients (..., a, 2) as the joint
+    state's (..., 12, 12) Hessian and (..., 12) gradient, the other state entries zero."""
+    lead = blocks.shape[:-4]
+    pad = STATE_DIM - 2
+    h = jnp.swapaxes(blocks, -3, -2)  # (..., a, x, b, y)
+    h = jnp.pad(h, [(0, 0)] * (len(lead) + 1) + [(0, pad), (0, 0), (0, pad)])
+    g = jnp.pad(grads, [(0, 0)] * (len(lead) + 1) + [(0, pad)])
+    n = N_AGENTS * STATE_DIM
+    return h.reshape((*lead, n, n)), g.reshape((*lead, n))
 
 
 def state_quadratization(
@@ -378,19 +388,20 @@ def state_quadratization(
         Hessian and gradient of player i's state terms (speed, speed bounds, proximity, goal;
         see :class:`Scenario`) at each state, in closed form; equal to automatic
         differentiation of the game's costs (:func:`game_functions`).
+
+    Notes
+    -----
+    Player i's position terms live in the agents' 2 x 2 position blocks: a proximity term in
+    :math:`d = p_i - p_j` with Hessian :math:`H_{ij}` in ``d`` adds :math:`s_a s_b H_{ij}` to
+    block (a, b), :math:`s` the signs of the agents in ``d``; the goal adds
+    :math:`w_{goal} I` to block (i, i). They are summed per block and placed into the joint state
+    once, and the speed terms go on the diagonal.
     """
     dtype = xs.dtype
     T = xs.shape[0]
-    position, speed = (jnp.asarray(e, dtype) for e in _embeddings(np.dtype(dtype)))
     s = xs.reshape(T, N_AGENTS, STATE_DIM)
-    # Speed toward 0 and its one-sided bounds (each player's own speed).
-    v = s[:, :, 2]
-    lo, hi = scenario.speed_bounds
-    w_b = scenario.w_speed_bounds
-    h_v = scenario.w_speed + w_b * ((v < lo).astype(dtype) + (v > hi).astype(dtype))
-    g_v = scenario.w_speed * v + w_b * (jnp.minimum(v - lo, 0.0) + jnp.maximum(v - hi, 0.0))
-    Q = jnp.einsum("ti,ix,iy->itxy", h_v, speed, speed)
-    grad_x = jnp.einsum("ti,ix->itx", g_v, speed)
+    signs = jnp.asarray(_pair_signs(), dtype)  # (i, j, a)
+    eye = jnp.eye(N_AGENTS, dtype=dtype)
     # Proximity: 0.5 w (d0 - |p_i - p_j|)^2 while |p_i - p_j| < d0, for each other agent j.
     p = s[:, :, :2]
     d = p[:, :, None, :] - p[:, None, :, :]  # (T, i, j, 2): p_i - p_j
@@ -402,20 +413,32 @@ def state_quadratization(
     gap = jnp.where(active, gap, 0.0)
     unit = d / rho[..., None]
     w_p = scenario.w_proximity
-    grad = -w_p * gap[..., None] * unit  # in p_i; the negative in p_j
+    grad = -w_p * gap[..., None] * unit  # in d = p_i - p_j
     ratio = (gap / rho)[..., None, None]
     hess = w_p * (
         (1.0 + ratio) * unit[..., :, None] * unit[..., None, :] - ratio * jnp.eye(2, dtype=dtype)
     )
     hess = jnp.where(active[..., None, None], hess, 0.0)
-    rel = position[:, None] - position[None, :]  # (i, j, 12, 2): d (p_i - p_j) / dx
-    Q = Q + jnp.einsum("ijxa,tijab,ijyb->itxy", rel, hess, rel)
-    grad_x = grad_x + jnp.einsum("ijxa,tija->itx", rel, grad)
-    # The goal, at the states of its window.
+    blocks = jnp.einsum("ija,ijb,tijxy->itabxy", signs, signs, hess)
+    grads = jnp.einsum("ija,tijx->itax", signs, grad)
+    # The goal, at the states of its window: w_goal I and w_goal (p_i - goal_i) on agent i.
     on = jnp.asarray(scenario.goal_active(ks), dtype) * scenario.w_goal  # (T,)
     goal = jnp.asarray(scenario.goals, dtype)
-    Q = Q + jnp.einsum("t,ixa,iya->itxy", on, position, position)
-    grad_x = grad_x + jnp.einsum("t,ixa,tia->itx", on, position, p - goal)
+    own = eye[:, None, :, None] * eye[:, None, None, :]  # (i, 1, a, b): block (i, i)
+    blocks = blocks + (on[None, :, None, None] * own)[..., None, None] * jnp.eye(2, dtype=dtype)
+    grads = grads + on[None, :, None, None] * eye[:, None, :, None] * (p - goal)[None]
+    Q, grad_x = _to_state_blocks(blocks, grads)
+    # Speed toward 0 and its one-sided bounds (each player's own speed) on the diagonal.
+    v = s[:, :, 2]
+    lo, hi = scenario.speed_bounds
+    w_b = scenario.w_speed_bounds
+    h_v = scenario.w_speed + w_b * ((v < lo).astype(dtype) + (v > hi).astype(dtype))
+    g_v = scenario.w_speed * v + w_b * (jnp.minimum(v - lo, 0.0) + jnp.maximum(v - hi, 0.0))
+    speed = np.zeros((N_AGENTS, N_AGENTS * STATE_DIM), np.dtype(dtype))
+    speed[np.arange(N_AGENTS), STATE_DIM * np.arange(N_AGENTS) + 2] = 1.0
+    speed = jnp.asarray(speed)
+    Q = Q + h_v.T[:, :, None, None] * (speed[:, :, None] * speed[:, None, :])[:, None]
+    grad_x = grad_x + g_v.T[:, :, None] * speed[:, None, :]
     return Q, grad_x
 
 
