@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import jax
 import numpy as np
 import pytest
 
 from stratexplain.ilqgames import Solution, feedback_policy, solve
+from stratexplain.ilqgames.batch import _default_slots
 from tests.ilqgames.problems import WALKERS, X0_WALKERS
 
 
@@ -43,10 +45,6 @@ def test_solution_accessors():
 
 
 def test_default_slots_are_sixteen_per_cpu_worker():
-    import jax
-
-    from stratexplain.ilqgames.batch import _default_slots
-
     if jax.default_backend() != "cpu" or jax.device_count() > 1:
         pytest.skip("the CPU default; accelerators and several devices get 1024")
     assert [_default_slots(w) for w in (1, 2)] == [16, 32]
