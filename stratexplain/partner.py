@@ -38,7 +38,10 @@ __all__ = [
     "DEFAULT_FLOOR",
     "PartnerEpisode",
     "ablation_summary",
+    "ablation_contrasts",
     "adaptation_summary",
+    "bootstrap_game_intervals",
+    "contrast_sentences",
     "boltzmann_probabilities",
     "check_beta",
     "check_floor",
@@ -498,8 +501,81 @@ def _identified_within(group: pd.DataFrame, column: str, within: int) -> float:
     return float((at.notna() & (at <= within)).mean())
 
 
+def _check_bootstrap(n_boot: Any, level: Any) -> tuple[int, float]:
+    if isinstance(n_boot, bool) or not isinstance(n_boot, int | np.integer) or n_boot < 100:
+        raise _fail("n_boot", repr(n_boot), "a number of bootstrap resamples >= 100")
+    if (
+        isinstance(level, bool)
+        or not isinstance(level, int | float | np.floating)
+        or not 0.0 < float(level) < 1.0
+    ):
+        raise _fail("level", repr(level), "a confidence level in (0, 1), e.g. 0.95")
+    return int(n_boot), float(level)
+
+
+def bootstrap_game_intervals(
+    success: Any,
+    steps: Any,
+    n_boot: int = 2000,
+    level: float = 0.95,
+    seed: int | np.random.SeedSequence = 0,
+) -> tuple[list[float], list[float] | None]:
+    """Percentile bootstrap intervals of a group of games' success rate and mean steps.
+
+    The games are resampled with replacement (``n_boot`` times, all at once); in each resample the
+    success rate is the share of successful games and the mean steps the mean length of its
+    successful games (resamples without one are left out of that interval).
+
+    Parameters
+    ----------
+    success : array of bool, shape (n,)
+    steps : array of int, shape (n,)
+    n_boot : int
+        Bootstrap resamples (>= 100).
+    level : float
+        Confidence level in (0, 1).
+    seed : int or SeedSequence
+        Seed of the resampling.
+
+    Returns
+    -------
+    (list of float, list of float or None)
+        ``[lo, hi]`` of the success rate, and of the mean steps (None without a successful game).
+
+    Examples
+    --------
+    >>> rate, steps = bootstrap_game_intervals([True] * 8 + [False] * 2, [30] * 8 + [150] * 2)
+    >>> 0.5 <= rate[0] < 0.8 < rate[1] <= 1.0, steps
+    (True, [30.0, 30.0])
+    """
+    n_boot, level = _check_bootstrap(n_boot, level)
+    ok = np.asarray(success, dtype=bool)
+    length = np.asarray(steps, dtype=float)
+    if ok.ndim != 1 or ok.size == 0 or length.shape != ok.shape:
+        raise _fail(
+            "success", f"arrays of shapes {ok.shape} and {length.shape}", "two equal (n,) arrays"
+        )
+    rng = np.random.default_rng(seed)
+    idx = rng.integers(0, ok.size, size=(n_boot, ok.size))
+    wins = ok[idx]
+    n_wins = wins.sum(axis=1)
+    tails = 100.0 * np.array([(1.0 - level) / 2.0, (1.0 + level) / 2.0])
+    rate = np.percentile(n_wins / ok.size, tails)
+    if not ok.any():
+        return [float(v) for v in rate], None
+    total = np.where(wins, length[idx], 0.0).sum(axis=1)
+    keep = n_wins > 0
+    mean = np.percentile(total[keep] / n_wins[keep], tails)
+    return [float(v) for v in rate], [float(v) for v in mean]
+
+
 def ablation_summary(
-    records: pd.DataFrame, within: int = 10, by: Sequence[str] = ("robot", "partner")
+    records: pd.DataFrame,
+    within: int = 10,
+    by: Sequence[str] = ("robot", "partner"),
+    n_boot: int = 2000,
+    level: float = 0.95,
+    seed: int = 0,
 ) -> list[dict[str, Any]]:
     """Success, steps and identification of every kind of robot with every kind of partner.
 
@@ -512,40 +588,143 @@ def ablation_summary(
         The step by which the belief should have found the partner's strategy.
     by : sequence of str
         The columns that make a cell of the table.
+    n_boot, level : int, float
+        The bootstrap of the intervals (:func:`bootstrap_game_intervals`).
+    seed : int
+        Seed of the bootstrap; cell ``i`` (in the order of first appearance) resamples with
+        ``SeedSequence([seed, i])``.
 
     Returns
     -------
     list of dict
         One record per cell, in the order of first appearance: the ``by`` values, ``n_games``,
-        ``success_rate``, ``mean_steps`` (over the successful games; None when there are none)
-        and ``identified_within_<within>`` (the share of games whose belief named the strategy
-        played from step ``within`` on; None for a robot without a belief).
+        ``success_rate`` and ``success_rate_ci``, ``mean_steps`` (over the successful games;
+        None when there are none) and ``mean_steps_ci`` (``[lo, hi]``, percentile bootstrap at
+        ``level`` over the cell's games), and ``identified_within_<within>`` (the share of games
+        whose belief named the strategy played from step ``within`` on; None for a robot without
+        a belief).
 
     Examples
     --------
     >>> records = pd.DataFrame({"robot": ["a", "a", "b"], "partner": ["p"] * 3,
     ...                         "success": [True, False, False], "steps": [30, 150, 150],
     ...                         "identified_at": [4, None, None]})
-    >>> ablation_summary(records)[0]
-    {'robot': 'a', 'partner': 'p', 'n_games': 2, 'success_rate': 0.5, 'mean_steps': 30.0, 'identified_within_10': 0.5}
+    >>> row = ablation_summary(records)[0]
+    >>> row["success_rate"], row["success_rate_ci"], row["mean_steps"], row["mean_steps_ci"]
+    (0.5, [0.0, 1.0], 30.0, [30.0, 30.0])
     """
     frame = _records(records)
     within = int(within)
+    n_boot, level = _check_bootstrap(n_boot, level)
     out = []
-    for key, group in frame.groupby(list(by), sort=False):
+    for i, (key, group) in enumerate(frame.groupby(list(by), sort=False)):
         key = key if isinstance(key, tuple) else (key,)
-        done = group[group["success"].astype(bool)]
+        ok = group["success"].astype(bool).to_numpy()
+        done = group[ok]
         believes = "has_belief" not in group or bool(group["has_belief"].any())
+        rate_ci, steps_ci = bootstrap_game_intervals(
+            ok, group["steps"].to_numpy(), n_boot, level, np.random.SeedSequence([int(seed), i])
+        )
         row: dict[str, Any] = dict(zip(by, key, strict=True))
         row.update({
             "n_games": len(group),
-            "success_rate": float(group["success"].mean()),
+            "success_rate": float(ok.mean()),
+            "success_rate_ci": rate_ci,
             "mean_steps": float(done["steps"].mean()) if len(done) else None,
+            "mean_steps_ci": steps_ci,
             f"identified_within_{within}": (
                 _identified_within(group, "identified_at", within) if believes else None
             ),
         })  # fmt: skip
         out.append(row)
+    return out
+
+
+def ablation_contrasts(
+    records: pd.DataFrame,
+    baseline: str,
+    n_boot: int = 2000,
+    level: float = 0.95,
+    seed: int = 0,
+) -> list[dict[str, Any]]:
+    """How each robot differs from ``baseline`` with each partner, with bootstrap intervals.
+
+    For every robot other than ``baseline`` and every partner: the difference in success rate
+    (robot minus baseline) and in mean steps of the successful games, each with a percentile
+    bootstrap interval (the two robots' games resampled independently, ``n_boot`` times), and
+    the baseline's saving in steps as a share of the robot's mean steps. A difference is
+    ``clear`` when its interval excludes 0.
+
+    Parameters
+    ----------
+    records : DataFrame
+        One row per game: ``robot``, ``partner``, ``success``, ``steps``.
+    baseline : str
+        The robot everything is compared with (e.g. ``"landmarks"``).
+    n_boot, level, seed
+        As for :func:`ablation_summary` (pair ``i`` resamples with ``SeedSequence([seed, i])``).
+
+    Returns
+    -------
+    list of dict
+        ``robot``, ``partner``, ``success_diff``, ``success_diff_ci``, ``success_clear``,
+        ``steps_diff``, ``steps_diff_ci``, ``steps_clear`` (None where a robot won no game) and
+        ``steps_saved_share`` (``steps_diff / robot's mean steps``: the share of its steps the
+        baseline saves).
+    """
+    frame = _records(records)
+    n_boot, level = _check_bootstrap(n_boot, level)
+    robots = list(dict.fromkeys(frame["robot"]))
+    if baseline not in robots:
+        raise _fail("baseline", repr(baseline), f"one of the records' robots {robots}")
+    tails = 100.0 * np.array([(1.0 - level) / 2.0, (1.0 + level) / 2.0])
+    out = []
+    i = 0
+    for robot in robots:
+        if robot == baseline:
+            continue
+        for partner in dict.fromkeys(frame["partner"]):
+            a = frame[(frame["robot"] == robot) & (frame["partner"] == partner)]
+            b = frame[(frame["robot"] == baseline) & (frame["partner"] == partner)]
+            if a.empty or b.empty:
+                continue
+            rng = np.random.default_rng(np.random.SeedSequence([int(seed), i]))
+            i += 1
+            draws = {}
+            for name, g in (("a", a), ("b", b)):
+                ok = g["success"].astype(bool).to_numpy()
+                length = g["steps"].to_numpy(dtype=float)
+                idx = rng.integers(0, ok.size, size=(n_boot, ok.size))
+                wins = ok[idx]
+                n_wins = wins.sum(axis=1)
+                with np.errstate(invalid="ignore", divide="ignore"):
+                    mean = np.where(wins, length[idx], 0.0).sum(axis=1) / n_wins
+                draws[name] = (ok, length, n_wins / ok.size, mean)
+            ok_a, len_a, rate_a, mean_a = draws["a"]
+            ok_b, len_b, rate_b, mean_b = draws["b"]
+            success_ci = np.percentile(rate_a - rate_b, tails)
+            row: dict[str, Any] = {
+                "robot": robot,
+                "partner": partner,
+                "success_diff": float(ok_a.mean() - ok_b.mean()),
+                "success_diff_ci": [float(v) for v in success_ci],
+                "success_clear": bool(success_ci[0] > 0 or success_ci[1] < 0),
+                "steps_diff": None,
+                "steps_diff_ci": None,
+                "steps_clear": None,
+                "steps_saved_share": None,
+            }
+            if ok_a.any() and ok_b.any():
+                diff = mean_a - mean_b
+                steps_ci = np.percentile(diff[np.isfinite(diff)], tails)
+                d = float(len_a[ok_a].mean() - len_b[ok_b].mean())
+                row.update({
+                    "steps_diff": d,
+                    "steps_diff_ci": [float(v) for v in steps_ci],
+                    "steps_clear": bool(steps_ci[0] > 0 or steps_ci[1] < 0),
+                    "steps_saved_share": d / float(len_a[ok_a].mean()),
+                })  # fmt: skip
+            out.append(row)
     return out
 
 
@@ -578,3 +757,66 @@ def adaptation_summary(records: pd.DataFrame, within: int = 10) -> dict[str, Any
             frame, "person_identified_at", int(within)
         ),
     }
+
+
+def contrast_sentences(
+    contrasts: Sequence[Mapping[str, Any]], baseline: str = "landmarks"
+) -> list[str]:
+    """One sentence per robot: where ``baseline`` beats it, by how much, and where the intervals
+    cannot tell them apart (from :func:`ablation_contrasts`).
+
+    Examples
+    --------
+    >>> rows = [{"robot": "r", "partner": "p", "success_diff": 0.0, "success_diff_ci": [0.0, 0.0],
+    ...          "success_clear": False, "steps_diff": 9.0, "steps_diff_ci": [7.0, 11.0],
+    ...          "steps_clear": True, "steps_saved_share": 0.2}]
+    >>> contrast_sentences(rows)[0]
+    '`landmarks` against `r`: success rates cannot be told apart with p; fewer steps with p (9.0 fewer, 95% CI 7.0 to 11.0, 20% of its steps).'
+    """
+    out = []
+    for robot in dict.fromkeys(str(r["robot"]) for r in contrasts):
+        rows = [r for r in contrasts if str(r["robot"]) == robot]
+        parts = []
+        wins = [r for r in rows if r["success_clear"] and r["success_diff"] < 0]
+        loses = [r for r in rows if r["success_clear"] and r["success_diff"] > 0]
+        same = [r for r in rows if not r["success_clear"]]
+        if wins:
+            parts.append(
+                "higher success with "
+                + ", ".join(
+                    f"{r['partner']} ({-100 * r['success_diff']:.1f} points, 95% CI "
+                    f"{-100 * r['success_diff_ci'][1]:.1f} to {-100 * r['success_diff_ci'][0]:.1f})"
+                    for r in wins
+                )
+            )
+        if loses:
+            parts.append(
+                "lower success with "
+                + ", ".join(f"{r['partner']} ({100 * r['success_diff']:.1f} points)" for r in loses)
+            )
+        if same:
+            parts.append(
+                "success rates cannot be told apart with " + ", ".join(r["partner"] for r in same)
+            )
+        fewer = [r for r in rows if r["steps_clear"] and r["steps_diff"] > 0]
+        more = [r for r in rows if r["steps_clear"] and r["steps_diff"] < 0]
+        tied = [r for r in rows if r["steps_clear"] is False]
+        if fewer:
+            parts.append(
+                "fewer steps with "
+                + ", ".join(
+                    f"{r['partner']} ({r['steps_diff']:.1f} fewer, 95% CI "
+                    f"{r['steps_diff_ci'][0]:.1f} to {r['steps_diff_ci'][1]:.1f}, "
+                    f"{100 * r['steps_saved_share']:.0f}% of its steps)"
+                    for r in fewer
+                )
+            )
+        if more:
+            parts.append(
+                "more steps with "
+                + ", ".join(f"{r['partner']} ({-r['steps_diff']:.1f} more)" for r in more)
+            )
+        if tied:
+            parts.append("steps cannot be told apart with " + ", ".join(r["partner"] for r in tied))
+        out.append(f"`{baseline}` against `{robot}`: " + "; ".join(parts) + ".")
+    return out

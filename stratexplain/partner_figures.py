@@ -26,6 +26,7 @@ from stratexplain.style import agent_color, strategy_color
 
 __all__ = [
     "LINE_STYLES",
+    "ROBOT_COLORS",
     "plot_ablation",
     "plot_belief_over_time",
     "plot_steps_and_identification",
@@ -169,23 +170,49 @@ def plot_belief_over_time(
     return fig
 
 
+ROBOT_COLORS: dict[str, str] = {
+    "landmarks": "#0072B2",
+    "wrong_landmarks": "#D55E00",
+    "shuffled_landmarks": "#CC79A7",
+    "eq3_first_landmark": "#E69F00",
+    "reactive": "#009E73",
+    "no_landmarks": "#8C8C8C",
+}
+"""The colour of each robot of the ablation (any other robot: the default colour cycle)."""
+
+
+def _interval_errors(values: list[float], intervals: list[Any]) -> np.ndarray | None:
+    """Error-bar lengths ``(2, n)`` below and above each value from its ``[lo, hi]``."""
+    if all(iv is None for iv in intervals):
+        return None
+    err = np.zeros((2, len(values)))
+    for m, (v, iv) in enumerate(zip(values, intervals, strict=True)):
+        if iv is not None and not np.isnan(v):
+            err[:, m] = [max(v - float(iv[0]), 0.0), max(float(iv[1]) - v, 0.0)]
+    return err
+
+
 def plot_ablation(summary: Sequence[Mapping[str, Any]] | pd.DataFrame, within: int = 10) -> Figure:
-    """Two panels of grouped bars: success rate, and identification within ``within`` steps.
+    """Grouped bars of the ablation: success rate, mean steps (when given) and identification.
 
     One group per kind of partner, one bar per kind of robot (in the order of first appearance,
-    in the figure's legend), labelled with its value when above 0; a robot without a belief gets
-    no identification bar.
+    in the figure's legend, coloured by :data:`ROBOT_COLORS`), labelled with its value when above
+    0; a robot without a belief gets no identification bar, a robot without a successful game no
+    steps bar. Where the summary has ``success_rate_ci`` and ``mean_steps_ci`` (``[lo, hi]``) the
+    bars carry them as error bars.
 
     Parameters
     ----------
     summary : list of dict or DataFrame
         :func:`stratexplain.partner.ablation_summary`: ``robot``, ``partner``, ``success_rate``
-        and ``identified_within_<within>``.
+        and ``identified_within_<within>``; optionally ``mean_steps`` and the intervals.
     within : int
 
     Returns
     -------
     Figure
+        Two panels (success, identification), or three with ``mean_steps`` (success, steps,
+        identification).
     """
     frame = pd.DataFrame(list(summary) if not isinstance(summary, pd.DataFrame) else summary)
     column = f"identified_within_{int(within)}"
@@ -195,30 +222,45 @@ def plot_ablation(summary: Sequence[Mapping[str, Any]] | pd.DataFrame, within: i
     robots = list(dict.fromkeys(frame["robot"]))
     partners = list(dict.fromkeys(frame["partner"]))
     width = 0.8 / len(robots)
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.4), sharey=True)
-    for ax, col, title in (
-        (axes[0], "success_rate", "Success rate"),
-        (axes[1], column, f"Belief right from step {int(within)} on"),
-    ):
+    panels = [("success_rate", "Success rate", "share of games", "success_rate_ci")]
+    if "mean_steps" in frame:
+        panels.append(("mean_steps", "Mean steps (successful games)", "steps", "mean_steps_ci"))
+    panels.append((column, f"Belief right from step {int(within)} on", "share of games", None))
+    fig, axes = plt.subplots(1, len(panels), figsize=(5 * len(panels), 3.6))
+    for ax, (col, title, ylabel, ci) in zip(axes, panels, strict=True):
+        top = 0.0
         for j, robot in enumerate(robots):
             rows = frame[frame["robot"] == robot].set_index("partner")
             values = [rows[col].get(p) for p in partners]
             x = np.arange(len(partners)) + (j - (len(robots) - 1) / 2) * width
-            heights = [np.nan if v is None else float(v) for v in values]
-            bars = ax.bar(x, np.nan_to_num(heights), width * 0.9, label=robot, color=f"C{j}")
+            heights = [np.nan if v is None or pd.isna(v) else float(v) for v in values]
+            intervals = [rows[ci].get(p) if ci and ci in rows else None for p in partners]
+            intervals = [
+                iv if isinstance(iv, list | tuple | np.ndarray) else None for iv in intervals
+            ]
+            err = _interval_errors(heights, intervals) if ci else None
+            color = ROBOT_COLORS.get(str(robot), f"C{j}")
+            bars = ax.bar(
+                x, np.nan_to_num(heights), width * 0.9, label=robot, color=color,
+                yerr=err, error_kw={"elinewidth": 0.8, "capsize": 1.5, "ecolor": "#333333"},
+            )  # fmt: skip
+            finite = [h for h in heights if not np.isnan(h)]
+            top = max([top, *finite, *[float(iv[1]) for iv in intervals if iv is not None]])
             for bar, h in zip(bars, heights, strict=True):
                 if np.isnan(h):
                     bar.set_visible(False)
                 elif h > 0:
+                    label = f"{h:.2f}" if col != "mean_steps" else f"{h:.0f}"
                     ax.text(
-                        bar.get_x() + bar.get_width() / 2, h + 0.01, f"{h:.2f}",
-                        ha="center", va="bottom", fontsize=6,
+                        bar.get_x() + bar.get_width() / 2, h, label,
+                        ha="center", va="bottom", fontsize=5,
                     )  # fmt: skip
         ax.set_xticks(range(len(partners)), partners)
-        ax.set_ylim(0, 1.12)
+        ax.set_ylim(0, 1.12 if col != "mean_steps" else 1.15 * max(top, 1.0))
         ax.set_title(title)
-    axes[0].set_ylabel("share of games")
+        ax.set_ylabel(ylabel)
+        ax.set_xlabel("simulated person")
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="upper center", ncol=len(robots), fontsize=8, frameon=False)
-    fig.subplots_adjust(top=0.8)
+    fig.subplots_adjust(top=0.8, wspace=0.3)
     return fig

@@ -9,8 +9,17 @@ explanation) and plays one cluster's; the robot is one of :data:`ROBOT_TYPES`:
 - ``"landmarks"``: the robot with the clusters' landmarks and the belief of eq. 3;
 - ``"wrong_landmarks"``: the same robot with its belief held on a cluster the person does not play
   (drawn, with the game's seed, from the clusters other than those the person means to play);
-- ``"no_landmarks"``: a robot given no landmarks, which only heads for the task's final goal
-  (a jewel, then an exit) and has no belief.
+- ``"shuffled_landmarks"``: the same robot given the landmarks of clusters whose labels were
+  permuted across the demonstrations
+  (:func:`~stratexplain.tasks.maze.baselines.shuffled_landmarks`): landmarks of the same form,
+  without what a strategy's games share;
+- ``"eq3_first_landmark"``: the landmark robot with eq. 3 as the paper writes it, its belief's
+  likelihood measured against each cluster's first landmark :math:`l_i^1` for the whole game;
+- ``"reactive"``: a robot without landmarks, with the same maze rules, door rules and Bayesian
+  update, inferring which of the maze's objects (jewels, buttons, exits) the human heads for
+  (:class:`~stratexplain.tasks.maze.baselines.ReactiveRobot`): the competitor that can win;
+- ``"no_landmarks"``: the floor, a robot given no landmarks and no inference, which only heads
+  for the task's final goal (a jewel, then an exit). It never holds a button, so it cannot win.
 
 :func:`simulate` plays every cluster with every kind of person; :func:`ablation` plays the same
 seeded games with each kind of robot; :func:`part3` plays the study's part 3, a robot holding to a
@@ -36,6 +45,7 @@ import pandas as pd
 from stratexplain._validation import check_choice, check_int
 from stratexplain._validation import fail as _fail
 from stratexplain.partner import PartnerEpisode, check_beta, steps_until_identified
+from stratexplain.tasks.maze.baselines import ReactiveRobot
 from stratexplain.tasks.maze.game import (
     LAYOUT,
     MazeLayout,
@@ -52,6 +62,7 @@ from stratexplain.tasks.maze.people import (
 from stratexplain.tasks.maze.robot import MazeRobot, RobotLandmarks
 
 __all__ = [
+    "ABLATION_ROBOTS",
     "ROBOT_TYPES",
     "ablation",
     "part3",
@@ -60,12 +71,33 @@ __all__ = [
     "simulate",
 ]
 
-ROBOT_TYPES: tuple[str, ...] = ("landmarks", "wrong_landmarks", "no_landmarks")
-"""The robots of the ablation (see the module's docstring)."""
+ROBOT_TYPES: tuple[str, ...] = (
+    "landmarks",
+    "wrong_landmarks",
+    "shuffled_landmarks",
+    "eq3_first_landmark",
+    "reactive",
+    "no_landmarks",
+)
+"""Every robot of the ablation (see the module's docstring)."""
+
+ABLATION_ROBOTS: tuple[str, ...] = ROBOT_TYPES[:5]
+"""The robots the ablation plays by default: all but the ``no_landmarks`` floor."""
 
 
 def _check_robot(kind: Any) -> str:
     return str(check_choice("robot", kind, ROBOT_TYPES))
+
+
+def _check_shuffled(shuffled: Any) -> RobotLandmarks:
+    if not isinstance(shuffled, RobotLandmarks) or shuffled.k == 0:
+        raise _fail(
+            "shuffled",
+            type(shuffled).__name__ if not isinstance(shuffled, RobotLandmarks) else "no clusters",
+            "the RobotLandmarks of shuffled-label clusters (baselines.shuffled_landmarks) for the "
+            "shuffled_landmarks robot",
+        )
+    return shuffled
 
 
 def _check_cluster(cluster: Any, landmarks: RobotLandmarks, name: str = "cluster") -> int:
@@ -199,6 +231,7 @@ def play_episode(
     max_steps: int = 150,
     robot_options: dict[str, Any] | None = None,
     partner_options: dict[str, Any] | None = None,
+    shuffled: RobotLandmarks | None = None,
     layout: MazeLayout = LAYOUT,
 ) -> PartnerEpisode:
     """Play one game of a robot with a simulated person.
@@ -222,14 +255,19 @@ def play_episode(
     max_steps : int
         Step limit.
     robot_options, partner_options : dict, optional
-        More settings of :class:`~stratexplain.tasks.maze.robot.MazeRobot` and of
+        More settings of :class:`~stratexplain.tasks.maze.robot.MazeRobot` (of
+        :class:`~stratexplain.tasks.maze.baselines.ReactiveRobot` for ``"reactive"``) and of
         :class:`~stratexplain.tasks.maze.people.SimulatedHuman`.
+    shuffled : RobotLandmarks, optional
+        The landmarks of the ``"shuffled_landmarks"`` robot (needed for it, and only for it).
     layout : MazeLayout
 
     Returns
     -------
     PartnerEpisode
-        ``identified_at`` is None for the ``"no_landmarks"`` robot (it has no belief) and, for the
+        ``identified_at`` is None for the ``"no_landmarks"`` and ``"reactive"`` robots (they have
+        no belief over clusters); for ``"shuffled_landmarks"`` it compares the shuffled cluster
+        of highest belief with the person's cluster by index, a chance-level null; for the
         ``"wrong_landmarks"`` robot, None unless its cluster is the one played. ``info`` holds
         ``robot`` and ``robot_cluster`` (the cluster it held to, -1 if none), ``person_started``
         (the cluster the person started with), ``has_belief``, the robot's counts
@@ -262,6 +300,12 @@ def play_episode(
     robot_cluster = -1
     if robot == "no_landmarks":
         bot = MazeRobot(RobotLandmarks.empty(), **options)
+    elif robot == "reactive":
+        bot = ReactiveRobot(**options)
+    elif robot == "eq3_first_landmark":
+        bot = MazeRobot(landmarks, **{"belief_landmark": "first", **options})
+    elif robot == "shuffled_landmarks":
+        bot = MazeRobot(_check_shuffled(shuffled), **options)
     elif robot == "wrong_landmarks":
         others = [c for c in range(landmarks.k) if c not in human.planned]
         if not others:
@@ -362,10 +406,11 @@ def ablation(
     landmarks: RobotLandmarks,
     n_games: int = 200,
     partners: Sequence[str] = PARTNER_TYPES,
-    robots: Sequence[str] = ROBOT_TYPES,
+    robots: Sequence[str] = ABLATION_ROBOTS,
     seed: int = 0,
     beta: float = 2.0,
     max_steps: int = 150,
+    shuffled: RobotLandmarks | None = None,
     **options: Any,
 ) -> pd.DataFrame:
     """The same seeded games with each kind of robot: do the landmarks matter?
@@ -380,9 +425,12 @@ def ablation(
     n_games : int
         Games per robot and kind of person, 1..10000.
     partners, robots : sequence of str
-        The kinds of person and of robot (:data:`ROBOT_TYPES`).
+        The kinds of person and of robot (:data:`ROBOT_TYPES`; by default
+        :data:`ABLATION_ROBOTS`).
     seed, beta, max_steps, **options
         See :func:`simulate`.
+    shuffled : RobotLandmarks, optional
+        The ``"shuffled_landmarks"`` robot's landmarks (needed when it is among ``robots``).
 
     Returns
     -------
@@ -396,6 +444,8 @@ def ablation(
     bots = [_check_robot(r) for r in robots]
     if not kinds or not bots:
         raise _fail("partners" if not kinds else "robots", "an empty list", "at least one kind")
+    if "shuffled_landmarks" in bots:
+        _check_shuffled(shuffled)
     k = min(landmarks.k, 10)
     rows = []
     for bot in bots:
@@ -410,6 +460,7 @@ def ablation(
                     robot=bot,
                     beta=beta,
                     max_steps=max_steps,
+                    shuffled=shuffled,
                     **options,
                 )
                 rows.append({"robot": bot, **ep.to_record()})

@@ -73,7 +73,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from stratexplain._validation import check_int, check_number
+from stratexplain._validation import check_choice, check_int, check_number
 from stratexplain._validation import fail as _fail
 from stratexplain.clustering import StrategyClusters, cluster_strategies
 from stratexplain.data import TrajectoryDataset
@@ -100,6 +100,7 @@ from stratexplain.tasks.maze.game import (
 from stratexplain.tasks.maze.task import MazeTask
 
 __all__ = [
+    "BELIEF_LANDMARKS",
     "UNREACHABLE",
     "MazeRobot",
     "RobotLandmarks",
@@ -113,6 +114,9 @@ __all__ = [
 
 UNREACHABLE = 10_000
 """The distance the robot's geometry gives to a cell it cannot reach."""
+
+BELIEF_LANDMARKS: tuple[str, ...] = ("next", "first")
+"""Which landmark of each cluster the belief's likelihood uses (see :class:`MazeRobot`)."""
 
 
 # ---------------------------------------------------------------------------------------- landmarks
@@ -624,6 +628,11 @@ class MazeRobot:
         Blocked moves in a row after which the robot steps aside.
     fixed : int, optional
         Hold the belief on this cluster and never update it.
+    belief_landmark : {"next", "first"}
+        Which landmark of each cluster the likelihood measures the human's action against:
+        ``"next"`` (default) the cluster's first landmark :math:`l_i^1` until both players have
+        reached it, then its next one; ``"first"`` eq. 3 as the paper writes it, the first
+        landmark :math:`l_i^1` for the whole game.
     seed : int
         Seed of the robot's own random choices (which way to step aside).
     layout : MazeLayout
@@ -647,6 +656,7 @@ class MazeRobot:
         pocket_wait: int = 2,
         yield_after: int = 2,
         fixed: int | None = None,
+        belief_landmark: str = "next",
         seed: int = 0,
         layout: MazeLayout = LAYOUT,
     ) -> None:
@@ -662,6 +672,9 @@ class MazeRobot:
         self.hysteresis = check_number("hysteresis", hysteresis, low=1)
         self.pocket_wait = check_int("pocket_wait", pocket_wait, low=0)
         self.yield_after = check_int("yield_after", yield_after, low=1)
+        self.belief_landmark = str(
+            check_choice("belief_landmark", belief_landmark, BELIEF_LANDMARKS)
+        )
         self.layout = layout
         self._geo = _geometry(layout)
         tables = _tables(landmarks, self.tolerance, layout)
@@ -781,18 +794,12 @@ class MazeRobot:
         if self.k and self.fixed is None:
             parts = []
             for i, seq in enumerate(self._parts):
-                lm = seq[-1] if self.finished(i) else self.next_landmark(i)
+                if self.belief_landmark == "first":
+                    lm = seq[0] if seq else None
+                else:
+                    lm = seq[-1] if self.finished(i) else self.next_landmark(i)
                 parts.append(None if lm is None else (lm[0], lm[1]))
-            lik = _likelihood(
-                self.layout,
-                self._geo.index[state.h],
-                state.h_jewel,
-                state.r_jewel,
-                doors_open(state, self.layout),
-                int(human_action),
-                parts,
-                self.beta,
-            )
+            lik = self._action_likelihood(state, human_action, parts)
             self.belief = bayes_update(self.belief, lik, self.floor)
             self._follow()
         moved = next_state.r != state.r
@@ -800,6 +807,22 @@ class MazeRobot:
         self._advance(next_state)
         self._track_buttons(next_state)
         return self.belief
+
+    def _action_likelihood(
+        self, state: MazeState, human_action: int, parts: Sequence[tuple[int, int] | None]
+    ) -> np.ndarray:
+        """:math:`p(a_H \\mid s_H; \\text{part})` of the human's action for every human part
+        ``(cell index, jewel)`` (None: likelihood 0), as :func:`human_action_likelihood`."""
+        return _likelihood(
+            self.layout,
+            self._geo.index[state.h],
+            state.h_jewel,
+            state.r_jewel,
+            doors_open(state, self.layout),
+            int(human_action),
+            parts,
+            self.beta,
+        )
 
     # -- acting ---------------------------------------------------------------------------
     def _goal_cell(self, state: MazeState) -> int:
