@@ -466,6 +466,7 @@ def _as_part(target: Any, carried: int, layout: MazeLayout, name: str) -> tuple[
     return geo.index[cell], need
 
 
+@lru_cache(maxsize=200_000)
 def _likelihood(
     layout: MazeLayout,
     here: int,
@@ -473,14 +474,14 @@ def _likelihood(
     partner_carries: int,
     open_doors: tuple[bool, bool],
     action: int,
-    parts: Sequence[tuple[int, int] | None],
+    parts: tuple[tuple[int, int] | None, ...],
     beta: float,
 ) -> np.ndarray:
     """``p(action | here; part_i)`` for every part: Boltzmann over minus the steps left.
 
     The same numbers as :func:`stratexplain.partner.boltzmann_probabilities` of the rewards
     ``-distance`` (every action of a part that cannot be reached at ``-inf``: 0), in plain floats
-    for the five actions of one step.
+    for the five actions of one step. Cached (the maze has few states): the array is read-only.
     """
     geo = _geometry(layout)
     nxt = geo.moves[open_doors][here]
@@ -493,6 +494,7 @@ def _likelihood(
         best = min(dist)
         weights = [math.exp(-beta * (d - best)) for d in dist]
         out[i] = weights[action] / math.fsum(weights)
+    out.setflags(write=False)
     return out
 
 
@@ -552,9 +554,9 @@ def human_action_likelihood(
         state.r_jewel,
         doors_open(state, layout),
         int(action),
-        parts,
+        tuple(parts),
         beta,
-    )
+    ).copy()
 
 
 # ---------------------------------------------------------------------------------------- robot
@@ -572,6 +574,8 @@ class _Tables:
     lm_hj: np.ndarray  # (landmarks,): the jewels of every landmark of every cluster
     lm_rj: np.ndarray
     lm_of: list[tuple[int, int]]  # per landmark: (cluster, index in the cluster)
+    # (H cell, R cell, H jewel, R jewel) -> per cluster, its last landmark both players are at
+    reached: dict[tuple[int, int, int, int], tuple[int, ...]]
 
 
 @lru_cache(maxsize=32)
@@ -600,6 +604,7 @@ def _tables(landmarks: RobotLandmarks, tolerance: int, layout: MazeLayout) -> _T
         lm_hj=table[:, 1],
         lm_rj=table[:, 3],
         lm_of=[(i, m) for i, seq in enumerate(parts) for m in range(len(seq))],
+        reached={},
     )
 
 
@@ -681,6 +686,7 @@ class MazeRobot:
         self._parts, self._phases, self._rank = tables.parts, tables.phases, tables.rank
         self._near_h, self._near_r = tables.near_h, tables.near_r
         self._lm_hj, self._lm_rj, self._lm_of = tables.lm_hj, tables.lm_rj, tables.lm_of
+        self._reached = tables.reached
         if fixed is not None:
             fixed = check_int("fixed", fixed, low=0, high=max(self.k - 1, 0), what="a cluster")
             if self.k == 0:
@@ -747,16 +753,20 @@ class MazeRobot:
             return
         geo = self._geo
         hj, rj = state.h_jewel, state.r_jewel
-        done = (
-            self._near_h[geo.index[state.h]]
-            & self._near_r[geo.index[state.r]]
-            & (self._lm_hj == hj)
-            & (self._lm_rj == rj)
-        )
-        last = [-1] * self.k
-        for g in np.flatnonzero(done).tolist():
-            c, m = self._lm_of[g]
-            last[c] = max(last[c], m)
+        key = (geo.index[state.h], geo.index[state.r], hj, rj)
+        last = self._reached.get(key)
+        if last is None:
+            done = (
+                self._near_h[key[0]]
+                & self._near_r[key[1]]
+                & (self._lm_hj == hj)
+                & (self._lm_rj == rj)
+            )
+            found = [-1] * self.k
+            for g in np.flatnonzero(done).tolist():
+                c, m = self._lm_of[g]
+                found[c] = max(found[c], m)
+            last = self._reached[key] = tuple(found)
         for i, parts in enumerate(self._parts):
             if not parts:
                 self._on_track[i] = False
@@ -820,7 +830,7 @@ class MazeRobot:
             state.r_jewel,
             doors_open(state, self.layout),
             int(human_action),
-            parts,
+            tuple(parts),
             self.beta,
         )
 
