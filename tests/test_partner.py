@@ -7,14 +7,18 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
+from scipy import stats
 
 from stratexplain.partner import (
     PartnerEpisode,
+    ablation_contrasts,
     ablation_summary,
     adaptation_summary,
     advance_landmark,
     boltzmann_probabilities,
+    bootstrap_game_intervals,
     check_beta,
+    contrast_sentences,
     partner_metrics,
     steps_until_identified,
     success_rate_table,
@@ -239,11 +243,68 @@ def test_ablation_summary_by_hand():
     a_p, a_q, b_p, c_p = rows
     # Robot a with p: both won, 35 steps on average, identified at 3 (within 10) and 12 (not).
     assert a_p == {"robot": "a", "partner": "p", "n_games": 2, "success_rate": 1.0,
-                   "mean_steps": 35.0, "identified_within_10": 0.5}  # fmt: skip
+                   "success_rate_ci": [1.0, 1.0], "mean_steps": 35.0,
+                   "mean_steps_ci": a_p["mean_steps_ci"], "identified_within_10": 0.5}  # fmt: skip
+    assert 30.0 <= a_p["mean_steps_ci"][0] <= 35.0 <= a_p["mean_steps_ci"][1] <= 40.0
+    assert a_q["success_rate_ci"] == [0.0, 0.0] and a_q["mean_steps_ci"] is None
     assert a_q["success_rate"] == 0.0 and a_q["mean_steps"] is None
     assert b_p["mean_steps"] == 90.0 and b_p["identified_within_10"] == 0.5
     assert c_p["identified_within_10"] is None  # no belief, no identification
     assert "identified_within_5" in ablation_summary(_ablation_records(), within=5)[0]
+
+
+def test_bootstrap_intervals_agree_with_scipy():
+    rng = np.random.default_rng(5)
+    success = rng.random(200) < 0.7
+    steps = np.where(success, rng.integers(25, 80, 200), 150)
+    rate, mean = bootstrap_game_intervals(success, steps, n_boot=20_000, seed=1)
+
+    def mean_of_wins(ok, length):
+        return length[ok.astype(bool)].mean()
+
+    ref_rate = stats.bootstrap(
+        (success.astype(float),), np.mean, n_resamples=20_000, method="percentile",
+        confidence_level=0.95, random_state=np.random.default_rng(2),
+    ).confidence_interval  # fmt: skip
+    ref_mean = stats.bootstrap(
+        (success, steps), mean_of_wins, paired=True, vectorized=False, n_resamples=4_000,
+        method="percentile", confidence_level=0.95, random_state=np.random.default_rng(3),
+    ).confidence_interval  # fmt: skip
+    # Two Monte Carlo estimates of the same interval: they agree to a few resampling errors.
+    np.testing.assert_allclose(rate, [ref_rate.low, ref_rate.high], atol=0.01)
+    np.testing.assert_allclose(mean, [ref_mean.low, ref_mean.high], atol=0.6)
+    # Seeded: the same seed gives the same interval, another seed a slightly different one.
+    assert bootstrap_game_intervals(success, steps, n_boot=500, seed=7) == bootstrap_game_intervals(
+        success, steps, n_boot=500, seed=7
+    )
+    with pytest.raises(ValueError, match=r"^n_boot: got 10; expected"):
+        bootstrap_game_intervals(success, steps, n_boot=10)
+    with pytest.raises(ValueError, match=r"^level: got 95; expected"):
+        bootstrap_game_intervals(success, steps, level=95)
+    with pytest.raises(ValueError, match=r"^success: got arrays of shapes"):
+        bootstrap_game_intervals(success, steps[:5])
+
+
+def test_ablation_contrasts_find_a_difference_only_where_there_is_one():
+    rng = np.random.default_rng(0)
+    n = 200
+    frame = pd.DataFrame({
+        "robot": ["base"] * n + ["slow"] * n + ["same"] * n,
+        "partner": ["p"] * (3 * n),
+        "success": np.r_[np.ones(n), np.ones(n), np.ones(n)].astype(bool),
+        "steps": np.r_[rng.normal(36, 8, n), rng.normal(45, 8, n), rng.normal(36, 8, n)],
+    })  # fmt: skip
+    rows = {r["robot"]: r for r in ablation_contrasts(frame, "base", n_boot=2000, seed=0)}
+    assert set(rows) == {"slow", "same"}
+    slow, same = rows["slow"], rows["same"]
+    assert slow["steps_clear"] and slow["steps_diff_ci"][0] > 5 and 0.1 < slow["steps_saved_share"]
+    assert not same["steps_clear"] and same["steps_diff_ci"][0] < 0 < same["steps_diff_ci"][1]
+    assert not slow["success_clear"] and slow["success_diff_ci"] == [0.0, 0.0]
+    text = contrast_sentences(list(rows.values()), "base")
+    assert text[0].startswith("`base` against `slow`:") and "fewer steps with p" in text[0]
+    assert "steps cannot be told apart with p" in text[1]
+    with pytest.raises(ValueError, match=r"^baseline: got 'none'; expected one of"):
+        ablation_contrasts(frame, "none")
 
 
 def test_adaptation_summary_by_hand():
@@ -270,17 +331,27 @@ def test_robot_partner_notebook_records_its_results(smoke):
     assert metrics["steps_max"] <= metrics["max_steps"]
     # The ablation: every robot with every kind of person, the landmark robot ahead.
     ablation = metrics["ablation"]
+    robots = ("landmarks", "wrong_landmarks", "shuffled_landmarks", "eq3_first_landmark",
+              "reactive")  # fmt: skip
+    assert metrics["ablation_robots"] == list(robots)
     assert {(r["robot"], r["partner"]) for r in ablation} == {
-        (robot, p) for robot in ("landmarks", "wrong_landmarks", "no_landmarks") for p in partners
+        (robot, p) for robot in robots for p in partners
     }
     for row in ablation:
-        assert set(row) == {"robot", "partner", "n_games", "success_rate", "mean_steps",
-                            "identified_within_10"}  # fmt: skip
+        assert set(row) == {"robot", "partner", "n_games", "success_rate", "success_rate_ci",
+                            "mean_steps", "mean_steps_ci", "identified_within_10"}  # fmt: skip
         assert row["n_games"] == metrics["n_games_per_cell"]
-        assert (row["identified_within_10"] is None) == (row["robot"] == "no_landmarks")
+        assert (row["identified_within_10"] is None) == (row["robot"] == "reactive")
+        lo, hi = row["success_rate_ci"]
+        assert lo <= row["success_rate"] <= hi
+        assert (row["mean_steps_ci"] is None) == (row["mean_steps"] is None)
     success = {(r["robot"], r["partner"]): r["success_rate"] for r in ablation}
     for p in partners:
-        assert success["landmarks", p] > success["no_landmarks", p]
+        assert success["landmarks", p] > success["wrong_landmarks", p]
+        assert success["reactive", p] > 0.5  # the competitor can win
+    assert {(r["robot"], r["partner"]) for r in metrics["ablation_contrasts"]} == {
+        (robot, p) for robot in robots[1:] for p in partners
+    }
     assert set(metrics["part3"]) >= {"success_rate", "mean_steps"}
     assert metrics["part3"]["n_games"] > 0
     assert set(metrics["socialnav_adherence_by_partner"]) == {"follower", "random", "switcher"}

@@ -107,3 +107,29 @@ def test_ablation_figure_has_a_bar_per_robot_and_partner():
     plt.close(fig)
     with pytest.raises(ValueError, match=r"^summary: got a table without \['success_rate'\]"):
         plot_ablation([{"robot": "a", "partner": "b", "identified_within_10": 0.1}])
+
+
+def test_ablation_figure_draws_steps_and_intervals():
+    rows = [
+        {"robot": "landmarks", "partner": "follower", "success_rate": 1.0,
+         "success_rate_ci": [1.0, 1.0], "mean_steps": 36.0, "mean_steps_ci": [34.0, 38.5],
+         "identified_within_10": 0.9},
+        {"robot": "reactive", "partner": "follower", "success_rate": 0.9,
+         "success_rate_ci": [0.85, 0.95], "mean_steps": 50.0, "mean_steps_ci": [47.0, 53.0],
+         "identified_within_10": None},
+        {"robot": "shuffled_landmarks", "partner": "follower", "success_rate": 0.0,
+         "success_rate_ci": [0.0, 0.0], "mean_steps": None, "mean_steps_ci": None,
+         "identified_within_10": 0.0},
+    ]  # fmt: skip
+    fig = plot_ablation(rows, within=10)
+    success, steps, ident = fig.axes
+    assert steps.get_ylabel() == "steps" and success.get_xlabel() == "simulated person"
+    visible = [p.get_height() for p in steps.patches if p.get_visible()]
+    assert visible == pytest.approx([36.0, 50.0])
+    # Each panel with intervals carries error bars spanning [lo, hi].
+    segments = [seg for coll in steps.collections for seg in coll.get_segments()]
+    spans = sorted((round(s[:, 1].min(), 6), round(s[:, 1].max(), 6)) for s in segments)
+    assert spans[:2] == [(34.0, 38.5), (47.0, 53.0)]
+    colors = [p.get_facecolor() for p in success.patches]
+    assert colors[0] != colors[1]
+    plt.close(fig)

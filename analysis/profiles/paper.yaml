@@ -66,6 +66,8 @@ runs:
     notebook: robot_partner.ipynb
     parameters:
       n_games: 200
+      ablation_robots: [landmarks, wrong_landmarks, shuffled_landmarks, eq3_first_landmark, reactive]
+      n_boot: 2000
       part3_games: 200
       beta: 2.0
       partner_types: [follower, random, switcher, pauser]

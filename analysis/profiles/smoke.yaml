@@ -50,6 +50,7 @@ runs:
     notebook: robot_partner.ipynb
     parameters:
       n_games: 8
+      n_boot: 500
       part3_games: 8
       n_demonstrations: 40
       socialnav_solved_games: 12

@@ -7,9 +7,10 @@ import math
 import time
 
 import numpy as np
+import pandas as pd
 import pytest
 
-from stratexplain.partner import ablation_summary, adaptation_summary
+from stratexplain.partner import ablation_contrasts, ablation_summary, adaptation_summary
 from stratexplain.tasks.maze.episodes import (
     ROBOT_TYPES,
     ablation,
@@ -100,7 +101,14 @@ def test_simulate_seeds_every_game_so_it_can_be_replayed_alone(demo_landmarks):
 
 
 def test_the_ablation_plays_the_same_people_with_every_robot(demo_landmarks):
-    records = ablation(demo_landmarks, n_games=8, partners=["follower", "random"], seed=0)
+    records = ablation(
+        demo_landmarks,
+        n_games=8,
+        partners=["follower", "random"],
+        robots=ROBOT_TYPES,
+        seed=0,
+        shuffled=demo_landmarks.permuted([1, 2, 3, 0]),
+    )
     assert list(dict.fromkeys(records["robot"])) == list(ROBOT_TYPES)
     by_robot = {r: g.reset_index(drop=True) for r, g in records.groupby("robot", sort=False)}
     for robot in ROBOT_TYPES:
@@ -117,9 +125,10 @@ def test_the_ablation_plays_the_same_people_with_every_robot(demo_landmarks):
     wrong = by_robot["wrong_landmarks"]
     assert (wrong["robot_cluster"] != wrong["person_started"]).all()
     assert (wrong["person_started"] == by_robot["landmarks"]["person_started"]).all()
-    blind = by_robot["no_landmarks"]
-    assert not blind["has_belief"].any() and blind["identified_at"].isna().all()
-    assert (blind["robot_cluster"] == -1).all()
+    for name in ("no_landmarks", "reactive"):
+        blind = by_robot[name]
+        assert not blind["has_belief"].any() and blind["identified_at"].isna().all()
+        assert (blind["robot_cluster"] == -1).all()
 
 
 def test_realised_cluster_reads_the_landmarks_a_game_passed(demo_landmarks):
@@ -160,25 +169,36 @@ def test_adherence_is_what_each_kind_of_person_does(sweep):
     assert rate["switcher"] <= 0.5
 
 
-def test_the_landmarks_matter(paper_landmarks, sweep):
+def test_what_the_landmarks_are_worth_against_robots_that_can_win(paper_landmarks, sweep):
     records, _ = sweep
     others = ablation(
         paper_landmarks,
         n_games=40,
-        robots=["wrong_landmarks", "no_landmarks"],
+        robots=["wrong_landmarks", "eq3_first_landmark", "reactive"],
         seed=0,
         max_steps=MAX_STEPS,
     )
+    both = pd.concat([records.assign(robot="landmarks"), others], ignore_index=True)
     table = {
         (row["robot"], row["partner"]): row
-        for row in ablation_summary(records.assign(robot="landmarks"), IDENTIFY_WITHIN)
-        + ablation_summary(others, IDENTIFY_WITHIN)
+        for row in ablation_summary(both, IDENTIFY_WITHIN, n_boot=500, seed=0)
+    }
+    contrasts = {
+        (row["robot"], row["partner"]): row
+        for row in ablation_contrasts(both, "landmarks", n_boot=500, seed=0)
     }
     for partner in PARTNER_TYPES:
         best = table["landmarks", partner]["success_rate"]
-        for robot in ("wrong_landmarks", "no_landmarks"):
+        # Held on a wrong cluster, or with eq. 3 over first landmarks that are all the start
+        # state, the robot loses most games.
+        for robot in ("wrong_landmarks", "eq3_first_landmark"):
             assert table[robot, partner]["success_rate"] < best - 0.5, (robot, partner)
-        assert table["no_landmarks", partner]["identified_within_10"] is None
+        # The reactive robot, without landmarks, wins as often; the landmarks save steps.
+        assert table["reactive", partner]["success_rate"] >= 0.95, partner
+        assert table["reactive", partner]["identified_within_10"] is None
+        assert not contrasts["reactive", partner]["success_clear"]
+        assert contrasts["reactive", partner]["steps_clear"], partner
+        assert contrasts["reactive", partner]["steps_diff"] > 0
 
 
 def test_part3_the_person_finds_the_robot_strategy(paper_landmarks):
