@@ -44,7 +44,13 @@ import pandas as pd
 
 from stratexplain._validation import check_choice, check_int
 from stratexplain._validation import fail as _fail
-from stratexplain.partner import PartnerEpisode, check_beta, steps_until_identified
+from stratexplain.partner import (
+    PartnerEpisode,
+    ablation_contrasts,
+    ablation_summary,
+    check_beta,
+    steps_until_identified,
+)
 from stratexplain.tasks.maze.baselines import ReactiveRobot
 from stratexplain.tasks.maze.game import (
     LAYOUT,
@@ -66,6 +72,7 @@ __all__ = [
     "ROBOT_TYPES",
     "ablation",
     "part3",
+    "patience_sensitivity",
     "play_episode",
     "realised_cluster",
     "simulate",
@@ -536,3 +543,81 @@ def part3(
         if keep:
             kept.append(ep)
     return pd.DataFrame(rows), kept
+
+
+def patience_sensitivity(
+    landmarks: RobotLandmarks,
+    patience: Sequence[int],
+    n_games: int = 200,
+    partners: Sequence[str] = PARTNER_TYPES,
+    robots: Sequence[str] = ("landmarks", "reactive"),
+    seed: int = 0,
+    beta: float = 2.0,
+    max_steps: int = 150,
+    n_boot: int = 2000,
+    **options: Any,
+) -> pd.DataFrame:
+    """The ablation's first robot against the others, replayed with people of other patience.
+
+    The simulated people wait at their part of each landmark until the robot reaches its part,
+    at most ``patience`` steps (:class:`~stratexplain.tasks.maze.people.SimulatedHuman`); a
+    robot that does not know the landmarks leaves them waiting. For every value of ``patience``
+    the same seeded games (:func:`ablation`) are played with people who wait that long.
+
+    Parameters
+    ----------
+    landmarks : RobotLandmarks
+    patience : sequence of int
+        The people's patience values (steps, >= 0).
+    n_games, partners, robots, seed, beta, max_steps, **options
+        As for :func:`ablation` (``partner_options`` may not set ``patience``).
+    n_boot : int
+        Bootstrap resamples of the intervals.
+
+    Returns
+    -------
+    DataFrame
+        One row per patience value, robot other than ``robots[0]`` and kind of person: both
+        robots' success rate and mean steps, and
+        :func:`~stratexplain.partner.ablation_contrasts`' ``steps_diff``, ``steps_diff_ci``,
+        ``steps_clear`` and ``success_diff``.
+    """
+    values = [check_int(f"patience[{i}]", p, low=0) for i, p in enumerate(patience)]
+    partner_options = dict(options.pop("partner_options", None) or {})
+    if "patience" in partner_options:
+        raise _fail("partner_options", partner_options, "no patience (it is what varies)")
+    bots = [_check_robot(r) for r in robots]
+    if len(bots) < 2:
+        raise _fail("robots", list(robots), "a baseline robot and at least one other")
+    rows = []
+    for p in values:
+        games = ablation(
+            landmarks,
+            n_games=n_games,
+            partners=partners,
+            robots=bots,
+            seed=seed,
+            beta=beta,
+            max_steps=max_steps,
+            partner_options={**partner_options, "patience": p},
+            **options,
+        )
+        cells = {
+            (c["robot"], c["partner"]): c for c in ablation_summary(games, n_boot=n_boot, seed=seed)
+        }
+        for row in ablation_contrasts(games, bots[0], n_boot=n_boot, seed=seed):
+            base, other = cells[bots[0], row["partner"]], cells[row["robot"], row["partner"]]
+            rows.append({
+                "patience": p,
+                "robot": row["robot"],
+                "partner": row["partner"],
+                f"{bots[0]}_success": base["success_rate"],
+                "success": other["success_rate"],
+                f"{bots[0]}_steps": base["mean_steps"],
+                "steps": other["mean_steps"],
+                "success_diff": row["success_diff"],
+                "steps_diff": row["steps_diff"],
+                "steps_diff_ci": row["steps_diff_ci"],
+                "steps_clear": row["steps_clear"],
+            })  # fmt: skip
+    return pd.DataFrame(rows)

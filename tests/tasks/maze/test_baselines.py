@@ -17,7 +17,12 @@ from stratexplain.tasks.maze.baselines import (
     permuted_clusters,
     shuffled_landmarks,
 )
-from stratexplain.tasks.maze.episodes import ABLATION_ROBOTS, ablation, play_episode
+from stratexplain.tasks.maze.episodes import (
+    ABLATION_ROBOTS,
+    ablation,
+    patience_sensitivity,
+    play_episode,
+)
 from stratexplain.tasks.maze.game import MazeState, initial_state, state_to_vector, step
 from stratexplain.tasks.maze.robot import MazeRobot, RobotLandmarks, landmarks_from_demonstrations
 from stratexplain.tasks.maze.task import MazeTask
@@ -191,3 +196,22 @@ def test_the_ablation_plays_every_robot_with_intervals(pipeline):
     )
     with pytest.raises(ValueError, match=r"^shuffled: got NoneType; expected the RobotLandmarks"):
         ablation(landmarks, n_games=1, robots=["shuffled_landmarks"])
+
+
+def test_patience_sensitivity_replays_the_games_with_other_people(pipeline):
+    landmarks = pipeline[0]
+    table = patience_sensitivity(
+        landmarks, [3, 20], n_games=4, partners=["follower"], seed=0, n_boot=200
+    )
+    assert table[["patience", "robot", "partner"]].values.tolist() == [
+        [3, "reactive", "follower"],
+        [20, "reactive", "follower"],
+    ]
+    plain = ablation(landmarks, n_games=4, partners=["follower"], robots=["landmarks"], seed=0)
+    assert table.loc[1, "landmarks_success"] == plain["success"].mean()
+    with pytest.raises(ValueError, match=r"^patience\[0\]: got -1"):
+        patience_sensitivity(landmarks, [-1], n_games=1)
+    with pytest.raises(ValueError, match=r"^partner_options: got .+; expected no patience"):
+        patience_sensitivity(landmarks, [1], n_games=1, partner_options={"patience": 2})
+    with pytest.raises(ValueError, match=r"^robots: got \['landmarks'\]; expected a baseline"):
+        patience_sensitivity(landmarks, [1], n_games=1, robots=["landmarks"])
