@@ -114,6 +114,18 @@ responses = sa.Table(
 )  # fmt: skip
 
 
+explanations = sa.Table(
+    "explanations", metadata,
+    sa.Column("task", sa.String(32), primary_key=True),
+    sa.Column("k", sa.Integer, nullable=False),
+    sa.Column("names", sa.Text, nullable=False),
+    sa.Column("landmarks", sa.Text, nullable=False),
+    sa.Column("kinds", sa.Text, nullable=False),
+    sa.Column("settings", sa.Text, nullable=False),
+    sa.Column("recorded_at", sa.Float, nullable=False),
+)  # fmt: skip
+
+
 class DatabaseUnavailable(RuntimeError):
     """The database cannot be written (locked by another program, read-only, gone).
 
@@ -266,6 +278,57 @@ class StudyDatabase:
     def close(self) -> None:
         """Release every connection."""
         self.engine.dispose()
+
+    # -- explanations ----------------------------------------------------------------------
+    def record_explanations(
+        self,
+        task: str,
+        k: int,
+        names: Sequence[str],
+        landmarks: Sequence[Any],
+        kinds: Sequence[Any],
+        settings: Mapping[str, Any],
+    ) -> None:
+        """Store what a task's explanations showed (the landmarks the games are judged by).
+
+        Raises
+        ------
+        ValueError
+            When the database already holds other landmarks for ``task``: games recorded with
+            one set of strategy clusters cannot be analysed with another.
+        """
+        known = self.explanations(task)
+        record = {
+            "k": int(k), "names": list(names), "landmarks": json.loads(_dumps(landmarks)),
+            "kinds": [list(x) for x in kinds],
+        }  # fmt: skip
+        if known is not None:
+            if {key: known[key] for key in record} != record:
+                raise ValueError(
+                    f"explanations: the database holds other strategy landmarks for {task!r} "
+                    f"(made with {known['settings']}); start with the same settings or a new "
+                    "database"
+                )
+            return
+        with self._write() as conn:
+            conn.execute(
+                explanations.insert().values(
+                    task=task, k=int(k), names=_dumps(list(names)), landmarks=_dumps(landmarks),
+                    kinds=_dumps([list(x) for x in kinds]), settings=_dumps(dict(settings)),
+                    recorded_at=time.time(),
+                )
+            )  # fmt: skip
+
+    def explanations(self, task: str) -> dict[str, Any] | None:
+        """A task's recorded explanations (``k``, ``names``, ``landmarks``, ``kinds``,
+        ``settings``), or None."""
+        rows = self._read(sa.select(explanations).where(explanations.c.task == task))
+        if not rows:
+            return None
+        row = rows[0]
+        for key in ("names", "landmarks", "kinds", "settings"):
+            row[key] = json.loads(row[key])
+        return row
 
     # -- participants ----------------------------------------------------------------------
     def participant(self, participant_id: str) -> dict[str, Any] | None:
@@ -453,7 +516,7 @@ class StudyDatabase:
     def counts(self) -> dict[str, int]:
         """Rows per table."""
         out = {}
-        for table in (participants, sessions, games, steps, responses):
+        for table in (participants, sessions, games, steps, responses, explanations):
             rows = self._read(sa.select(sa.func.count()).select_from(table))
             out[table.name] = int(next(iter(rows[0].values())))
         return out

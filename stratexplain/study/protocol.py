@@ -18,6 +18,7 @@ condition the explanation screens say only that a game comes next.
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Sequence
 from typing import Any
 
@@ -32,6 +33,7 @@ __all__ = [
     "condition_schedule",
     "participant_plan",
     "participant_seed",
+    "task_module",
 ]
 
 SCREENS: tuple[str, ...] = ("consent", "explanation", "game", "questionnaire", "done")
@@ -140,3 +142,18 @@ def participant_plan(
         plan.append({"kind": "questionnaire", "task": task, "part": 3, "game": len(plan) - 1})
     plan.append({"kind": "done"})
     return plan
+
+
+def task_module(task: str) -> Any:
+    """The task's study module, ``stratexplain.tasks.<task>.study``: its board, games, players.
+
+    The study app finds a task's games by the task's name, so it imports no task itself.
+    """
+    if not isinstance(task, str) or not task.isidentifier():
+        raise ValueError(f"task: got {task!r}; expected a task name such as 'maze'")
+    try:
+        return importlib.import_module(f"stratexplain.tasks.{task}.study")
+    except ModuleNotFoundError:
+        raise ValueError(
+            f"task: got {task!r}; expected a task with a study module (stratexplain.tasks.<task>.study)"
+        ) from None

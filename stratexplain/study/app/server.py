@@ -14,7 +14,6 @@ so requests are handled one at a time and a participant's game never sees two st
 
 from __future__ import annotations
 
-import importlib
 import logging
 import time
 import uuid
@@ -29,10 +28,15 @@ from starlette.staticfiles import StaticFiles
 
 from stratexplain.study.app.explanations import ExplanationMedia
 from stratexplain.study.db import DatabaseUnavailable, StudyDatabase
-from stratexplain.study.protocol import condition_at, participant_plan, participant_seed
+from stratexplain.study.protocol import (
+    condition_at,
+    participant_plan,
+    participant_seed,
+    task_module,
+)
 from stratexplain.study.schema import FLUENCY_ITEMS, LIKERT_RANGE
 
-__all__ = ["CONSENT_TEXT", "StudyService", "create_app", "task_module"]
+__all__ = ["CONSENT_TEXT", "StudyError", "StudyService", "create_app"]
 
 log = logging.getLogger("stratexplain.study.app")
 STATIC = Path(__file__).with_name("static")
@@ -56,14 +60,6 @@ class StudyError(Exception):
         self.status = status
         self.message = message
         self.screen = screen
-
-
-def task_module(task: str) -> Any:
-    """The task's study module (``stratexplain.tasks.<task>.study``): its board, games, players."""
-    try:
-        return importlib.import_module(f"stratexplain.tasks.{task}.study")
-    except ModuleNotFoundError:
-        raise ValueError(f"task: got {task!r}; expected a task with a study module") from None
 
 
 class StudyService:
@@ -90,6 +86,8 @@ class StudyService:
             t: self.modules[t].landmarks_from(m.landmarks, m.kinds) for t, m in media.items()
         }
         self.live: dict[int, Any] = {}
+        for task, m in media.items():
+            db.record_explanations(task, m.k, m.names, m.landmarks, m.kinds, m.settings)
 
     # -- participants ----------------------------------------------------------------------
     def _assign(self, index: int) -> tuple[str, int, list[dict[str, Any]]]:

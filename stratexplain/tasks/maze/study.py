@@ -26,6 +26,7 @@ from stratexplain._validation import check_int
 from stratexplain._validation import fail as _fail
 from stratexplain.style import agent_color
 from stratexplain.tasks.maze import draw as _draw
+from stratexplain.tasks.maze.episodes import realised_cluster
 from stratexplain.tasks.maze.game import (
     ACTION_NAMES,
     LAYOUT,
@@ -39,7 +40,15 @@ from stratexplain.tasks.maze.game import (
 from stratexplain.tasks.maze.people import ADAPTIVE, SimulatedHuman
 from stratexplain.tasks.maze.robot import MazeRobot, RobotLandmarks
 
-__all__ = ["MAX_STEPS", "PRIOR_WEIGHT", "StudyGame", "board", "landmarks_from", "simulated_player"]
+__all__ = [
+    "MAX_STEPS",
+    "PRIOR_WEIGHT",
+    "StudyGame",
+    "board",
+    "landmarks_from",
+    "played_cluster",
+    "simulated_player",
+]
 
 MAX_STEPS = 150
 """Step limit of a study game (the robot partner's games use the same)."""
@@ -85,6 +94,20 @@ def landmarks_from(
         np.rint(np.asarray(s, dtype=float)).astype(np.int64).reshape(-1, 6) for s in states
     )
     return RobotLandmarks(arrays, tuple(range(len(arrays))), tuple(tuple(k) for k in kinds))
+
+
+def played_cluster(states: Sequence[Sequence[int]], landmarks: RobotLandmarks) -> int | None:
+    """The strategy cluster a recorded game played: the one whose landmarks it passed through most
+    (:func:`~stratexplain.tasks.maze.episodes.realised_cluster`), None when none has more than
+    half of its landmarks passed.
+
+    Parameters
+    ----------
+    states : array of shape (T + 1, 6)
+        The game's states, the first one included.
+    landmarks : RobotLandmarks
+    """
+    return realised_cluster(np.asarray(states, dtype=np.int64).reshape(-1, 6), landmarks)
 
 
 class StudyGame:
