@@ -126,6 +126,20 @@ explanations = sa.Table(
 )  # fmt: skip
 
 
+_INSERT_STEP = steps.insert()
+_COUNT_STEPS = (
+    games.update().where(games.c.id == sa.bindparam("gid")).values(steps=sa.bindparam("n"))
+)
+_END_GAME = (
+    games.update()
+    .where(games.c.id == sa.bindparam("gid"))
+    .values(
+        steps=sa.bindparam("n"), status="done", ended_at=sa.bindparam("now"),
+        success=sa.bindparam("ok"),
+    )
+)  # fmt: skip
+
+
 class DatabaseUnavailable(RuntimeError):
     """The database cannot be written (locked by another program, read-only, gone).
 
@@ -463,20 +477,23 @@ class StudyDatabase:
     ) -> None:
         """Write one step (and, with ``end``, the game's end: ``success``) in one transaction."""
         now = time.time()
+        row = {
+            "game_id": int(game_id), "t": int(t), "state": _dumps([int(v) for v in state]),
+            "human_action": int(human_action), "robot_action": int(robot_action),
+            "next_state": _dumps([int(v) for v in next_state]),
+            "belief": _dumps([round(float(b), 6) for b in belief]), "followed": int(followed),
+            "time": now, "client_time": client_time,
+        }  # fmt: skip
         with self._write() as conn:
-            conn.execute(
-                steps.insert().values(
-                    game_id=int(game_id), t=int(t), state=_dumps([int(v) for v in state]),
-                    human_action=int(human_action), robot_action=int(robot_action),
-                    next_state=_dumps([int(v) for v in next_state]),
-                    belief=_dumps([round(float(b), 6) for b in belief]), followed=int(followed),
-                    time=now, client_time=client_time,
+            # Statements built once and bound per step: building them costs more than the write.
+            conn.execute(_INSERT_STEP, row)
+            if end is None:
+                conn.execute(_COUNT_STEPS, {"gid": int(game_id), "n": int(t) + 1})
+            else:
+                conn.execute(
+                    _END_GAME,
+                    {"gid": int(game_id), "n": int(t) + 1, "now": now, "ok": bool(end["success"])},
                 )
-            )  # fmt: skip
-            values: dict[str, Any] = {"steps": int(t) + 1}
-            if end is not None:
-                values.update(status="done", ended_at=now, success=bool(end["success"]))
-            conn.execute(games.update().where(games.c.id == int(game_id)).values(**values))
 
     def steps(self, game_id: int) -> list[dict[str, Any]]:
         """A game's steps in order (``state``, ``next_state`` and ``belief`` parsed)."""

@@ -130,15 +130,29 @@ def run_participant(
     participant: str,
     seed: int,
     step_seconds: float = 0.0,
-    stop_after_steps: int | None = None,
+    stop_at: tuple[int, int] | None = None,
 ) -> ParticipantRun:
-    """Take one simulated participant through the study at ``url`` (or until ``stop_after_steps``
-    game steps, to leave it mid-game)."""
+    """Take one simulated participant through the study at ``url``.
+
+    With ``stop_at=(g, t)`` it leaves (as a closed browser would) after ``t`` steps of its game
+    ``g`` (0-based, counted from the games it finished in this call). A participant that was
+    left mid-game resumes there; without the explanation it saw, it plays that game as a person
+    who chose a strategy of its own.
+    """
     rng = np.random.default_rng(seed)
     level = float(np.clip(rng.normal(5.0, 0.8), 2.0, 6.5))
     run = ParticipantRun(participant)
     knowledge: dict[str, tuple[Any, Any, list[str]]] = {}
     with httpx.Client(base_url=url, timeout=60.0) as client:
+
+        def learn(task: str) -> tuple[Any, Any, list[str]]:
+            # What the explanation screens show: the strategies' names and landmark states.
+            if task not in knowledge:
+                info = client.get(f"/api/explanations/{task}").json()
+                module = task_module(task)
+                knowledge[task] = (module, module.landmarks_from(info["landmarks"]), info["names"])
+            return knowledge[task]
+
         screen = _post(client, "/api/start", {"participant": participant})
         run.condition = screen["condition"]
         explained = -1
@@ -152,19 +166,12 @@ def run_participant(
                 )
             elif kind == "explanation":
                 task = screen["task"]
-                if task not in knowledge:
-                    info = client.get(f"/api/explanations/{task}").json()
-                    module = task_module(task)
-                    knowledge[task] = (
-                        module,
-                        module.landmarks_from(info["landmarks"]),
-                        info["names"],
-                    )
+                learn(task)
                 name = (screen.get("explanation") or {}).get("name")
                 explained = knowledge[task][2].index(name) if name else -1
                 screen = _post(client, f"/api/participant/{participant}/next", {"position": pos})
             elif kind == "game":
-                module, landmarks, _ = knowledge[screen["task"]]
+                module, landmarks, _ = learn(screen["task"])
                 person = (
                     "adaptive"
                     if screen["part"] == 3
@@ -174,8 +181,9 @@ def run_participant(
                     landmarks, explained, person, int(rng.integers(2**31 - 1))
                 )
                 view = screen["view"]
+                played = 0
                 while True:
-                    if stop_after_steps is not None and run.steps >= stop_after_steps:
+                    if stop_at is not None and (run.games, played) == tuple(stop_at):
                         return run
                     action = player.act(view["state"], view["t"])
                     started = time.perf_counter()
@@ -185,6 +193,7 @@ def run_participant(
                     )  # fmt: skip
                     run.step_seconds.append(time.perf_counter() - started)
                     run.steps += 1
+                    played += 1
                     player.observe(
                         reply["state"], reply["robot_action"], reply["next_state"], reply["t"]
                     )

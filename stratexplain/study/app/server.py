@@ -86,6 +86,7 @@ class StudyService:
             t: self.modules[t].landmarks_from(m.landmarks, m.kinds) for t, m in media.items()
         }
         self.live: dict[int, Any] = {}
+        self.current: dict[str, tuple[dict[str, Any], dict[str, Any]]] = {}
         for task, m in media.items():
             db.record_explanations(task, m.k, m.names, m.landmarks, m.kinds, m.settings)
 
@@ -209,15 +210,20 @@ class StudyService:
 
     def step(self, participant: str, message: dict[str, Any]) -> dict[str, Any]:
         """Play one step of the participant's current game."""
-        row = self._row(participant)
-        spec = row["plan"][row["position"]]
         game_id, t, action = message.get("game"), message.get("t"), message.get("action")
+        current = self.current.get(participant)
+        if current is not None and current[1]["id"] == game_id:
+            # The participant's row and game as this process wrote them (it is their only writer).
+            row, game_row = current
+        else:
+            row = self._row(participant)
+            game_row = self.db.game_at(participant, row["position"])
+        spec = row["plan"][row["position"]]
         if spec["kind"] != "game":
             raise StudyError(
                 409, f"out of order: a move, but participant {participant} is on a "
                 f"{spec['kind']} screen", self.screen(participant),
             )  # fmt: skip
-        game_row = self.db.game_at(participant, row["position"])
         if game_row is None or game_id != game_row["id"]:
             raise StudyError(
                 409, f"out of order: a move in game {game_id!r}, but the current game is "
@@ -226,6 +232,7 @@ class StudyService:
         if game_row["status"] == "done":
             raise StudyError(409, "out of order: the game is over", self.screen(participant))
         game = self._game(game_row)
+        self.current[participant] = (row, game_row)
         if not isinstance(t, int) or isinstance(t, bool) or t != game.t:
             raise StudyError(
                 409, f"out of order: move for step t={t!r}, but the game is at step t={game.t}",
@@ -247,6 +254,7 @@ class StudyService:
         except DatabaseUnavailable:
             # Not recorded, so not played: rebuild the game from what is on disk.
             self.live.pop(int(game_row["id"]), None)
+            self.current.pop(participant, None)
             raise
         reply: dict[str, Any] = {
             "t": out["t"], "robot_action": out["robot_action"], "state": out["state"],
@@ -255,6 +263,7 @@ class StudyService:
         }  # fmt: skip
         if out["done"]:
             self.live.pop(int(game_row["id"]), None)
+            self.current.pop(participant, None)
             self.db.update_participant(participant, position=row["position"] + 1)
             reply["screen"] = self.screen(participant)
         return reply

@@ -4,6 +4,7 @@
 const KEYS = { ArrowUp: 1, ArrowDown: 2, ArrowLeft: 3, ArrowRight: 4, " ": 0 };
 const app = { pid: null, screen: null, board: {}, pending: false, latencies: [], cell: 48 };
 window.studyLatencies = app.latencies;
+window.studyApp = app;
 const $ = (id) => document.getElementById(id);
 
 async function api(path, body) {
