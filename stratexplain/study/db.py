@@ -226,7 +226,7 @@ class StudyDatabase:
         self.is_sqlite = self.url.startswith("sqlite")
         if self.is_sqlite:
             path = self.url.replace("sqlite:///", "", 1)
-            if path and path != ":memory:":
+            if path and path != ":memory:" and not path.startswith("file:"):
                 folder = Path(path).resolve().parent
                 if not folder.is_dir():
                     raise DatabaseUnavailable(
