@@ -197,3 +197,17 @@ def test_measures_and_export_follow_the_records(service: StudyService, tmp_path:
         loaded["strategies_explored"].iloc[0]
     )
     assert not data["finished"].iloc[0]
+
+
+def test_export_command_line(service: StudyService, tmp_path: Path, capsys) -> None:
+    from stratexplain.study.export import main
+
+    assert main([str(tmp_path / "none.db"), "-o", str(tmp_path / "x.csv")]) == 2
+    assert "expected an existing study database" in capsys.readouterr().err
+    client = TestClient(create_app(service))
+    _play(client, service, "p8", _to_game(client, "p8"))
+    path = service.db.url.replace("sqlite:///", "")
+    assert main([path, "-o", str(tmp_path / "study.csv")]) == 0
+    assert load_study_data(tmp_path / "study.csv")["participant"].tolist() == ["p8"]
+    assert main([path, "-o", str(tmp_path / "done.csv"), "--finished-only"]) == 0
+    assert pd.read_csv(tmp_path / "done.csv").empty
