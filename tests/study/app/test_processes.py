@@ -51,6 +51,20 @@ def test_simulate_8_participants_4_at_once(tmp_path: Path, study_media, media_di
     assert counts["steps"] == result["steps"]
     analyse_measures(loaded)
     assert set(data["task"]) == {"maze"}
+    # The analysis notebook runs unchanged on the export.
+    import json
+
+    import papermill
+
+    notebooks = Path(__file__).resolve().parents[3] / "notebooks"
+    papermill.execute_notebook(
+        str(notebooks / "study_analysis.ipynb"), str(tmp_path / "analysis.ipynb"),
+        parameters={"data": str(tmp_path / "study.csv"), "output_dir": str(tmp_path / "out"),
+                    "figure_formats": ["png"]},
+        cwd=str(notebooks), progress_bar=False,
+    )  # fmt: skip
+    metrics = json.loads((tmp_path / "out" / "metrics" / "study_analysis.json").read_text())
+    assert metrics["synthetic"] is False and metrics["n_rows"] == 8
 
 
 def test_killed_server_keeps_completed_games_and_the_participant_resumes(
