@@ -20,7 +20,13 @@ Tables (all times are UTC seconds since the epoch, as floats):
   vectors, ``human_action``, ``robot_action``, ``belief`` as JSON, ``followed``, ``time`` on the
   server, ``client_time`` as the page reported it);
 - ``responses``: one row per questionnaire answer (``participant_id``, ``game_id``, ``item``,
-  ``value``, ``answered_at``).
+  ``value``, ``answered_at``);
+- ``explanations``: one row per task, what its explanations showed (``k``, ``names``, the
+  strategies' ``landmarks`` and their ``kinds`` as JSON, ``settings``): the landmarks the
+  recorded games are judged by.
+
+One app process writes a database (it keeps each participant's live game in memory); any number
+of readers (the export, a notebook) may read it at the same time.
 """
 
 from __future__ import annotations
