@@ -37,8 +37,14 @@ from stratexplain.tasks.overcooked.episodes import (
     soup_episodes,
 )
 from stratexplain.tasks.overcooked.events import trial_events
-from stratexplain.tasks.overcooked.layouts import LAYOUTS, Layout, layout_of
-from stratexplain.tasks.overcooked.trials import Trial, load_trial, load_trials, trial_keys
+from stratexplain.tasks.overcooked.layouts import LAYOUTS, Layout
+from stratexplain.tasks.overcooked.trials import (
+    Trial,
+    load_trial,
+    load_trials,
+    trial_keys,
+    trial_kitchen,
+)
 
 __all__ = [
     "DEFAULT_WEIGHT",
@@ -81,14 +87,7 @@ def latent_columns() -> tuple[str, ...]:
 
 def trial_layout(layout: str) -> Layout:
     """The :class:`~stratexplain.tasks.overcooked.layouts.Layout` of a layout's trials."""
-    from stratexplain.tasks.overcooked.trials import _frames
-
-    layout = check_choice("layout", layout, LAYOUTS)
-    for _, frame in _frames():
-        rows = frame["layout"][frame["layout_name"] == layout]
-        if len(rows):
-            return layout_of(layout, rows.iloc[0])
-    raise ValueError(f"layout: got {layout!r}; expected a layout with trials in the recordings")
+    return trial_kitchen(layout)
 
 
 def layout_episodes(layout: str) -> list[tuple[Trial, SoupEpisode]]:

@@ -10,6 +10,9 @@ A layout's state vector has, in this order (:func:`state_columns`):
 - per pot: ``onions`` (0 to 3) and ``ticks`` (overcooked-ai's cooking tick: -1 before cooking,
   then rising to the cook time of 20, where the soup is ready);
 - per counter square: the item on it (:data:`ITEMS`);
+- ``soup.trial`` and ``soup.start``: in a soup episode, the episode's identity: its trial's
+  ``workerid_num`` and the step its soup's first onion went in (with ``soup.pot`` they name the
+  soup; two states with other values come from two different episodes); -1 in a trial's states;
 - ``step``: the step of the trial;
 - ``soup.pot`` and ``soup.stage``: in a soup episode, the pot of the soup it follows and that
   soup's stage (:data:`STAGES`); -1 in a trial's states, which follow no soup.
@@ -31,6 +34,7 @@ __all__ = [
     "ACTION_NAMES",
     "AGENTS",
     "COOK_TIME",
+    "EPISODE_FIELDS",
     "INTERACT",
     "ITEMS",
     "PLAYER_FIELDS",
@@ -38,6 +42,7 @@ __all__ = [
     "STAY",
     "decode_state",
     "encode_state",
+    "episode_identity",
     "pot_status",
     "state_columns",
 ]
@@ -61,6 +66,8 @@ STAGES: tuple[str, ...] = (
 """The stages of the soup a soup episode follows: its first onion about to go in (the episode's
 first state), one or two onions in, cooking, ready, plated (held or on a counter), served (the
 last state)."""
+EPISODE_FIELDS: tuple[str, ...] = ("soup.trial", "soup.start")
+"""The columns naming the soup episode a state belongs to (-1 outside an episode)."""
 STAY, INTERACT = 4, 5
 COOK_TIME = 20
 """Cooking ticks of a soup in the recordings (the 2019 game's and overcooked-ai's default)."""
@@ -74,12 +81,12 @@ def state_columns(layout: Layout) -> tuple[str, ...]:
     >>> from stratexplain.tasks.overcooked.layouts import layout_of
     >>> room = layout_of("cramped_room", ("XXPXX", "O  2O", "X1  X", "XDXSX"))
     >>> state_columns(room)[:6], len(state_columns(room))
-    (('P1.x', 'P1.y', 'P1.orientation', 'P1.held', 'P1.action', 'P2.x'), 24)
+    (('P1.x', 'P1.y', 'P1.orientation', 'P1.held', 'P1.action', 'P2.x'), 26)
     """
     players = [f"{a}.{f}" for a in AGENTS for f in PLAYER_FIELDS]
     pots = [f"pot{i + 1}.{f}" for i in range(len(layout.pots)) for f in ("onions", "ticks")]
     counters = [f"counter_{x}_{y}" for x, y in layout.counters]
-    return (*players, *pots, *counters, "step", "soup.pot", "soup.stage")
+    return (*players, *pots, *counters, *EPISODE_FIELDS, "step", "soup.pot", "soup.stage")
 
 
 def _item(obj: Any) -> int:
@@ -131,7 +138,7 @@ def encode_state(
     if stray:
         raise ValueError(f"objects at {stray}, which are neither pots nor counters")
     row += [_item(state.objects.get(c)) for c in layout.counters]
-    row += [step, -1, -1]
+    row += [-1] * len(EPISODE_FIELDS) + [step, -1, -1]
     return [float(v) for v in row]
 
 
@@ -210,3 +217,20 @@ def decode_state(vector: Any, layout: Layout) -> Any:
     return OvercookedState(
         players, objects, all_orders=[{"ingredients": ["onion"] * 3}], timestep=int(v[-3])
     )
+
+
+def episode_identity(vector: Any) -> tuple[int, int, int] | None:
+    """The soup episode a state vector belongs to, ``(trial, start, pot)``, or None outside one.
+
+    Examples
+    --------
+    >>> episode_identity([0.0] * 20 + [7, 120, 300, 1, 4])
+    (7, 120, 1)
+    >>> episode_identity([0.0] * 20 + [-1, -1, 300, -1, -1]) is None
+    True
+    """
+    v = np.asarray(vector, dtype=float).ravel()
+    trial, start, pot = int(v[-5]), int(v[-4]), int(v[-2])
+    if trial < 0 or pot < 0:
+        return None
+    return (trial, start, pot)

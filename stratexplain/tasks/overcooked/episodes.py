@@ -237,7 +237,11 @@ def soup_episodes(trial: Trial, layout: Layout) -> list[SoupEpisode]:
 
 
 def episode_states(trial: Trial, episode: SoupEpisode) -> np.ndarray:
-    """The joint states of a complete episode, with its soup's pot and stage filled in.
+    """The joint states of a complete episode, with its identity and its soup's pot and stage.
+
+    ``soup.trial`` and ``soup.start`` hold the trial's ``workerid_num`` and the episode's start
+    (:data:`~stratexplain.tasks.overcooked.encoding.EPISODE_FIELDS`), so that words and pictures
+    can tell states of one episode from states of two.
 
     The stage (:data:`~stratexplain.tasks.overcooked.encoding.STAGES`) is read from the pot up
     to the plating, "plated" after it, "served" in the last state.
@@ -250,6 +254,8 @@ def episode_states(trial: Trial, episode: SoupEpisode) -> np.ndarray:
     after_plating = np.arange(len(states)) + episode.start > episode.plated
     stage = np.where(after_plating, 5, stage)
     stage[-1] = 6
+    states[:, -5] = episode.trial
+    states[:, -4] = episode.start
     states[:, -2] = episode.pot
     states[:, -1] = stage
     return states

@@ -19,6 +19,7 @@ from typing import Any
 
 from stratexplain._validation import check_choice
 from stratexplain.tasks.overcooked._package import import_overcooked
+from stratexplain.tasks.overcooked.records import parse_literal
 
 __all__ = ["LAYOUTS", "PAPER_NAMES", "Layout", "layout_of"]
 
@@ -165,8 +166,6 @@ def layout_of(name: str, grid: str | tuple[str, ...]) -> Layout:
     """
     import_overcooked()
     from overcooked_ai_py.mdp.overcooked_mdp import OvercookedGridworld
-
-    from stratexplain.tasks.overcooked.trials import parse_literal
 
     name = check_choice("layout", name, LAYOUTS)
     rows = tuple(parse_literal(grid)) if isinstance(grid, str) else tuple(grid)

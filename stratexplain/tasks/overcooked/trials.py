@@ -13,17 +13,24 @@ finds them, reads them and parses every state with overcooked-ai's own classes:
 - every distinct state string is parsed once per layout (a third of the steps are waits that
   repeat the state), and each trial is parsed on first use and kept in-process
   (:func:`load_trial`, :func:`load_trials`), so a trial costs its parsing once per process and a
-  small sample of episodes parses only the trials it draws from.
+  small sample of episodes parses only the trials it draws from;
+- with a trial cache folder (:func:`use_trial_cache`; the notebooks use the batch's artefact
+  cache folder) a layout's trials are parsed once, by the first process that needs them, and read
+  from an ``.npz`` file by every later one, keyed by the data files and the parsing code
+  (:func:`trial_cache_key`).
 
-The parsed states are encoded as vectors (:mod:`~stratexplain.tasks.overcooked.encoding`).
+The string parsing itself lives in :mod:`~stratexplain.tasks.overcooked.records`. The parsed
+states are encoded as vectors (:mod:`~stratexplain.tasks.overcooked.encoding`).
 """
 
 from __future__ import annotations
 
-import ast
 import functools
+import hashlib
+import importlib.metadata
 import importlib.util
 import json
+import os
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -33,23 +40,32 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from stratexplain._io import atomic_path
 from stratexplain._validation import check_choice
 from stratexplain.tasks.overcooked._package import import_overcooked
+from stratexplain.tasks.overcooked.encoding import encode_state
 from stratexplain.tasks.overcooked.layouts import LAYOUTS, Layout, layout_of
+from stratexplain.tasks.overcooked.records import convert_state, parse_action, parse_literal
 
 __all__ = [
     "INSTALL_HINT",
     "SOURCES",
     "HumanDataUnavailable",
     "Trial",
+    "cache_seconds",
+    "clear_cache",
     "convert_state",
     "data_files",
     "load_trial",
     "load_trials",
-    "parse_seconds",
-    "trial_keys",
     "parse_action",
     "parse_literal",
+    "parse_seconds",
+    "trial_cache_key",
+    "trial_cache_status",
+    "trial_keys",
+    "trial_kitchen",
+    "use_trial_cache",
 ]
 
 INSTALL_HINT = "pip install overcooked-ai==1.1.0"
@@ -173,98 +189,11 @@ def _frames() -> tuple[tuple[str, pd.DataFrame], ...]:
     return tuple(out)
 
 
-_JSON_TABLE = str.maketrans({"'": '"'})
-
-
-def parse_literal(text: str) -> Any:
-    """A Python-literal string of the recordings (a state or a joint action) as Python data.
-
-    The strings hold only dicts, lists, numbers, quoted words and ``True``/``False``, so the fast
-    path reads them as JSON after swapping the quotes and the booleans; anything else falls back to
-    :func:`ast.literal_eval`, which defines what the strings mean.
-
-    Examples
-    --------
-    >>> parse_literal("[[0, -1], 'INTERACT']")
-    [[0, -1], 'INTERACT']
-    """
-    if not isinstance(text, str):
-        raise TypeError(f"got a {type(text).__name__}; expected a Python-literal string")
-    if "None" not in text:
-        try:
-            return json.loads(
-                text.translate(_JSON_TABLE).replace("True", "true").replace("False", "false")
-            )
-        except ValueError:
-            pass
-    return ast.literal_eval(text)
-
-
-def convert_state(old: dict[str, Any]) -> dict[str, Any]:
-    """A state of the 2019 recordings in the format ``OvercookedState.from_dict`` of 1.1.0 reads.
-
-    ``objects`` (a dict keyed ``"x,y"``) becomes a list (positions stay lists, which
-    overcooked-ai turns into tuples; its ``from_dict`` deep-copies lists faster than tuples); the ``order_list`` (``["onion"]``: a three-onion soup) becomes ``all_orders``; soups keep their
-    legacy ``state`` entry, which 1.1.0's ``SoupState.from_dict`` reads. ``pot_explosion`` is
-    dropped (it is False throughout the recordings).
-
-    Examples
-    --------
-    >>> old = {"players": [{"position": [1, 2], "orientation": [0, -1]}], "objects":
-    ...        {"3,0": {"name": "soup", "position": [3, 0], "state": ["onion", 1, 0]}},
-    ...        "order_list": ["onion"], "pot_explosion": False}
-    >>> new = convert_state(old)
-    >>> new["players"][0]["position"], new["objects"][0]["state"]
-    ([1, 2], ['onion', 1, 0])
-    >>> new["all_orders"]
-    [{'ingredients': ['onion', 'onion', 'onion']}]
-    """
-    players = []
-    for player in old["players"]:
-        held = player.get("held_object")
-        players.append(
-            {
-                "position": player["position"],
-                "orientation": player["orientation"],
-                "held_object": held,
-            }
-        )
-    objects = list(dict(old["objects"]).values())
-    orders = [{"ingredients": [name] * 3} for name in old.get("order_list") or ["onion"]]
-    # One order per recipe: the game's order list repeats a recipe once per order.
-    unique = [o for i, o in enumerate(orders) if o not in orders[:i]]
-    return {"players": players, "objects": objects, "all_orders": unique, "timestep": 0}
-
-
-def parse_action(value: Any) -> tuple[Any, Any]:
-    """A recorded joint action as two overcooked-ai actions (a direction tuple or ``"interact"``).
-
-    Examples
-    --------
-    >>> parse_action("[[0, 0], 'INTERACT']")
-    ((0, 0), 'interact')
-    """
-    raw = parse_literal(value) if isinstance(value, str) else value
-    if not isinstance(raw, list | tuple) or len(raw) != 2:
-        raise ValueError(f"got {value!r}; expected a pair of actions")
-    out = []
-    for a in raw:
-        if isinstance(a, str) and a.upper() == "INTERACT":
-            out.append("interact")
-        elif isinstance(a, list | tuple) and len(a) == 2:
-            out.append((int(a[0]), int(a[1])))
-        else:
-            raise ValueError(f"got the action {a!r}; expected [dx, dy] or 'INTERACT'")
-    return tuple(out)  # type: ignore[return-value]
-
-
 def _parse_trial(
     layout: Layout, source: str, worker: int, rows: pd.DataFrame, cache: dict
 ) -> Trial:
     import_overcooked()
     from overcooked_ai_py.mdp.overcooked_mdp import OvercookedState
-
-    from stratexplain.tasks.overcooked.encoding import encode_state
 
     texts = [*rows["state"], rows["next_state"].iloc[-1]]
     actions = [*rows["joint_action"], None]  # what follows the last state is not recorded
@@ -315,6 +244,12 @@ def _layout_rows(name: str) -> tuple[Layout, dict[tuple[str, int], pd.DataFrame]
 
 
 _SECONDS: dict[tuple[str, str, int], float] = {}
+_CACHE_FORMAT = 1
+_CACHE: dict[str, Path | None] = {"directory": None}
+_STATUS: dict[str, str] = {}
+_READ_SECONDS: dict[str, float] = {}
+# The modules whose code decides what a parsed trial holds: a change to one of them is a new key.
+_PARSING_MODULES = ("_package.py", "records.py", "layouts.py", "encoding.py", "trials.py")
 
 
 @functools.cache
@@ -326,15 +261,160 @@ def _trial(name: str, source: str, worker: int) -> Trial:
     return trial
 
 
+def use_trial_cache(directory: str | os.PathLike | None) -> Path | None:
+    """Keep the parsed trials of each layout in ``directory``, shared by every process using it.
+
+    Parsing a layout's trials takes seconds (every state goes through overcooked-ai's classes);
+    with a cache folder, the first process to need a layout parses all of its trials once and
+    writes them (atomically) to ``overcooked-trials-<layout>-<key>.npz``, and every later process
+    reads that file instead of the recordings. The key (:func:`trial_cache_key`) holds the data
+    files' names, sizes and modification times and a digest of the parsing code, so a reinstalled
+    package or a change of the parsing gives a new entry. None turns the cache off (each process
+    parses what it reads, trial by trial).
+
+    Parameters
+    ----------
+    directory : path-like or None
+
+    Returns
+    -------
+    Path or None
+        The folder used before.
+    """
+    if directory is not None and not isinstance(directory, str | os.PathLike):
+        raise TypeError(
+            f"directory: got a {type(directory).__name__}; expected a path-like or None"
+        )
+    before = _CACHE["directory"]
+    _CACHE["directory"] = None if directory in (None, "") else Path(directory)
+    return before
+
+
+@functools.cache
+def _code_digest() -> str:
+    here = Path(__file__).parent
+    h = hashlib.sha256()
+    for name in _PARSING_MODULES:
+        h.update(name.encode())
+        h.update((here / name).read_bytes())
+    try:
+        h.update(importlib.metadata.version("overcooked-ai").encode())
+    except importlib.metadata.PackageNotFoundError:
+        pass
+    return h.hexdigest()
+
+
+def trial_cache_key(layout: str) -> dict[str, Any]:
+    """What identifies a layout's parsed trials on disk: the data files and the parsing code."""
+    name = check_choice("layout", layout, LAYOUTS)
+    files = {}
+    for source, path in data_files().items():
+        info = path.stat()
+        files[source] = [path.name, int(info.st_size), int(info.st_mtime_ns)]
+    return {"format": _CACHE_FORMAT, "layout": name, "data": files, "code": _code_digest()}
+
+
+def _cache_file(directory: Path, key: dict[str, Any]) -> Path:
+    digest = hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:20]
+    return directory / f"overcooked-trials-{key['layout']}-{digest}.npz"
+
+
+def _write_layout(path: Path, key: dict[str, Any], layout: Layout, trials: list[Trial]) -> None:
+    header = {
+        "key": key,
+        "grid": list(layout.grid),
+        "trials": [[t.source, t.trial, t.steps] for t in trials],
+    }
+    with atomic_path(path) as tmp, open(tmp, "wb") as handle:
+        np.savez_compressed(
+            handle,
+            header=np.array(json.dumps(header)),
+            states=np.concatenate([t.states for t in trials]),
+            reward=np.concatenate([t.reward for t in trials]),
+            score=np.concatenate([t.score for t in trials]),
+        )
+
+
+def _read_layout(path: Path, key: dict[str, Any]) -> tuple[Layout, dict] | None:
+    """The layout and trials of a cache file, or None when it is unreadable or of another key."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            header = json.loads(str(data["header"]))
+            states, reward, score = data["states"], data["reward"], data["score"]
+    except (OSError, ValueError, KeyError):
+        return None
+    if header.get("key") != key:
+        return None
+    layout = layout_of(key["layout"], tuple(header["grid"]))
+    trials: dict[tuple[str, int], Trial] = {}
+    row = 0  # the trials' steps lie one after another; each keeps one more state than steps
+    for source, worker, steps in header["trials"]:
+        trials[(source, int(worker))] = Trial(
+            layout=layout.name,
+            trial=int(worker),
+            source=source,
+            states=states[row + len(trials) : row + len(trials) + steps + 1],
+            reward=reward[row : row + steps],
+            score=score[row : row + steps],
+        )
+        row += steps
+    return layout, trials
+
+
+@functools.cache
+def _cached_layout(name: str, directory: Path) -> tuple[Layout, dict[tuple[str, int], Trial]]:
+    key = trial_cache_key(name)
+    path = _cache_file(directory, key)
+    start = time.perf_counter()
+    found = _read_layout(path, key) if path.is_file() else None
+    if found is not None:
+        _STATUS[name] = "hit"
+        _READ_SECONDS[name] = time.perf_counter() - start
+        return found
+    layout, groups, _ = _layout_rows(name)
+    trials = {k: _trial(name, *k) for k in groups}
+    _write_layout(path, key, layout, list(trials.values()))
+    _STATUS[name] = "miss"
+    _READ_SECONDS[name] = time.perf_counter() - start
+    return layout, trials
+
+
+def _cached(name: str) -> tuple[Layout, dict[tuple[str, int], Trial]] | None:
+    directory = _CACHE["directory"]
+    return None if directory is None else _cached_layout(name, directory)
+
+
+def trial_cache_status(layout: str | None = None) -> dict[str, str]:
+    """Per layout read so far in this process: ``"hit"`` (read from the trial cache), ``"miss"``
+    (parsed and written to it) or ``"off"`` (parsed, no cache folder)."""
+    names = LAYOUTS if layout is None else (check_choice("layout", layout, LAYOUTS),)
+    out = {}
+    for name in names:
+        if name in _STATUS:
+            out[name] = _STATUS[name]
+        elif any(k[0] == name for k in _SECONDS):
+            out[name] = "off"
+    return out
+
+
+def trial_kitchen(layout: str) -> Layout:
+    """The :class:`~stratexplain.tasks.overcooked.layouts.Layout` of a layout's trials (the grid
+    the recordings store, or the trial cache's)."""
+    name = check_choice("layout", layout, LAYOUTS)
+    cached = _cached(name)
+    return cached[0] if cached is not None else _layout_rows(name)[0]
+
+
 def trial_keys(layout: str) -> list[tuple[str, int]]:
     """The trials of a layout as ``(source, workerid_num)``, in file then worker order (nothing is
-    parsed)."""
+    parsed without a trial cache)."""
     name = check_choice("layout", layout, LAYOUTS)
-    return list(_layout_rows(name)[1])
+    cached = _cached(name)
+    return list(cached[1] if cached is not None else _layout_rows(name)[1])
 
 
 def load_trial(layout: str, source: str, trial: int) -> Trial:
-    """One trial, parsed on first use and kept in-process.
+    """One trial, parsed on first use (or read from the trial cache) and kept in-process.
 
     Parameters
     ----------
@@ -346,15 +426,20 @@ def load_trial(layout: str, source: str, trial: int) -> Trial:
     """
     name = check_choice("layout", layout, LAYOUTS)
     key = (check_choice("source", source, SOURCES), trial)
-    if key not in _layout_rows(name)[1]:
-        raise ValueError(
-            f"trial: got ({name}, {source}, {trial}); expected one of {trial_keys(name)}"
-        )
+    keys = trial_keys(name)
+    if key not in keys:
+        raise ValueError(f"trial: got ({name}, {source}, {trial}); expected one of {keys}")
+    cached = _cached(name)
+    if cached is not None:
+        return cached[1][key]
     return _trial(name, key[0], int(trial))
 
 
 def load_trials(layout: str | None = None) -> list[Trial]:
     """The trials of one layout, or of all five, each parsed on first use and kept in-process.
+
+    With a trial cache (:func:`use_trial_cache`) a layout's trials are read from it, or parsed
+    all at once and written to it.
 
     Parameters
     ----------
@@ -380,7 +465,7 @@ def load_trials(layout: str | None = None) -> list[Trial]:
     16
     """
     names: Sequence[str] = LAYOUTS if layout is None else (check_choice("layout", layout, LAYOUTS),)
-    return [_trial(name, s, w) for name in names for s, w in trial_keys(name)]
+    return [load_trial(name, s, w) for name in names for s, w in trial_keys(name)]
 
 
 def parse_seconds(layout: str | None = None) -> float:
@@ -389,9 +474,19 @@ def parse_seconds(layout: str | None = None) -> float:
     return float(sum(v for k, v in _SECONDS.items() if k[0] in names))
 
 
+def cache_seconds(layout: str | None = None) -> float:
+    """Seconds spent so far in this process getting ``layout``'s trials through the trial cache
+    (reading the file on a hit; parsing and writing on a miss)."""
+    names = LAYOUTS if layout is None else (check_choice("layout", layout, LAYOUTS),)
+    return float(sum(v for k, v in _READ_SECONDS.items() if k in names))
+
+
 def clear_cache() -> None:
-    """Forget the trials read so far (the next :func:`load_trials` reads the files again)."""
+    """Forget the trials read so far in this process (the trial cache folder stays as it is)."""
     _frames.cache_clear()
     _layout_rows.cache_clear()
     _trial.cache_clear()
+    _cached_layout.cache_clear()
     _SECONDS.clear()
+    _STATUS.clear()
+    _READ_SECONDS.clear()

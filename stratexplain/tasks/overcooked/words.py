@@ -1,10 +1,12 @@
 """An Overcooked kitchen in words: the game description, one state, what happened between two.
 
-The prompts (paper appendix B) are built from the layout: every place is named with its
+The players are ``P1`` and ``P2`` in every text (the game description says once that they are
+Player 1 and Player 2). The prompts (paper appendix B) are built from the layout: every place is named with its
 overcooked-ai coordinates ``(x, y)`` (x to the right, y down, ``(0, 0)`` top left), a pot by where
 it stands (``"the left pot"``). :func:`narrate_overcooked` is the template narrator: what each
 player did between two states (fetched an onion, put it into a pot, plated, served, or where it
-went), and what the pots did, in fewer than 15 words.
+went), and what the pots did, in fewer than 15 words; in a soup episode it names the followed
+soup's pot only, and says so when two states come from two different episodes.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from stratexplain.tasks.overcooked.encoding import (
     ITEMS,
     PLAYER_FIELDS,
     check_vectors,
+    episode_identity,
     pot_status,
 )
 from stratexplain.tasks.overcooked.layouts import PAPER_NAMES, Layout
@@ -27,6 +30,7 @@ from stratexplain.tasks.overcooked.layouts import PAPER_NAMES, Layout
 __all__ = ["OvercookedWords", "narrate_overcooked"]
 
 _FACING = ("up", "down", "right", "left")
+_FACING_STEP = ((0, -1), (0, 1), (1, 0), (-1, 0))  # Direction.ALL_DIRECTIONS, y down
 _STAGE_WORDS = dict(
     enumerate(
         (
@@ -118,8 +122,8 @@ class OvercookedWords:
             f"Onion dispensers at {_list(_cells(room, 'O'))}; dish dispenser at "
             f"{_list(_cells(room, 'D'))}; serving window at {_list(_cells(room, 'S'))}; pots: "
             f"{pots}.\n"
-            "Player 1 and Player 2 walk on the floor, one square a step, and interact with the "
-            "square they face: take an onion or a dish from a dispenser, put an item on a counter "
+            "Two players, Player 1 (P1, starting on square 1) and Player 2 (P2), walk on the "
+            "floor, one square a step, and interact with the square they face: take an onion or a dish from a dispenser, put an item on a counter "
             "or take it back, put an onion into a pot. A pot with three onions cooks a soup for "
             f"{COOK_TIME} steps; a player holding a dish then plates it and hands it in at the "
             "serving window for 5 points. A player holds one item at a time. The team has about "
@@ -131,7 +135,7 @@ class OvercookedWords:
         held = ITEMS[view.held[p]]
         holding = "holding nothing" if held == "nothing" else f"holding {_ARTICLE[held]}"
         return (
-            f"Player {p + 1} is at ({x}, {y}) in the {self.layout.region(x, y)}, facing "
+            f"{AGENTS[p]} is at ({x}, {y}) in the {self.layout.region(x, y)}, facing "
             f"{_FACING[view.facing[p]]}, {holding}."
         )
 
@@ -169,40 +173,66 @@ class OvercookedWords:
         return narrate_overcooked(state_b, state_c, self.layout, max_words=max_words)
 
 
-def _nearest(layout: Layout, letter: str, pos: tuple[int, int]) -> str:
-    cells = _cells(layout, letter)
-    x, y = min(cells, key=lambda c: abs(c[0] - pos[0]) + abs(c[1] - pos[1]))
-    return layout.place(x, y)
+def _nearest(layout: Layout, letter: str, pos: tuple[int, int]) -> tuple[int, int]:
+    return min(_cells(layout, letter), key=lambda c: abs(c[0] - pos[0]) + abs(c[1] - pos[1]))
+
+
+def _faced(view: _View, p: int) -> tuple[int, int]:
+    """The square player ``p`` faces (the one it interacts with)."""
+    (x, y), (dx, dy) = view.positions[p], _FACING_STEP[view.facing[p]]
+    return (x + dx, y + dy)
+
+
+def _pot_words(layout: Layout, pot: int, followed: int) -> str:
+    """A pot as a caption names it: by its name outside an episode or when it is the followed
+    soup's; else ``"the other pot"`` (an episode's text follows its own soup's pot)."""
+    if followed < 0 or pot == followed:
+        return f"the {layout.pot_names[pot]}"
+    return "the other pot"
+
+
+def _which_pot(layout: Layout, b: _View, c: _View, p: int, changed: list[int]) -> int:
+    """Of the pots that ``changed``, the one player ``p`` worked: the pot it faces (after, then
+    before), else the followed soup's pot, else the first."""
+    for view in (c, b):
+        cell = _faced(view, p)
+        if cell in layout.pots and layout.pots.index(cell) in changed:
+            return layout.pots.index(cell)
+    return c.soup_pot if c.soup_pot in changed else changed[0]
 
 
 def _player_clause(
     layout: Layout, b: _View, c: _View, p: int, pot_filled: list[int], pot_plated: list[int]
 ) -> list[str] | None:
     """The forms of what player ``p`` did between ``b`` and ``c`` (long to short), or None."""
-    long, short = f"Player {p + 1}", f"P{p + 1}"
+    name = AGENTS[p]
+    followed = c.soup_pot
     before, after = ITEMS[b.held[p]], ITEMS[c.held[p]]
     moved = b.positions[p] != c.positions[p]
     if before != after:
         if after == "soup" and pot_plated:
-            pot = layout.pot_names[pot_plated[0]]
-            forms = [f"plates the soup from the {pot}", "plates the soup"]
+            pot = _pot_words(layout, _which_pot(layout, b, c, p, pot_plated), followed)
+            forms = [f"plates the soup from {pot}", "plates the soup"]
+            if pot == "the other pot":
+                forms = ["plates the other pot's soup", "plates another soup"]
         elif after in ("onion", "dish"):
             forms = [f"fetches {_ARTICLE[after]}", f"gets {_ARTICLE[after]}"]
         elif after == "soup":
             forms = ["takes a soup", "takes soup"]
         elif before == "onion" and pot_filled:
-            pot = layout.pot_names[pot_filled[0]]
-            forms = [f"puts an onion in the {pot}", f"fills the {pot}", "fills a pot"]
+            pot = _pot_words(layout, _which_pot(layout, b, c, p, pot_filled), followed)
+            forms = [f"puts an onion in {pot}", f"fills {pot}", "fills a pot"]
         elif before == "soup":
             forms = ["serves the soup", "serves"]
         else:
             forms = [f"puts down {_ARTICLE[before]}", f"drops {_ARTICLE[before]}"]
-    elif after == "onion":
-        target = _nearest(layout, "P", c.positions[p])
-        forms = [f"carries an onion to {target}", "carries an onion"]
-    elif after == "dish":
-        target = _nearest(layout, "P", c.positions[p])
-        forms = [f"brings a dish to {target}", "brings a dish"]
+    elif after in ("onion", "dish"):
+        nearest = layout.pots.index(_nearest(layout, "P", c.positions[p]))
+        verb = "carries an onion" if after == "onion" else "brings a dish"
+        if followed < 0 or nearest == followed:
+            forms = [f"{verb} to {_pot_words(layout, nearest, followed)}", verb]
+        else:
+            forms = [verb]
     elif after == "soup":
         forms = ["carries the soup to the window", "carries soup"]
     elif moved:
@@ -210,7 +240,30 @@ def _player_clause(
         forms = [f"moves to the {layout.region(x, y)}", "moves"]
     else:
         return None
-    return [f"{long} {forms[0]}", *(f"{short} {f}" for f in forms)]
+    return [f"{name} {f}" for f in forms]
+
+
+def _held_clause(view: _View, p: int) -> list[str]:
+    held = ITEMS[view.held[p]]
+    if held == "nothing":
+        return [f"{AGENTS[p]} holds nothing", f"{AGENTS[p]} empty-handed"]
+    return [f"{AGENTS[p]} holds {_ARTICLE[held]}", f"{AGENTS[p]} has {held}"]
+
+
+def _another_episode(layout: Layout, c: _View, max_words: int) -> str:
+    """The later landmark of a pair from two different soup episodes, said as such: where its own
+    soup stands and what each player holds, no change claimed between the two."""
+    pot = layout.pot_names[c.soup_pot]
+    stage = _STAGE_WORDS[c.stage] if c.stage >= 0 else "under way"
+    clauses = [
+        [
+            f"in another soup's episode, the {pot}'s soup: {stage}",
+            f"another soup, the {pot}'s: {stage}",
+            f"another soup: {stage}",
+        ],
+        *(_held_clause(c, p) for p in range(len(AGENTS))),
+    ]
+    return fit_clauses(clauses, max_words)
 
 
 def narrate_overcooked(
@@ -219,21 +272,30 @@ def narrate_overcooked(
     """What happened between two states of a kitchen, in at most ``max_words`` words.
 
     A clause per player (what it fetched, put into a pot, plated or served, or where it carried
-    what it holds), then what the pots did (started cooking, ready; in a soup episode only the
-    followed soup's pot); when nothing changed, "Both players wait.".
+    what it holds), then what the pots did (started cooking, ready). In a soup episode the text
+    follows the episode's own soup: only its pot is named (``"the other pot"`` else), and only its
+    pot's changes are told. Two states of two different soup episodes (other ``soup.trial``,
+    ``soup.start`` or ``soup.pot``: consecutive landmarks are often medoids of different
+    episodes) have no change between them to tell: the text says it is another soup's episode and
+    describes the second state (its soup's stage, what each player holds). When nothing changed,
+    "Both players wait.". Players are named ``P1`` and ``P2`` throughout.
 
     Examples
     --------
     >>> from stratexplain.tasks.overcooked.dataset import trial_layout
     >>> from stratexplain.tasks.overcooked.encoding import state_columns
     >>> room = trial_layout("cramped_room")
-    >>> b = np.zeros(len(state_columns(room)))
-    >>> b[[0, 1, 5, 6, 10, 11, -2, -1]] = [1, 1, 3, 1, 0, -1, -1, -1]  # squares, an empty pot
-    >>> c = b.copy(); c[3] = 1  # Player 1 now holds an onion
+    >>> b = np.full(len(state_columns(room)), -1.0)
+    >>> b[[0, 1, 2, 3, 5, 6, 7, 8, 10]] = [1, 1, 0, 0, 3, 1, 0, 0, 0]  # squares, an empty pot
+    >>> b[12:-5] = 0  # clear counters
+    >>> c = b.copy(); c[3] = 1  # P1 now holds an onion
     >>> narrate_overcooked(b, c, room)
-    'Player 1 fetches an onion.'
+    'P1 fetches an onion.'
     """
     b, c = _View.of(state_b, layout), _View.of(state_c, layout)
+    first, second = episode_identity(state_b), episode_identity(state_c)
+    if first is not None and second is not None and first != second:
+        return _another_episode(layout, c, max_words)
     filled = [j for j in range(len(layout.pots)) if c.onions[j] > b.onions[j]]
     plated = [j for j in range(len(layout.pots)) if b.onions[j] > 0 and c.onions[j] < b.onions[j]]
     clauses = []
