@@ -73,6 +73,10 @@ runs:
       k_max: 4
       n_state_clusters: 6
       n_shuffles: 1
+      n_null_shuffles: 2
+      team_window: 3
+      n_order_shuffles: 20
+      sensitivity_weights: [0.1, 0.25]
       fps: 2
       frame_stride: 6
       freeze_seconds: 0.5

@@ -4,8 +4,9 @@ The recordings ship with overcooked-ai 1.1.0 and are read from the installed pac
 (``pip install overcooked-ai==1.1.0``). One job per module; their public names are re-exported
 here:
 
+- :mod:`~stratexplain.tasks.overcooked.records`: the recordings' literal strings as data;
 - :mod:`~stratexplain.tasks.overcooked.trials`: finding, reading and parsing the trials
-  (:func:`load_trials`, cached in-process);
+  (:func:`load_trials`, cached in-process, and on disk with :func:`use_trial_cache`);
 - :mod:`~stratexplain.tasks.overcooked.layouts`: the five kitchens as overcooked-ai MDPs;
 - :mod:`~stratexplain.tasks.overcooked.encoding`: states as vectors and back;
 - :mod:`~stratexplain.tasks.overcooked.events`: pick-ups, put-downs, plating, serving;
@@ -13,6 +14,10 @@ here:
 - :mod:`~stratexplain.tasks.overcooked.dataset`: the episodes as a dataset with strategy vectors,
   :func:`trial_summary`, :func:`role_table`, :func:`role_crosstab`;
 - :mod:`~stratexplain.tasks.overcooked.strategies`: each cluster's division of labour;
+- :mod:`~stratexplain.tasks.overcooked.teams`: strategies of teams (who fills and who serves each
+  pot over a trial or a window of soups) against the per-soup clusters;
+- :mod:`~stratexplain.tasks.overcooked.sensitivity`: the column-shuffled silhouette null and the
+  weight-sensitivity table;
 - :mod:`~stratexplain.tasks.overcooked.draw`, :mod:`~stratexplain.tasks.overcooked.words`:
   pictures and words;
 - :mod:`~stratexplain.tasks.overcooked.task`: :class:`OvercookedTask`, one kitchen as a
@@ -44,14 +49,23 @@ from stratexplain.tasks.overcooked.encoding import AGENTS, decode_state, state_c
 from stratexplain.tasks.overcooked.episodes import SoupEpisode, role_combination, soup_episodes
 from stratexplain.tasks.overcooked.events import EVENT_KINDS, trial_events
 from stratexplain.tasks.overcooked.layouts import LAYOUTS, PAPER_NAMES, Layout, layout_of
+from stratexplain.tasks.overcooked.sensitivity import shuffled_silhouette, weight_sensitivity
 from stratexplain.tasks.overcooked.strategies import cluster_names, division_of_labour
 from stratexplain.tasks.overcooked.task import JOINT_ACTIONS, OvercookedTask
+from stratexplain.tasks.overcooked.teams import (
+    TeamStrategies,
+    compare_with_soups,
+    team_crosstab,
+    team_strategies,
+)
 from stratexplain.tasks.overcooked.trials import (
     INSTALL_HINT,
     HumanDataUnavailable,
     Trial,
     load_trials,
     parse_seconds,
+    trial_cache_status,
+    use_trial_cache,
 )
 
 __all__ = [
@@ -67,8 +81,10 @@ __all__ = [
     "Layout",
     "OvercookedTask",
     "SoupEpisode",
+    "TeamStrategies",
     "Trial",
     "cluster_names",
+    "compare_with_soups",
     "decode_state",
     "division_of_labour",
     "episode_dataset",
@@ -80,9 +96,15 @@ __all__ = [
     "role_combination",
     "role_crosstab",
     "role_table",
+    "shuffled_silhouette",
     "soup_episodes",
     "state_columns",
+    "team_crosstab",
+    "team_strategies",
+    "trial_cache_status",
     "trial_events",
     "trial_layout",
     "trial_summary",
+    "use_trial_cache",
+    "weight_sensitivity",
 ]

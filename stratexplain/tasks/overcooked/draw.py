@@ -17,7 +17,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.collections import PatchCollection
-from matplotlib.patches import Circle, Rectangle, Wedge
+from matplotlib.legend import Legend
+from matplotlib.lines import Line2D
+from matplotlib.patches import Circle, Patch, Rectangle, Wedge
 
 from stratexplain.style import agent_color
 from stratexplain.tasks.overcooked.encoding import (
@@ -29,7 +31,7 @@ from stratexplain.tasks.overcooked.encoding import (
 )
 from stratexplain.tasks.overcooked.layouts import Layout
 
-__all__ = ["draw_kitchen", "draw_state", "draw_trajectory"]
+__all__ = ["draw_kitchen", "draw_null_silhouette", "draw_state", "draw_trajectory", "kitchen_key"]
 
 _TERRAIN_COLORS = {
     " ": "#f4ede1",
@@ -193,4 +195,56 @@ def draw_trajectory(
                 alpha=float(options.get("alpha", 0.8)), zorder=4, solid_capstyle="round")  # fmt: skip
         ax.plot(xs[0], ys[0], "o", ms=4, color=agent_color(str(p + 1)), mec="black", zorder=5)
     _players(traj[-1], ax, True)
+    return ax
+
+
+def kitchen_key(ax: Axes, **legend_options: Any) -> Legend:
+    """A key to the kitchen pictures: the squares, the players, the items and the pot frame.
+
+    Parameters
+    ----------
+    ax : Axes
+        An axes :func:`draw_state` or :func:`draw_trajectory` drew into.
+    **legend_options
+        Passed to ``Axes.legend`` (default: to the right of the kitchen, no frame).
+
+    Returns
+    -------
+    Legend
+    """
+    edge = "#8a7350"
+    handles = [
+        Patch(facecolor=_TERRAIN_COLORS[" "], edgecolor=edge, label="floor"),
+        Patch(facecolor=_TERRAIN_COLORS["X"], edgecolor=edge, label="counter"),
+        Patch(facecolor=_TERRAIN_COLORS["P"], edgecolor=edge, label="pot (dots: onions, number: cooking steps)"),
+        Patch(facecolor=_TERRAIN_COLORS["S"], edgecolor=edge, label="serving window (S)"),
+        Line2D([], [], marker="o", ls="", ms=7, mfc=_ITEM_COLORS["onion"], mec="#6b4e16",
+               label="onion (three on a square: onion dispenser)"),
+        Line2D([], [], marker="o", ls="", ms=8, mfc=_ITEM_COLORS["dish"], mec="#555",
+               label="dish (two stacked: dish dispenser)"),
+        Line2D([], [], marker="o", ls="", ms=8, mfc=_ITEM_COLORS["soup"], mec="#555",
+               label="soup (in a pot: ready, \u2713)"),
+        *(
+            Line2D([], [], marker="o", ls="", ms=10, mfc=agent_color(str(p + 1)), mec="black",
+                   label=f"{agent} (wedge: facing; item beside it: held)")
+            for p, agent in enumerate(AGENTS)
+        ),
+        Patch(facecolor="none", edgecolor="#f2b01e", lw=2.0, label="pot of the soup followed"),
+    ]  # fmt: skip
+    options = {"loc": "center left", "bbox_to_anchor": (1.02, 0.5), "frameon": False,
+               "fontsize": 7, "handlelength": 1.2}  # fmt: skip
+    options.update(legend_options)
+    return ax.legend(handles=handles, **options)
+
+
+def draw_null_silhouette(ax: Axes, null: Any, label: str = "column-shuffled null") -> Axes:
+    """The silhouette curve of a null (:func:`~stratexplain.tasks.overcooked.sensitivity.
+    shuffled_silhouette`) on an axes with a silhouette curve: its mean dashed, its 5-95% band
+    shaded; the legend is redrawn."""
+    ax.plot(null["k"], null["null_silhouette"], "--", color="#888888", marker="s", ms=3,
+            label=f"{label} (mean of {int(null['n_shuffles'].iloc[0])})")  # fmt: skip
+    ax.fill_between(null["k"], null["null_low"], null["null_high"], color="#888888", alpha=0.2,
+                    lw=0, label=f"{label}, 5-95%")  # fmt: skip
+    ax.set_ylim(min(0.0, ax.get_ylim()[0]), 1.0)
+    ax.legend(frameon=False, fontsize=7)
     return ax

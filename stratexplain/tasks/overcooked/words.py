@@ -255,10 +255,11 @@ def _another_episode(layout: Layout, c: _View, max_words: int) -> str:
     soup stands and what each player holds, no change claimed between the two."""
     pot = layout.pot_names[c.soup_pot]
     stage = _STAGE_WORDS[c.stage] if c.stage >= 0 else "under way"
+    which = f" ({pot})" if len(layout.pots) > 1 else ""
     clauses = [
         [
-            f"in another soup's episode, the {pot}'s soup: {stage}",
-            f"another soup, the {pot}'s: {stage}",
+            f"in another soup's episode{which}, the soup: {stage}",
+            f"another soup{which}: {stage}",
             f"another soup: {stage}",
         ],
         *(_held_clause(c, p) for p in range(len(AGENTS))),
