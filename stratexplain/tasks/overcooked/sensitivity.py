@@ -161,7 +161,8 @@ def weight_sensitivity(
         One row per weight: ``weight``, ``k``, ``silhouette`` (at k), ``null_silhouette`` (the
         column-shuffled null at k), ``ari_serve_roles`` (adjusted Rand index against the grouping
         by who fetched the dish, plated and served), ``ari_role_combinations`` (against the full
-        role combinations), ``ari_pot`` (against the pot), ``sizes``.
+        role combinations), ``ari_pot`` (against the pot), ``sizes`` (``"no eligible k"``, the
+        other entries NaN, where too few distinct vectors are left at a weight).
     """
     ks = list(k_range)
     by_serving = _grouping(dataset, ["dish_P1", "plate_P1", "serve_P1"])
@@ -170,9 +171,15 @@ def weight_sensitivity(
     rows = []
     for w in weights:
         x = reweight_latents(dataset, w, w)
-        clusters = cluster_strategies(
-            x, k_range=ks, seed=seed, min_cluster_fraction=min_cluster_fraction
-        )
+        try:
+            clusters = cluster_strategies(
+                x, k_range=ks, seed=seed, min_cluster_fraction=min_cluster_fraction
+            )
+        except ValueError:
+            # Too few distinct vectors at this weight (e.g. every soup the same roles, the pot
+            # and occupancy weighed 0): no k is eligible, which the row says.
+            rows.append({"weight": float(w), "k": np.nan, "sizes": "no eligible k"})
+            continue
         k = clusters.k
         null = (
             shuffled_silhouette(x, [k], n_shuffles=n_shuffles, seed=seed)["null_silhouette"].iloc[0]
@@ -191,4 +198,6 @@ def weight_sensitivity(
                 "sizes": " ".join(str(s) for s in clusters.sizes.tolist()),
             }
         )
-    return pd.DataFrame(rows)
+    columns = ["weight", "k", "silhouette", "null_silhouette", "ari_serve_roles",
+               "ari_role_combinations", "ari_pot", "sizes"]  # fmt: skip
+    return pd.DataFrame(rows, columns=columns)

@@ -165,8 +165,10 @@ def team_names(
     """A short name per team cluster from its mean team-level vector.
 
     A pot that holds less than a tenth of the cluster's onions is left out. Per pot: who fills
-    and who serves (``"both"`` when neither did two thirds). Pots run alike are said once:
-    ``"P1 alone"``, ``"P1 fills, P2 serves"``; pots run by a player each are ``"pot each: P1 the
+    and who serves (``"both"`` when neither did two thirds). Pots run alike are said once, with
+    the first pot's share of the onions: ``"P1 fills and serves (upper pot 48%)"``, ``"P1 fills,
+    P2 serves"`` (the vector does not say who fetched the onions: in Forced Coordination the
+    other player hands them over); pots run by a player each are ``"pot each: P1 the
     upper pot, P2 the lower pot"``; else the pots one by one.
     """
     latents = np.asarray(latents, dtype=float)
@@ -186,13 +188,11 @@ def team_names(
         roles = set(parts.values())
         if len(roles) == 1:
             ((filler, server),) = roles
-            name = (
-                f"{filler} alone"
-                if filler == server and filler in AGENTS
-                else _roles_phrase(filler, server)
-            )
+            name = _roles_phrase(filler, server)
             if len(used) < n_pots:
                 name += f" ({pot_names[used[0]]})"
+            elif n_pots > 1:
+                name += f" ({pot_names[0]} {fill[0].sum() / fill.sum():.0%})"
         elif all(f == s and f in AGENTS for f, s in parts.values()) and len(
             {f for f, _ in parts.values()}
         ) == len(used):

@@ -141,9 +141,15 @@ def test_team_names_read_the_division_of_labour():
     own = [0.5, 0, 0.5, 0, 0, 0.5, 0, 0.5]  # P1 runs the upper pot, P2 the lower one
     split = [0.5, 0, 0, 0.5, 0.5, 0, 0, 0.5]  # P1 fills both, P2 serves both
     alone = [0.5, 0, 0.5, 0, 0.5, 0, 0.5, 0]
-    names = team_names(np.array([own, split, alone]), [0, 1, 2], pots)
-    assert names == ["pot each: P1 the upper pot, P2 the lower pot", "P1 fills, P2 serves",
-                     "P1 alone"]  # fmt: skip
+    upper = [0.8, 0, 0.8, 0, 0.2, 0, 0.2, 0]
+    names = team_names(np.array([own, split, alone, upper]), [0, 1, 2, 3], pots)
+    assert names == [
+        "pot each: P1 the upper pot, P2 the lower pot",
+        "P1 fills, P2 serves (upper pot 50%)",
+        "P1 fills and serves (upper pot 50%)",
+        "P1 fills and serves (upper pot 80%)",
+    ]
+    assert team_names(np.array([[1, 0, 0, 1]] * 2), [0, 0], ["pot"]) == ["P1 fills, P2 serves"]
     with pytest.raises(ValueError, match=r"^latents: got shape"):
         team_names(np.zeros((3, 4)), [0, 1, 2], pots)
 
