@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 import pytest
 
 from stratexplain.clustering import cluster_strategies
 from stratexplain.tasks import get_task
-from stratexplain.tasks.overcooked import trial_summary
+from stratexplain.tasks.overcooked import compare_with_soups, team_strategies, trial_summary
 
 pytestmark = pytest.mark.notebook
 
@@ -71,3 +74,52 @@ def test_landmarks_figures_and_videos_are_written(smoke):
             assert path.is_file() and path.stat().st_size > 0
     assert len(metrics["captions"][str(0)]) == metrics["landmarks_per_strategy"][0]
     assert np.isfinite(metrics["max_criticality"]) and metrics["n_scored_states"] >= 0
+
+
+def test_team_strategies_are_shown_beside_the_soup_clusters(smoke):
+    metrics = smoke.metrics(RUN)
+    task = get_task("overcooked", layout=metrics["layout"])
+    ds = task.dataset(metrics["n_episodes"], seed=metrics["seed"])
+    soup = cluster_strategies(ds, k_range=range(2, 5), seed=metrics["seed"])
+    teams = team_strategies(ds, window=metrics["team_window"], seed=metrics["seed"])
+    assert metrics["team_k"] == teams.clusters.k and metrics["team_names"] == teams.names
+    table = _table(smoke, "team_vs_soup")
+    assert table["labels"].tolist() == ["per-soup clusters", "team clusters"]
+    again = compare_with_soups(ds, soup.labels, teams, n_shuffles=20, seed=metrics["seed"])
+    assert np.allclose(table["ari"], again["ari"]) and np.allclose(
+        table["entropy"], again["entropy"]
+    )
+    assert (table["entropy_p"].between(0, 1)).all() and (table["trials"] == 2).all()
+    crosstab = _table(smoke, "team_vs_soup_crosstab")
+    assert crosstab["total"].sum() == metrics["n_episodes"]
+    assert (smoke.output_dir / "figures" / f"{RUN}__team_silhouette.png").is_file()
+
+
+def test_every_silhouette_curve_has_its_null_and_the_weight_table(smoke):
+    metrics = smoke.metrics(RUN)
+    for name in ("silhouette", "team_silhouette"):
+        table = _table(smoke, name)
+        assert {"null_silhouette", "null_low", "null_high"} <= set(table.columns)
+        assert (table["null_low"] <= table["null_high"] + 1e-12).all()
+    curve = _table(smoke, "silhouette").set_index("k")
+    # On the 24 soups the roles split the soups far more cleanly than the shuffled columns do.
+    assert curve.loc[metrics["k"], "silhouette"] > curve.loc[metrics["k"], "null_silhouette"] + 0.2
+    assert metrics["null_silhouette"][str(metrics["k"])] == pytest.approx(
+        curve.loc[metrics["k"], "null_silhouette"]
+    )
+    weights = _table(smoke, "weight_sensitivity")
+    assert weights["weight"].tolist() == [0.1, 0.25]
+    assert int(weights.set_index("weight").loc[0.25, "k"]) == metrics["k"]
+
+
+def test_notebook_counts_teams_and_names_players_one_way(smoke):
+    metrics = smoke.metrics(RUN)
+    assert metrics["n_teams"] == metrics["n_trials"] == 16  # one trial per team on a kitchen
+    source = Path(__file__).parents[2] / "notebooks" / "overcooked_strategies.ipynb"
+    text = " ".join(" ".join(c["source"]) for c in json.loads(source.read_text())["cells"]).replace(
+        "\n", " "
+    )
+    assert "76 trials of 17 teams" in text and "confounded with experience" in text
+    captions = [c for cs in metrics["captions"].values() for c in cs]
+    assert captions and not [c for c in captions if "Player" in c]
+    assert (smoke.output_dir / "figures" / f"{RUN}__kitchen.png").is_file()

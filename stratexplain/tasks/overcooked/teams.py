@@ -234,9 +234,13 @@ class TeamStrategies:
         :func:`team_columns`.
     window : int or None
         The window of :func:`team_latents` (None: per trial).
+    vectors : ndarray
+        What k-means clustered: one vector per trial (``window`` None; a trial counts once, not
+        once per soup, so that a team is not a tight cluster of its own copies) or per soup.
     clusters : StrategyClusters
-        k-means on ``latents``, k by silhouette (every soup counts once, so a trial weighs by its
-        soups).
+        k-means on ``vectors``, k by silhouette.
+    labels : ndarray of shape (l,)
+        The team cluster of every soup (its trial's, for a per-trial option).
     names : list of str
         :func:`team_names` per cluster.
     """
@@ -244,16 +248,17 @@ class TeamStrategies:
     latents: np.ndarray
     columns: tuple[str, ...]
     window: int | None
+    vectors: np.ndarray
     clusters: StrategyClusters
+    labels: np.ndarray
     names: list[str]
 
     def table(self) -> pd.DataFrame:
-        """One row per team cluster: name, soups, trials, and its mean team vector."""
-        labels = self.clusters.labels
+        """One row per team cluster: name, soups, and its mean team vector over the soups."""
         frame = pd.DataFrame(self.latents, columns=list(self.columns))
-        frame.insert(0, "team_strategy", labels)
+        frame.insert(0, "team_strategy", self.labels)
         means = frame.groupby("team_strategy").mean()
-        means.insert(0, "soups", np.bincount(labels, minlength=self.clusters.k))
+        means.insert(0, "soups", np.bincount(self.labels, minlength=self.clusters.k))
         means.insert(0, "name", self.names)
         return means.reset_index()
 
@@ -264,41 +269,62 @@ def team_strategies(
     k_range: Sequence[int] | range | None = None,
     seed: int = 0,
     min_cluster_fraction: float = 0.05,
+    min_cluster_size: int = 2,
 ) -> TeamStrategies:
-    """Cluster a kitchen's soups by their team-level latent option.
+    """Cluster a kitchen's team-level latent options: per trial, or per soup over a window.
 
     Parameters
     ----------
     dataset : TrajectoryDataset
         Soup episodes of :func:`~stratexplain.tasks.overcooked.dataset.episode_dataset`.
     window : int, optional
-        See :func:`team_latents` (None: per trial).
-    k_range, seed, min_cluster_fraction
-        As for :func:`~stratexplain.clustering.cluster_strategies`. ``k_range`` defaults to 2 to
-        8, at most one less than the number of distinct team vectors.
+        See :func:`team_latents`. None: one vector per trial is clustered (a team strategy is
+        then a group of teams).
+    k_range, seed, min_cluster_fraction, min_cluster_size
+        As for :func:`~stratexplain.clustering.cluster_strategies`; ``min_cluster_size`` (2 by
+        default) counts trials for a per-trial option, soups else: a strategy of one team is not
+        a strategy of teams. ``k_range`` defaults to 2 to 8, at most one less than the number of
+        vectors clustered.
 
     Returns
     -------
     TeamStrategies
     """
     latents = team_latents(dataset, window)
-    distinct = len(np.unique(latents.round(12), axis=0))
-    if distinct < 3:
+    if window is None:
+        groups = trial_groups(dataset)
+        vectors = np.array([latents[g[0]] for g in groups])
+    else:
+        groups, vectors = None, latents
+    distinct = len(np.unique(vectors.round(12), axis=0))
+    if distinct < 3 or len(vectors) < 2 * min_cluster_size + 1:
         raise ValueError(
-            f"dataset: got {distinct} distinct team vectors; expected at least 3 to cluster "
-            "(more trials, or a window)"
+            f"dataset: got {distinct} distinct team vectors of {len(vectors)}; expected at least "
+            f"3 and {2 * min_cluster_size + 1} to cluster (more trials, or a window)"
         )
-    ks = range(2, min(8, distinct - 1) + 1) if k_range is None else k_range
+    ks = range(2, min(8, distinct - 1, len(vectors) - 1) + 1) if k_range is None else k_range
     clusters = cluster_strategies(
-        latents, k_range=ks, seed=seed, min_cluster_fraction=min_cluster_fraction
+        vectors,
+        k_range=ks,
+        seed=seed,
+        min_cluster_fraction=min_cluster_fraction,
+        min_cluster_size=min_cluster_size,
     )
+    if groups is None:
+        labels = clusters.labels
+    else:
+        labels = np.empty(len(dataset), dtype=int)
+        for g, label in zip(groups, clusters.labels, strict=True):
+            labels[g] = label
     pots = _pot_names(dataset)
     return TeamStrategies(
         latents=latents,
         columns=team_columns(pots),
         window=window,
+        vectors=vectors,
         clusters=clusters,
-        names=team_names(latents, clusters.labels, pots),
+        labels=labels,
+        names=team_names(latents, labels, pots),
     )
 
 
@@ -397,16 +423,16 @@ def compare_with_soups(
     soup_labels = np.asarray(soup_labels, dtype=int)
     if soup_labels.shape != (len(dataset),):
         raise ValueError(f"soup_labels: got shape {soup_labels.shape}; expected ({len(dataset)},)")
-    if len(teams.clusters.labels) != len(dataset):
+    if len(teams.labels) != len(dataset):
         raise ValueError(
-            f"teams: got {len(teams.clusters.labels)} soups; expected the dataset's {len(dataset)}"
+            f"teams: got {len(teams.labels)} soups; expected the dataset's {len(dataset)}"
         )
     groups = trial_groups(dataset)
-    ari = float(adjusted_rand_score(soup_labels, teams.clusters.labels))
+    ari = float(adjusted_rand_score(soup_labels, teams.labels))
     rows = []
     for what, labels in (
         ("per-soup clusters", soup_labels),
-        ("team clusters", teams.clusters.labels),
+        ("team clusters", teams.labels),
     ):
         entropy = float(label_entropy(labels, groups).mean())
         null = _entropy_null(labels, groups, n_shuffles, seed)
@@ -440,7 +466,7 @@ def team_crosstab(
     """Per-soup clusters (rows) against team clusters (columns): how many soups in each."""
     soup_labels = np.asarray(soup_labels, dtype=int)
     rows = pd.Series([soup_names[i] for i in soup_labels], name="per-soup cluster")
-    cols = pd.Series([teams.names[i] for i in teams.clusters.labels], name="team cluster")
+    cols = pd.Series([teams.names[i] for i in teams.labels], name="team cluster")
     table = pd.crosstab(rows, cols)
     table["total"] = table.sum(axis=1)
     return table

@@ -116,13 +116,21 @@ def test_team_consistent_labels_beat_the_shuffled_order_null(soups):
     row = compare_with_soups(soups, alternating, teams, n_shuffles=99).iloc[0]
     assert row["switch_rate"] == 1.0 and row["switch_p_high"] == 0.01
     # The ARI is scikit-learn's, and a per-trial team labelling never switches.
-    assert table["ari"].iloc[0] == pytest.approx(
-        adjusted_rand_score(trial_of % 2, teams.clusters.labels)
-    )
+    assert table["ari"].iloc[0] == pytest.approx(adjusted_rand_score(trial_of % 2, teams.labels))
     team_row = table.set_index("labels").loc["team clusters"]
     assert team_row["entropy"] == 0 and team_row["switch_rate"] == 0
     with pytest.raises(ValueError, match=r"^soup_labels: got shape \(3,\)"):
         compare_with_soups(soups, [0, 1, 0], teams)
+
+
+def test_a_per_trial_option_clusters_teams_not_their_soups(soups):
+    teams = team_strategies(soups, seed=0)
+    groups = trial_groups(soups)
+    assert teams.vectors.shape == (len(groups), 8)
+    for i, (g, label) in enumerate(zip(groups, teams.clusters.labels, strict=True)):
+        assert (teams.labels[g] == label).all()
+        assert np.allclose(teams.latents[g], teams.vectors[i])
+    assert np.bincount(teams.clusters.labels).min() >= 2  # every team strategy has two teams
 
 
 def test_team_clusters_table_and_crosstab_count_every_soup(soups):
