@@ -1,14 +1,32 @@
-# stratexplain: `make reproduce` regenerates the paper's outputs, `make test` runs the test suite.
+# stratexplain: `make reproduce` regenerates the paper's outputs, `make beyond` what goes beyond the
+# paper (the robustness study, the Overcooked kitchens), `make test` runs the test suite.
 PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 LAB_SETTINGS := $(VENV)/share/jupyter/lab/settings/overrides.json
 PROFILE ?= paper
+PORT ?= 8888
+DB ?= analysis/output/study/study.sqlite
+# Lab refuses to run as root unless told; a normal user does not need it.
+ALLOW_ROOT := $(if $(filter 0,$(shell id -u)),--allow-root)
 
-.PHONY: venv test reproduce smoke lab lint lock clean-output
+.PHONY: venv git-filter test test-all reproduce beyond all smoke lab study lint lock clean-output
 
-venv: $(STAMP) $(LAB_SETTINGS)
+venv: $(STAMP) $(LAB_SETTINGS) git-filter
+
+# Notebook outputs never show up as changes: nbstripout (pinned in environment.lock) is the git
+# filter of *.ipynb (.gitattributes); cell ids are kept, so committed notebooks stay as they are.
+# Nothing to do outside a git checkout (an unpacked archive), or without nbstripout in the venv.
+git-filter: $(STAMP)
+	@if ! $(BIN)/python -c "import nbstripout" 2>/dev/null; then \
+	    echo "nbstripout is not in $(VENV): notebook outputs are not stripped (make lock)"; \
+	elif git rev-parse --git-dir >/dev/null 2>&1; then \
+	    git config filter.nbstripout.clean '$(BIN)/python -m nbstripout --keep-id' && \
+	    git config filter.nbstripout.smudge cat && \
+	    git config filter.nbstripout.required true && \
+	    git config diff.ipynb.textconv '$(BIN)/python -m nbstripout --keep-id -t'; \
+	fi
 
 # Rebuilt only when the lock or the package metadata changes.
 $(STAMP): environment.lock pyproject.toml
@@ -24,7 +42,11 @@ $(LAB_SETTINGS): analysis/jupyterlab/overrides.json $(STAMP)
 	mkdir -p $(dir $@)
 	cp $< $@
 
+# The default run leaves out the tests marked slow; `make test-all` (and CI) runs them too.
 test: venv
+	$(BIN)/python -m pytest -m "not slow"
+
+test-all: venv
 	$(BIN)/python -m pytest
 
 # SCHEDULER=local:2 (or a dask scheduler's address) runs the notebooks on a dask cluster. The
@@ -33,12 +55,29 @@ reproduce: venv
 	$(BIN)/python -m analysis.run --profile $(PROFILE) $(if $(SCHEDULER),--scheduler $(SCHEDULER)); \
 	status=$$?; $(BIN)/python -m analysis.report --profile $(PROFILE) && exit $$status
 
+# What goes beyond the paper: the robustness study over seeds 0-19 and the Overcooked kitchens,
+# with its own report (analysis/output/beyond/index.html). SCHEDULER as for reproduce.
+beyond: venv
+	$(BIN)/python -m analysis.run --profile beyond $(if $(SCHEDULER),--scheduler $(SCHEDULER)); \
+	status=$$?; $(BIN)/python -m analysis.report --profile beyond && exit $$status
+
+# Both; the second runs even when the first had a failed notebook, and a failure fails the whole.
+all: venv
+	$(MAKE) reproduce; status=$$?; $(MAKE) beyond && exit $$status
+
 smoke: venv
 	$(BIN)/python -m analysis.run --profile smoke
 
-# JupyterLab from the venv, on this machine only; pick the kernel "Python 3 (stratexplain)".
+# JupyterLab from the venv on 127.0.0.1 only, with a login token (in the link it prints); the
+# notebooks open on the kernel "Python 3 (stratexplain)". PORT=N picks the port (the next free one
+# when taken), LAB_ARGS passes more options (e.g. LAB_ARGS=--no-browser).
 lab: venv
-	$(BIN)/jupyter lab --ServerApp.ip=127.0.0.1 --ServerApp.root_dir=. --LabApp.default_url=/lab/tree/notebooks
+	$(BIN)/jupyter lab --ServerApp.ip=127.0.0.1 --ServerApp.port=$(PORT) --ServerApp.root_dir=. \
+	    --LabApp.default_url=/lab/tree/notebooks $(ALLOW_ROOT) $(LAB_ARGS)
+
+# The user-study app on 127.0.0.1:$(PORT), recording into the SQLite file $(DB).
+study: venv
+	$(BIN)/python -m stratexplain.study.app --db $(DB) --port $(PORT)
 
 lint: venv
 	$(BIN)/ruff check stratexplain analysis tests notebooks

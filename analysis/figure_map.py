@@ -1,6 +1,7 @@
 """The paper's figures and tables, and the notebook runs that regenerate each (the README's map).
 
-The README's table "What regenerates what" is this map rendered by :func:`markdown`; the report
+The README's tables "What regenerates what" are this map rendered by :func:`markdown`, one per
+profile (``paper``: ``make reproduce``; ``beyond``: ``make beyond``); the report
 (``python -m analysis.report``) names on each run's page the rows of the paper it regenerates.
 """
 
@@ -8,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["FIGURE_MAP", "FigureMapRow", "markdown", "rows_for"]
+__all__ = ["FIGURE_MAP", "FigureMapRow", "markdown", "rows_for", "rows_of"]
 
 
 @dataclass(frozen=True)
@@ -20,9 +21,12 @@ class FigureMapRow:
     notebook: str
     """The notebook under ``notebooks/``."""
     runs: tuple[str, ...]
-    """The paper profile's runs of the notebook that regenerate it."""
+    """The runs of :attr:`profile` that regenerate it."""
     outputs: str
-    """The outputs under ``analysis/output/paper/`` (Markdown)."""
+    """The outputs under ``analysis/output/<profile>/`` (Markdown)."""
+    profile: str = "paper"
+    """The profile whose runs these are: ``paper`` (``make reproduce``), or ``beyond``
+    (``make beyond``) for what goes beyond the paper."""
 
 
 FIGURE_MAP: tuple[FigureMapRow, ...] = (
@@ -36,15 +40,12 @@ FIGURE_MAP: tuple[FigureMapRow, ...] = (
         "`figures/maze_strategies__fig4_strategy_clusters.png`",
     ),
     FigureMapRow(
-        (
-            "Sec. IV-A, silhouette analysis and t-SNE of the maze's strategies; how often each k "
-            "is picked over seeds 0-19"
-        ),
+        "Sec. IV-A, silhouette analysis and t-SNE of the maze's strategies",
         "maze_strategies.ipynb",
         ("maze_strategies",),
         (
             "`figures/maze_strategies__silhouette.png`, `__tsne.png`; "
-            "`tables/maze_strategies__silhouette.csv`, `__k_over_seeds.md`, `__k_counts.md`"
+            "`tables/maze_strategies__silhouette.csv`"
         ),
     ),
     FigureMapRow(
@@ -200,6 +201,16 @@ FIGURE_MAP: tuple[FigureMapRow, ...] = (
     ),
     FigureMapRow(
         (
+            "How often the maze's silhouette analysis picks each k over seeds 0-19, with and "
+            "without the smallest-cluster rule"
+        ),
+        "maze_strategies.ipynb",
+        ("maze_k_over_seeds",),
+        "`tables/maze_k_over_seeds__k_over_seeds.md`, `__k_counts.md`",
+        "beyond",
+    ),
+    FigureMapRow(
+        (
             "Robustness over seeds 0-19: how often each k is picked, the ARI against the true "
             "strategies, the landmarks and their coverage per strategy (maze and social "
             "navigation)"
@@ -211,10 +222,11 @@ FIGURE_MAP: tuple[FigureMapRow, ...] = (
             "`tables/robustness__k_counts.md`, `__summary.md`, `__landmarks.md`; "
             "`sweeps/<run>.csv`"
         ),
+        "beyond",
     ),
     FigureMapRow(
         (
-            "Beyond the paper: Sec. IV on real teams, the Overcooked-AI human-human trials "
+            "Sec. IV on real teams, the Overcooked-AI human-human trials "
             "(Carroll et al. 2019): trials, silhouette analysis, t-SNE, each cluster's division "
             "of labour checked against the count of role combinations, landmarks, critical "
             "states, texts, videos"
@@ -234,6 +246,7 @@ FIGURE_MAP: tuple[FigureMapRow, ...] = (
             "`__landmarks.md`, `__texts.md`, `__critical_states.md`; "
             "`media/overcooked_<layout>__landmark_video_strategy<i>.mp4`"
         ),
+        "beyond",
     ),
 )
 
@@ -244,13 +257,31 @@ def rows_for(run: str) -> list[FigureMapRow]:
     return [row for row in FIGURE_MAP if entry in row.runs]
 
 
-def markdown() -> str:
-    """The map as the README's Markdown table."""
+def rows_of(profile: str) -> list[FigureMapRow]:
+    """The rows of a profile (``paper`` or ``beyond``); every row for any other profile (the
+    ``smoke`` profile runs small copies of both)."""
+    rows = [row for row in FIGURE_MAP if row.profile == profile]
+    return rows or list(FIGURE_MAP)
+
+
+def markdown(profile: str = "paper") -> str:
+    """The map's rows of one profile (``paper`` or ``beyond``) as the README's Markdown table.
+
+    Raises
+    ------
+    ValueError
+        When no row of the map belongs to ``profile``.
+    """
+    rows = [row for row in FIGURE_MAP if row.profile == profile]
+    if not rows:
+        known = sorted({row.profile for row in FIGURE_MAP})
+        raise ValueError(f"profile: got {profile!r}; expected one of {known}")
+    first = "Paper" if profile == "paper" else "Beyond the paper"
     lines = [
-        "| Paper | Notebook | Profile run | Output under `analysis/output/paper/` |",
+        f"| {first} | Notebook | Profile run | Output under `analysis/output/{profile}/` |",
         "|---|---|---|---|",
     ]
-    for row in FIGURE_MAP:
+    for row in rows:
         runs = ", ".join(f"`{r}`" for r in row.runs)
         lines.append(f"| {row.paper} | `{row.notebook}` | {runs} | {row.outputs} |")
     return "\n".join(lines)

@@ -219,7 +219,7 @@ def build_report(output_dir: Path, profile: str, progress: bool = True) -> Path:
             "notebook": row.notebook,
             "links": [(r, by_name.get(r, "")) for r in row.runs],
         }
-        for row in figure_map.FIGURE_MAP
+        for row in figure_map.rows_of(profile)
     ]
     sweeps = [
         {"name": p.stem, "href": quote(p.relative_to(output_dir).as_posix()),

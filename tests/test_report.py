@@ -22,29 +22,41 @@ VIDEO_TIMEOUT = 60.0
 
 
 def readme_rows() -> list[tuple[str, str, tuple[str, ...]]]:
+    """The rows of the README's figure-map tables (the paper's and the beyond profile's)."""
     lines = (REPO / "README.md").read_text(encoding="utf-8").splitlines()
-    start = next(i for i, line in enumerate(lines) if line.startswith("| Paper | Notebook |"))
+    heads = ("| Paper | Notebook |", "| Beyond the paper | Notebook |")
+    starts = [i for i, line in enumerate(lines) if line.startswith(heads)]
+    assert len(starts) == 2, "the README has a figure-map table per profile"
     rows = []
-    for line in lines[start + 2 :]:
-        if not line.startswith("|"):
-            break
-        paper, notebook, runs, _ = (c.strip() for c in line.strip("|").split(" | "))
-        rows.append((paper, notebook.strip("`"), tuple(r.strip(" `") for r in runs.split(","))))
+    for start in starts:
+        for line in lines[start + 2 :]:
+            if not line.startswith("|"):
+                break
+            paper, notebook, runs, _ = (c.strip() for c in line.strip("|").split(" | "))
+            runs = tuple(r.strip(" `") for r in runs.split(","))
+            rows.append((paper, notebook.strip("`"), runs))
     return rows
 
 
-def test_the_figure_map_agrees_with_the_readme_and_the_paper_profile():
+def test_the_figure_map_agrees_with_the_readme_and_the_profiles():
     in_code = {(r.paper, r.notebook, r.runs) for r in figure_map.FIGURE_MAP}
     missing = [row for row in readme_rows() if row not in in_code]
     assert not missing, f"README rows that analysis/figure_map.py lacks: {missing}"
-    _, runs = driver.load_profile("paper")
-    names = {r.name: r.notebook.name for r in runs}
+    names = {}
+    for profile in ("paper", "beyond"):
+        names[profile] = {r.name: r.notebook.name for r in driver.load_profile(profile)[1]}
     for row in figure_map.FIGURE_MAP:
         assert (driver.NOTEBOOKS / row.notebook).is_file(), row.notebook
         for run in row.runs:
-            assert names.get(run) == row.notebook, (row.paper, run)
+            assert names[row.profile].get(run) == row.notebook, (row.paper, row.profile, run)
     assert figure_map.rows_for("maze_strategies__seed=3") == figure_map.rows_for("maze_strategies")
-    assert figure_map.markdown().count("\n") == len(figure_map.FIGURE_MAP) + 1
+    for profile in ("paper", "beyond"):
+        rows = figure_map.rows_of(profile)
+        assert rows and all(r.profile == profile for r in rows)
+        assert figure_map.markdown(profile).count("\n") == len(rows) + 1
+    assert figure_map.rows_of("smoke") == list(figure_map.FIGURE_MAP)
+    with pytest.raises(ValueError, match="profile: got 'smoke'"):
+        figure_map.markdown("smoke")
 
 
 def test_a_folder_without_runs_is_refused(tmp_path, capsys):

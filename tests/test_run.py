@@ -134,7 +134,7 @@ def test_profile_errors(sandbox):
 
 def test_shipped_profiles_load():
     names = {}
-    for name in ("smoke", "paper"):
+    for name in ("smoke", "paper", "beyond"):
         _, runs = driver.load_profile(name)
         names[name] = [r.name for r in runs]
         for run in runs:
@@ -146,19 +146,29 @@ def test_shipped_profiles_load():
             assert {"output_dir", "run_name", "profile"} <= set(declared), (name, run.name)
             assert set(run.sweep) <= set(declared), (name, run.name)
             driver.expand_sweeps([run], {})  # the sweep's values fit the parameters' types
-    # the smoke profile is a small copy of the paper's: the same runs, in the same order, but for
-    # the paper's seed sweeps and what reads them (the robustness runs)
+    # the paper profile has no sweeps: the robustness study (the seed sweeps and what reads them)
+    # is the beyond profile's, as are the Overcooked kitchens
     _, paper = driver.load_profile("paper")
-    swept = {r.name for r in paper if r.sweep}
-    robustness = swept | {r.name for r in paper if set(r.after) & swept}
+    _, beyond = driver.load_profile("beyond")
+    assert not any(r.sweep for r in paper)
+    assert not set(names["paper"]) & set(names["beyond"])
+    assert not any(r.name.startswith("overcooked") for r in paper)
+    swept = {r.name for r in beyond if r.sweep}
+    robustness = swept | {r.name for r in beyond if set(r.after) & swept}
     assert robustness >= {"robustness_maze", "robustness_socialnav", "robustness"}
-    assert names["smoke"] == [n for n in names["paper"] if n in set(names["smoke"])]
-    # a paper run the smoke profile leaves out (the other Overcooked layouts, the social
-    # navigation's explanation text) runs a notebook that the smoke profile runs as well
+    # the paper's maze run does one seed; the 20-seed k table is the beyond profile's
+    (maze,) = [r for r in paper if r.name == "maze_strategies"]
+    assert maze.parameters["k_seeds"] == 1
+    # the smoke profile is a small copy of both: their runs, in their order, but for the seed
+    # sweeps and what reads them (the robustness runs)
+    both = names["paper"] + names["beyond"]
+    assert names["smoke"] == [n for n in both if n in set(names["smoke"])]
+    # a run the smoke profile leaves out (the other Overcooked layouts, the social navigation's
+    # explanation text, the maze's k over seeds) runs a notebook that the smoke profile runs too
     _, smoke = driver.load_profile("smoke")
-    left_out = [r for r in paper if r.name not in set(names["smoke"]) | robustness]
+    left_out = [r for r in paper + beyond if r.name not in set(names["smoke"]) | robustness]
     assert {r.notebook for r in left_out} <= {r.notebook for r in smoke}
-    assert len(left_out) <= 5, [r.name for r in left_out]
+    assert len(left_out) <= 6, [r.name for r in left_out]
 
 
 def test_a_cell_past_its_timeout_fails_the_run(sandbox):

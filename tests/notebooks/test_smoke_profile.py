@@ -36,8 +36,10 @@ def test_smoke_run_succeeds_and_writes_metrics(smoke, run_name):
 
 def test_every_notebook_is_in_both_profiles():
     notebooks = {p.name for p in NOTEBOOKS.glob("*.ipynb")}
-    _, runs = load_profile("paper")
-    assert notebooks == {r.notebook.name for r in runs}, "paper"
+    # what goes beyond the paper (the robustness study, the Overcooked kitchens) is the beyond
+    # profile's; the two together run every notebook
+    runs = load_profile("paper")[1] + load_profile("beyond")[1]
+    assert notebooks == {r.notebook.name for r in runs}, "paper and beyond"
     # The summary of seed sweeps needs a sweep's table; tests/test_dask.py runs it on a sweep of
     # the smoke profile's maze run.
     _, runs = load_profile("smoke")
