@@ -3,6 +3,12 @@
 Everything here is task-agnostic: a task draws one state on a matplotlib axes (its ``draw_state``),
 and this module lays states out in a row, turns them into frames, and writes MP4 (H.264, through
 the ffmpeg binary that the ``imageio-ffmpeg`` wheel ships) or GIF files.
+
+A video's frames come from a :class:`FrameRenderer`. A task that splits its picture into what
+every frame of a video shares and what moves (``draw_background(states, ax)`` and
+``draw_moving(state, ax)``) gets its background drawn once per video and only the moving parts
+per frame; any other task gets every frame drawn whole by :func:`render_frame`. See
+``docs/own-task.md`` for the two methods.
 """
 
 from __future__ import annotations
@@ -25,6 +31,7 @@ from stratexplain._validation import check_int
 from stratexplain.landmarks import Landmark, align_landmarks
 
 __all__ = [
+    "FrameRenderer",
     "StrategyVideo",
     "landmark_figure",
     "landmark_video_frames",
@@ -164,6 +171,111 @@ def render_frame(
     return np.ascontiguousarray(frame[: h - h % 2, : w - w % 2])
 
 
+def _even(frame: np.ndarray) -> np.ndarray:
+    h, w = frame.shape[:2]
+    return np.ascontiguousarray(frame[: h - h % 2, : w - w % 2, :3])
+
+
+class FrameRenderer:
+    """Draws the frames of one video: the static background once, the moving parts per frame.
+
+    With a task that has ``draw_background(states, ax)`` (what every frame of a video of
+    ``states`` shares, e.g. the maze's walls and the axes' limits) and ``draw_moving(state, ax)``
+    (what changes, e.g. the players), the figure is laid out and its background rendered once;
+    each frame then restores that picture and draws only the moving artists on it (matplotlib's
+    blitting), instead of building and rendering a whole figure per frame as
+    :func:`render_frame` does. The frames are those of :func:`render_frame` up to antialiasing
+    where a moving part overlaps a background artist drawn above it. A frame whose moving parts
+    change the axes' limits is drawn whole. Tasks without the two methods get
+    :func:`render_frame`'s frames exactly.
+
+    Parameters
+    ----------
+    task : Task or callable
+        Draws the states (see :func:`render_frame`).
+    states : array of shape (T, n), optional
+        Every state the video shows (its background is drawn to fit them all); None: the
+        background is drawn for the first frame's state.
+    title, size, dpi, caption_width, reserve_caption
+        As for :func:`render_frame`.
+
+    Examples
+    --------
+    >>> from stratexplain.tasks.synthetic import SyntheticTask
+    >>> renderer = FrameRenderer(SyntheticTask(), size=(2.0, 2.2), dpi=50)
+    >>> renderer.frame(np.zeros(4)).shape
+    (110, 100, 3)
+    """
+
+    def __init__(
+        self,
+        task: Any,
+        states: np.ndarray | None = None,
+        title: str | None = None,
+        size: tuple[float, float] = (4.0, 4.4),
+        dpi: int = 100,
+        caption_width: int = 44,
+        reserve_caption: bool = True,
+    ) -> None:
+        self._task = task
+        self._options = {
+            "title": title, "size": size, "dpi": dpi, "caption_width": caption_width,
+            "reserve_caption": reserve_caption,
+        }  # fmt: skip
+        background = getattr(task, "draw_background", None)
+        moving = getattr(task, "draw_moving", None)
+        # Without a reserved caption strip the state moves when a caption shows: no one layout.
+        self.blits = callable(background) and callable(moving) and reserve_caption
+        """Whether frames are drawn over a cached background (the task splits its picture)."""
+        self._states = None if states is None else np.asarray(states)
+        self._ready = False
+
+    def _prepare(self, first: np.ndarray) -> None:
+        opts = self._options
+        self._fig = Figure(figsize=opts["size"], dpi=opts["dpi"])
+        self._canvas = FigureCanvasAgg(self._fig)
+        self._ax = self._fig.add_axes((0.1, 0.2, 0.85, 0.7 - (0.05 if opts["title"] else 0.0)))
+        states = self._states if self._states is not None and len(self._states) else first[None]
+        self._task.draw_background(states, self._ax)
+        if opts["title"]:
+            self._fig.suptitle(opts["title"], fontsize=10)
+        self._canvas.draw()
+        self._background = self._canvas.copy_from_bbox(self._fig.bbox)
+        self._limits = (self._ax.get_xlim(), self._ax.get_ylim())
+        self._ready = True
+
+    def frame(self, state: np.ndarray, caption: str | None = None) -> np.ndarray:
+        """One frame: ``state`` (with ``caption`` under it) as an RGB array of even size."""
+        state = np.asarray(state)
+        if not self.blits:
+            return render_frame(self._task, state, caption=caption, **self._options)
+        if not self._ready:
+            self._prepare(state)
+        ax, fig = self._ax, self._fig
+        before = set(ax.get_children())
+        self._task.draw_moving(state, ax)
+        added = [a for a in ax.get_children() if a not in before]
+        try:
+            if (ax.get_xlim(), ax.get_ylim()) != self._limits:
+                return render_frame(self._task, state, caption=caption, **self._options)
+            self._canvas.restore_region(self._background)
+            # The order a full draw uses: by zorder, ties in the order they were added.
+            for artist in sorted(added, key=lambda a: a.get_zorder()):
+                ax.draw_artist(artist)
+            if caption:
+                text = fig.text(
+                    0.5, 0.02, _wrap(caption, self._options["caption_width"]), ha="center",
+                    va="bottom", fontsize=9,
+                    bbox={"boxstyle": "round", "facecolor": "#fff7d6", "edgecolor": "#b59b3b"},
+                )  # fmt: skip
+                added.append(text)
+                fig.draw_artist(text)
+            return _even(np.asarray(self._canvas.buffer_rgba()))
+        finally:
+            for artist in added:
+                artist.remove()
+
+
 def rollout_frames(
     task: Any,
     trajectory: np.ndarray,
@@ -177,8 +289,9 @@ def rollout_frames(
     trajectory = np.asarray(trajectory)
     if trajectory.ndim != 2 or len(trajectory) == 0:
         raise ValueError(f"trajectory: got shape {trajectory.shape}; expected (T, n) with T >= 1")
+    renderer = FrameRenderer(task, trajectory, title=title, **frame_options)
     steps = tqdm(trajectory, desc="frames", disable=not progress, leave=False)
-    return [render_frame(task, s, title=title, **frame_options) for s in steps]
+    return [renderer.frame(s) for s in steps]
 
 
 def landmark_video_frames(
@@ -248,6 +361,7 @@ def _landmark_video(
     progress: bool,
     frames: Sequence[np.ndarray] | None,
     landmark_states: Sequence[np.ndarray] | None,
+    renderer: FrameRenderer | None = None,
     **frame_options: Any,
 ) -> tuple[list[np.ndarray], np.ndarray]:
     """:func:`landmark_video_frames` and the index of each landmark's first frozen frame."""
@@ -278,18 +392,20 @@ def _landmark_video(
     for i, s in enumerate(steps):
         at_step.setdefault(s, []).append(i)
     plain = frames
+    shown = [trajectory[t] if landmark_states is None else np.asarray(landmark_states[i])
+             for i, t in enumerate(steps)]  # fmt: skip
+    renderer = renderer or FrameRenderer(
+        task, np.vstack([trajectory, *[np.atleast_2d(x) for x in shown]]), title=title,
+        **frame_options,
+    )  # fmt: skip
     out: list[np.ndarray] = []
     starts = np.empty(len(steps), dtype=int)
     for t in tqdm(range(len(trajectory)), desc="frames", disable=not progress, leave=False):
-        if plain is None:
-            out.append(render_frame(task, trajectory[t], title=title, **frame_options))
-        else:
-            out.append(plain[t])
+        out.append(renderer.frame(trajectory[t]) if plain is None else plain[t])
         for i in at_step.get(t, []):
             text = captions[i] if captions is not None else ""
             caption = f"Landmark {i + 1}: {text}" if text else f"Landmark {i + 1}"
-            state = trajectory[t] if landmark_states is None else np.asarray(landmark_states[i])
-            frozen = render_frame(task, state, caption=caption, title=title, **frame_options)
+            frozen = renderer.frame(shown[i], caption=caption)
             starts[i] = len(out)
             out.extend([frozen] * hold)
     return out, starts
@@ -497,7 +613,10 @@ def strategy_video(
     steps = align_landmarks(trajectory, list(landmarks), discretize=task.discretize)
     shown = trajectory[::stride]
     steps = np.minimum(np.round(steps / stride).astype(int), len(shown) - 1)
-    plain = rollout_frames(task, shown, title=title)
+    states = [lm.state for lm in landmarks]
+    renderer = FrameRenderer(task, np.vstack([shown, *[np.atleast_2d(x) for x in states]]),
+                             title=title)  # fmt: skip
+    plain = [renderer.frame(s) for s in shown]
     frozen, starts = _landmark_video(
         task,
         shown,
@@ -508,6 +627,7 @@ def strategy_video(
         title=title,
         progress=False,
         frames=plain,
-        landmark_states=[lm.state for lm in landmarks],
+        landmark_states=states,
+        renderer=renderer,
     )
     return StrategyVideo(plain, frozen, steps, starts)

@@ -29,7 +29,14 @@ from stratexplain.tasks.maze.game import (
     state_from_vector,
 )
 
-__all__ = ["draw_maze", "draw_state", "draw_trajectory", "trajectory_events"]
+__all__ = [
+    "draw_background",
+    "draw_maze",
+    "draw_moving",
+    "draw_state",
+    "draw_trajectory",
+    "trajectory_events",
+]
 
 WALL = "#3d3d46"
 FLOOR = "#fbfbf8"
@@ -100,6 +107,13 @@ def draw_maze(
         Show row and column numbers (0-indexed) on the axes.
     """
     ax = _axes(ax, layout)
+    _draw_fixtures(ax, layout, labels, coordinates)
+    _draw_switches(ax, layout, open_doors, jewels_present)
+    return ax
+
+
+def _draw_fixtures(ax: Axes, layout: MazeLayout, labels: bool, coordinates: bool) -> None:
+    """What no move changes: cells, grid, exits, the landmarks' names, the axes."""
     rows, cols = layout.shape
     # One image for the cells and one line collection for the floor's grid: far cheaper to draw
     # (every frame of a video) than a patch per cell.
@@ -114,40 +128,6 @@ def draw_maze(
                 (ec - 0.5, er - 0.5), 1, 1, facecolor=EXIT, edgecolor="#6fae72", lw=0.8, zorder=1
             )
         )
-        br, bc = layout.buttons[i]
-        pressed = open_doors[i]
-        ax.add_patch(
-            FancyBboxPatch(
-                (bc - 0.34, br - 0.34), 0.68, 0.68, boxstyle="round,pad=0,rounding_size=0.12",
-                facecolor=BUTTON_PRESSED if pressed else BUTTON, edgecolor="#444444", lw=0.8, zorder=2,
-            )
-        )  # fmt: skip
-        dr, dc = layout.doors[i]
-        # The bar lies across the pocket's corridor.
-        across = (dr - 1, dc) in layout.free_cells and (dr + 1, dc) in layout.free_cells
-        w, h = (1.0, 0.36) if across else (0.36, 1.0)
-        if open_doors[i]:
-            ax.add_patch(
-                Rectangle(
-                    (dc - 0.45, dr - 0.45),
-                    0.9,
-                    0.9,
-                    facecolor="none",
-                    edgecolor=DOOR,
-                    lw=1.0,
-                    ls="--",
-                    zorder=2,
-                )
-            )
-        else:
-            ax.add_patch(
-                Rectangle(
-                    (dc - w / 2, dr - h / 2), w, h, facecolor=DOOR, edgecolor=DOOR, lw=0.5, zorder=2
-                )
-            )
-        if jewels_present[i]:
-            jr, jc = layout.jewels[i]
-            ax.add_patch(_jewel_patch((jc, jr), 0.32, zorder=3))
         if labels:
             for name, (r, c), color in (
                 (f"E{i + 1}", layout.exits[i], "#2f6b32"),
@@ -167,7 +147,43 @@ def draw_maze(
         ax.set_yticks([])
     for spine in ax.spines.values():
         spine.set_visible(False)
-    return ax
+
+
+def _draw_switches(
+    ax: Axes,
+    layout: MazeLayout,
+    open_doors: tuple[bool, bool],
+    jewels_present: tuple[bool, bool],
+) -> None:
+    """What the players change: buttons pressed or not, doors open or closed, jewels in place."""
+    for i in range(2):
+        br, bc = layout.buttons[i]
+        pressed = open_doors[i]
+        ax.add_artist(
+            FancyBboxPatch(
+                (bc - 0.34, br - 0.34), 0.68, 0.68, boxstyle="round,pad=0,rounding_size=0.12",
+                facecolor=BUTTON_PRESSED if pressed else BUTTON, edgecolor="#444444", lw=0.8, zorder=2,
+                clip_path=ax.patch,
+            )
+        )  # fmt: skip
+        dr, dc = layout.doors[i]
+        # The bar lies across the pocket's corridor.
+        across = (dr - 1, dc) in layout.free_cells and (dr + 1, dc) in layout.free_cells
+        w, h = (1.0, 0.36) if across else (0.36, 1.0)
+        if open_doors[i]:
+            door = Rectangle(
+                (dc - 0.45, dr - 0.45), 0.9, 0.9, facecolor="none", edgecolor=DOOR, lw=1.0,
+                ls="--", zorder=2, clip_path=ax.patch,
+            )  # fmt: skip
+        else:
+            door = Rectangle(
+                (dc - w / 2, dr - h / 2), w, h, facecolor=DOOR, edgecolor=DOOR, lw=0.5, zorder=2,
+                clip_path=ax.patch,
+            )  # fmt: skip
+        ax.add_artist(door)
+        if jewels_present[i]:
+            jr, jc = layout.jewels[i]
+            ax.add_artist(_jewel_patch((jc, jr), 0.32, zorder=3, clip_path=ax.patch))
 
 
 def _draw_player(
@@ -179,7 +195,9 @@ def _draw_player(
     radius: float = 0.36,
 ) -> None:
     r, c = cell
-    ax.add_patch(
+    # add_artist, not add_patch: the limits are fixed, and updating the data limits of every
+    # patch is a large share of drawing a video frame.
+    ax.add_artist(
         Circle(
             (c, r),
             radius,
@@ -203,7 +221,7 @@ def _draw_player(
         zorder=8,
     )
     if jewel:
-        ax.add_patch(_jewel_patch((c + 0.27, r - 0.27), 0.2, zorder=9, alpha=alpha))
+        ax.add_artist(_jewel_patch((c + 0.27, r - 0.27), 0.2, zorder=9, alpha=alpha))
 
 
 def draw_state(
@@ -231,20 +249,47 @@ def draw_state(
     >>> from stratexplain.tasks.maze.game import initial_state
     >>> ax = draw_state(initial_state())
     """
-    s = _as_state(state, layout)
-    present = (s.holder(1) is None, s.holder(2) is None)
-    ax = draw_maze(
-        ax,
-        layout,
-        open_doors=doors_open(s, layout),
-        jewels_present=present,
-        labels=labels,
-        coordinates=coordinates,
-    )
-    for agent in AGENTS:
-        _draw_player(ax, agent, s.position(agent), s.jewel(agent))
+    ax = _axes(ax, layout)
+    _draw_fixtures(ax, layout, labels, coordinates)
+    draw_moving(state, ax, layout=layout)
     if title:
         ax.set_title(title)
+    return ax
+
+
+def draw_background(
+    states: np.ndarray | None = None,
+    ax: Axes | None = None,
+    layout: MazeLayout = LAYOUT,
+    labels: bool = True,
+    coordinates: bool = False,
+) -> Axes:
+    """What every state of a video shares: walls, floor, exits, the names, the axes' limits.
+
+    With :func:`draw_moving` on top it is :func:`draw_state`'s picture (used by
+    :class:`stratexplain.media.FrameRenderer` to draw it once per video).
+
+    Parameters
+    ----------
+    states : array of shape (T, 6), optional
+        The states that will be drawn on it (the maze's picture does not depend on them).
+    ax : Axes, optional
+    layout : MazeLayout
+    labels, coordinates : bool
+        See :func:`draw_maze`.
+    """
+    ax = _axes(ax, layout)
+    _draw_fixtures(ax, layout, labels, coordinates)
+    return ax
+
+
+def draw_moving(state: MazeState | np.ndarray, ax: Axes, layout: MazeLayout = LAYOUT) -> Axes:
+    """What a state changes, on :func:`draw_background`: buttons, doors, jewels, both players."""
+    s = _as_state(state, layout)
+    present = (s.holder(1) is None, s.holder(2) is None)
+    _draw_switches(ax, layout, doors_open(s, layout), present)
+    for agent in AGENTS:
+        _draw_player(ax, agent, s.position(agent), s.jewel(agent))
     return ax
 
 

@@ -23,7 +23,7 @@ from matplotlib.axes import Axes
 from stratexplain.clustering import StrategyClusters
 from stratexplain.data import TrajectoryDataset
 from stratexplain.tasks.maze.demos import demonstrations
-from stratexplain.tasks.maze.draw import draw_state, draw_trajectory
+from stratexplain.tasks.maze.draw import draw_background, draw_moving, draw_state, draw_trajectory
 from stratexplain.tasks.maze.env import MazeEnv
 from stratexplain.tasks.maze.features import discretize as exact_discretize
 from stratexplain.tasks.maze.features import landmark_features
@@ -113,6 +113,14 @@ class MazeTask:
     ) -> Axes:
         """See :func:`~stratexplain.tasks.maze.draw.draw_state`."""
         return draw_state(state, ax=ax, layout=self.layout, **options)
+
+    def draw_background(self, states: np.ndarray, ax: Axes, **options: Any) -> Axes:
+        """See :func:`~stratexplain.tasks.maze.draw.draw_background`."""
+        return draw_background(states, ax=ax, layout=self.layout, **options)
+
+    def draw_moving(self, state: np.ndarray | MazeState, ax: Axes) -> Axes:
+        """See :func:`~stratexplain.tasks.maze.draw.draw_moving`."""
+        return draw_moving(state, ax, layout=self.layout)
 
     def draw_trajectory(
         self, trajectory: np.ndarray, ax: Axes | None = None, **options: Any

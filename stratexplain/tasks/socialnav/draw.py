@@ -18,7 +18,13 @@ from stratexplain._validation import fail as _fail
 from stratexplain.style import agent_color
 from stratexplain.tasks.socialnav.game import AGENTS, N_AGENTS, STATE_COLUMNS, STATE_DIM
 
-__all__ = ["agent_legend_handles", "draw_state", "draw_trajectory"]
+__all__ = [
+    "agent_legend_handles",
+    "draw_background",
+    "draw_moving",
+    "draw_state",
+    "draw_trajectory",
+]
 
 
 def _triangle(
@@ -92,13 +98,47 @@ def draw_state(
     ax = ax or plt.subplots(figsize=(4, 4))[1]
     s = np.asarray(state, dtype=float).reshape(N_AGENTS, STATE_DIM)
     goals = np.asarray(goal_array, dtype=float)
+    _goals(ax, goals, float(options.get("marker_size", 11)))
+    draw_moving(state, ax, **options)
+    _frame(ax, np.concatenate([s[:, :2], goals]))
+    return ax
+
+
+def draw_background(
+    states: np.ndarray, goal_array: np.ndarray, ax: Axes | None = None, **options: Any
+) -> Axes:
+    """What every frame of a video of ``states`` shares: the goals, and axes that fit them all.
+
+    With :func:`draw_moving` on top it is :func:`draw_state`'s picture of each state, the axes'
+    limits fitting every state instead of one (so that a video does not jump); used by
+    :class:`stratexplain.media.FrameRenderer`.
+
+    Parameters
+    ----------
+    states : array, shape (T, 12)
+        The joint states the video shows.
+    goal_array : array, shape (3, 2)
+    ax : Axes, optional
+    **options
+        ``marker_size`` (11).
+    """
+    ax = ax or plt.subplots(figsize=(4, 4))[1]
+    s = np.asarray(states, dtype=float).reshape(-1, N_AGENTS, STATE_DIM)
+    goals = np.asarray(goal_array, dtype=float)
+    _goals(ax, goals, float(options.get("marker_size", 11)))
+    _frame(ax, np.concatenate([s[:, :, :2].reshape(-1, 2), goals]))
+    return ax
+
+
+def draw_moving(state: np.ndarray, ax: Axes, **options: Any) -> Axes:
+    """The agents of one state (triangles along their headings, their numbers), on
+    :func:`draw_background`. ``options``: ``marker_size`` (11), ``names`` (True)."""
+    s = np.asarray(state, dtype=float).reshape(N_AGENTS, STATE_DIM)
     size = float(options.get("marker_size", 11))
-    _goals(ax, goals, size)
     for i, agent in enumerate(AGENTS):
         _triangle(ax, s[i, 0], s[i, 1], s[i, 3], agent_color(agent), size)
         if options.get("names", True):
             _name(ax, s[i, 0], s[i, 1], agent)
-    _frame(ax, np.concatenate([s[:, :2], goals]))
     return ax
 
 

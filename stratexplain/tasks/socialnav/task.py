@@ -129,6 +129,17 @@ class SocialNavigation:
         """
         return draw.draw_state(state, self.scenario.goal_array, ax=ax, **options)
 
+    def draw_background(self, states: np.ndarray, ax: Axes, **options: Any) -> Axes:
+        """The goals, on axes that fit every state of a video.
+
+        See :func:`~stratexplain.tasks.socialnav.draw.draw_background`.
+        """
+        return draw.draw_background(states, self.scenario.goal_array, ax=ax, **options)
+
+    def draw_moving(self, state: np.ndarray, ax: Axes, **options: Any) -> Axes:
+        """The agents of one state, see :func:`~stratexplain.tasks.socialnav.draw.draw_moving`."""
+        return draw.draw_moving(state, ax, **options)
+
     def draw_trajectory(
         self, trajectory: np.ndarray, ax: Axes | None = None, **options: Any
     ) -> Axes:
