@@ -1,0 +1,165 @@
+"""A notebook's run of a named profile, loaded when the notebook runs outside the batch driver.
+
+Every notebook has a ``profile`` parameter (``"interactive"`` by default; the batch driver injects
+the profile it runs). Set ``profile = "smoke"`` in the parameters cell and the cell right after it,
+``use_profile(globals(), "<notebook>.ipynb")``, loads that profile's values for this notebook's
+run: parameters papermill injected win over the profile's values, which win over the defaults of
+the parameters cell. See ``docs/jupyterlab.md``.
+"""
+
+from __future__ import annotations
+
+import ast
+from collections.abc import MutableMapping
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+__all__ = ["find_profiles", "injected_names", "profile_run", "use_profile"]
+
+INTERACTIVE = "interactive"
+"""The profile of a notebook opened by hand: its defaults, nothing loaded."""
+PROFILES = Path("analysis") / "profiles"
+
+
+def find_profiles(start: str | Path | None = None) -> Path:
+    """The folder of the profiles: ``analysis/profiles`` in ``start`` (default: the working
+    directory) or the nearest folder above it that has one.
+
+    Raises
+    ------
+    ValueError
+        When no such folder is found.
+    """
+    here = Path(start or Path.cwd()).resolve()
+    for folder in (here, *here.parents):
+        if (folder / PROFILES).is_dir():
+            return folder / PROFILES
+    raise ValueError(
+        f"start: no {PROFILES.as_posix()} folder in {str(here)!r} or above it; expected to run "
+        "inside the repository (or pass profiles_dir)"
+    )
+
+
+def profile_run(
+    profile: str,
+    notebook: str,
+    namespace: MutableMapping[str, Any] | None = None,
+    profiles_dir: str | Path | None = None,
+) -> tuple[str, dict[str, Any]]:
+    """The name and parameters of the run of ``notebook`` in ``profile``.
+
+    The run named by ``namespace["run_name"]`` when there is one; else the first run of the
+    notebook whose text parameters (``task``, ``layout``, ...) agree with ``namespace``; else the
+    notebook's first run. Parameters are the profile's ``defaults`` under the run's own.
+
+    Raises
+    ------
+    ValueError
+        On an unknown profile, or a profile without a run of ``notebook``.
+    """
+    folder = Path(profiles_dir) if profiles_dir is not None else find_profiles()
+    path = folder / f"{profile}.yaml"
+    if not path.is_file():
+        known = sorted(p.stem for p in folder.glob("*.yaml"))
+        raise ValueError(f"profile: got {profile!r}; expected {INTERACTIVE!r} or one of {known}")
+    raw = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
+    defaults = raw.get("defaults") or {}
+    runs = [r for r in raw.get("runs") or [] if r.get("notebook") == notebook]
+    if not runs:
+        raise ValueError(
+            f"notebook: got {notebook!r}; profile {profile!r} has no run of it (its runs: "
+            f"{sorted({r.get('notebook') for r in raw.get('runs') or []})})"
+        )
+    namespace = namespace or {}
+
+    def agrees(run: dict[str, Any]) -> bool:
+        params = run.get("parameters") or {}
+        return all(namespace.get(k, v) == v for k, v in params.items() if isinstance(v, str))
+
+    named = [r for r in runs if r.get("name") == namespace.get("run_name")]
+    run = (named or [r for r in runs if agrees(r)] or runs)[0]
+    name = run.get("name", Path(notebook).stem)
+    return name, {**defaults, **(run.get("parameters") or {})}
+
+
+def injected_names(namespace: MutableMapping[str, Any]) -> set[str]:
+    """The parameters papermill injected into this kernel (none outside papermill).
+
+    Papermill runs its parameters as a cell of plain assignments under a ``# Parameters`` line;
+    the kernel's input history (IPython's ``In``) holds it. The notebooks' own parameters cells
+    annotate their assignments, so they do not count.
+    """
+    names: set[str] = set()
+    for source in namespace.get("In") or []:
+        if not isinstance(source, str) or not source.startswith("# Parameters\n"):
+            continue
+        try:
+            body = ast.parse(source).body
+        except SyntaxError:
+            continue
+        plain = [
+            s for s in body if isinstance(s, ast.Assign) and len(s.targets) == 1
+            and isinstance(s.targets[0], ast.Name)
+        ]  # fmt: skip
+        if body and len(plain) == len(body):
+            names.update(s.targets[0].id for s in plain)
+    return names
+
+
+def use_profile(
+    namespace: MutableMapping[str, Any],
+    notebook: str,
+    profiles_dir: str | Path | None = None,
+    verbose: bool = True,
+) -> dict[str, Any]:
+    """Load the profile named by ``namespace["profile"]`` for this notebook's run.
+
+    Call it in the cell after the parameters cell: ``use_profile(globals(), "landmarks.ipynb")``.
+    With ``profile = "interactive"`` (the default) it changes nothing. Otherwise each parameter of
+    the profile's run (see :func:`profile_run`) that the parameters cell declares and papermill
+    did not inject replaces the default; the names the batch driver sets (``output_dir``,
+    ``run_name``, ``profile``, ``cache_dir``, ``sweeps_dir``) are left as they are.
+
+    Parameters
+    ----------
+    namespace : mutable mapping
+        The notebook's globals.
+    notebook : str
+        The notebook's file name, e.g. ``"landmarks.ipynb"``.
+    profiles_dir : path-like, optional
+        Default: :func:`find_profiles` from the working directory.
+    verbose : bool
+        Print one line naming the run and the values loaded (when it loaded any).
+
+    Returns
+    -------
+    dict
+        The values it set.
+
+    Raises
+    ------
+    ValueError
+        On an unknown profile or a profile without a run of ``notebook``.
+
+    Examples
+    --------
+    >>> use_profile({"profile": "interactive", "fps": 4.0}, "landmarks.ipynb")
+    {}
+    """
+    profile = namespace.get("profile", INTERACTIVE)
+    if not isinstance(profile, str):
+        raise TypeError(f"profile: got {type(profile).__name__}; expected a profile's name (str)")
+    if profile == INTERACTIVE:
+        return {}
+    name, params = profile_run(profile, notebook, namespace, profiles_dir)
+    kept = injected_names(namespace) | {
+        "output_dir", "run_name", "profile", "cache_dir", "sweeps_dir",
+    }  # fmt: skip
+    values = {k: v for k, v in params.items() if k in namespace and k not in kept}
+    namespace.update(values)
+    if verbose and values:
+        shown = ", ".join(f"{k}={v!r}" for k, v in values.items()) or "nothing to change"
+        print(f"profile {profile!r}, run {name!r}: {shown}")
+    return values
