@@ -16,7 +16,7 @@ from typing import Any
 
 import yaml
 
-__all__ = ["find_profiles", "injected_names", "profile_run", "use_profile"]
+__all__ = ["find_profiles", "find_sweeps", "injected_names", "profile_run", "use_profile"]
 
 INTERACTIVE = "interactive"
 """The profile of a notebook opened by hand: its defaults, nothing loaded."""
@@ -163,3 +163,60 @@ def use_profile(
         shown = ", ".join(f"{k}={v!r}" for k, v in values.items()) or "nothing to change"
         print(f"profile {profile!r}, run {name!r}: {shown}")
     return values
+
+
+SMALL_SWEEP = {"n_demonstrations": 40, "n_trajectories": 40, "n_games": 12, "k_max": 6}
+"""The sizes of the small seed sweeps that :func:`find_sweeps` makes (the smoke profile's)."""
+
+
+def find_sweeps(
+    names: list[str],
+    folder: str | Path,
+    fallbacks: list[str | Path] = (),
+    make_seeds: int = 3,
+    profiles_dir: str | Path | None = None,
+) -> Path:
+    """The folder holding the sweep tables ``<name>.csv`` of ``names``: found, or made small.
+
+    ``folder`` first, then each of ``fallbacks`` (e.g. the ``beyond`` profile's ``sweeps/``). When
+    none holds them all, the batch driver runs the ``beyond`` profile's runs ``names`` over seeds
+    ``0 .. make_seeds - 1`` at the smoke profile's sizes (:data:`SMALL_SWEEP`) into the folder
+    above ``folder``, and prints what it does; that takes minutes.
+
+    Raises
+    ------
+    ValueError
+        When the tables are nowhere and the driver could not make them.
+    """
+    import subprocess
+    import sys
+
+    def complete(path: Path) -> bool:
+        return all((path / f"{n}.csv").is_file() for n in names)
+
+    folder = Path(folder)
+    for candidate in (folder, *map(Path, fallbacks)):
+        if complete(candidate):
+            if candidate != folder:
+                print(f"sweep tables from {candidate.as_posix()}")
+            return candidate
+    profiles = Path(profiles_dir) if profiles_dir is not None else find_profiles()
+    repo = profiles.parent.parent
+    command = [sys.executable, "-m", "analysis.run", "--profile", "beyond",
+               "--output-dir", str(folder.parent.resolve()), "--sweep", f"seed=0:{make_seeds}"]  # fmt: skip
+    for name in names:
+        command += ["--only", name]
+    for key, value in SMALL_SWEEP.items():
+        command += ["-p", f"{key}={value}"]
+    print(
+        f"No sweep tables for {names} (make beyond writes them); making small ones: seeds "
+        f"0-{make_seeds - 1} at the smoke profile's sizes, {len(names) * make_seeds} runs"
+    )
+    done = subprocess.run(command, cwd=repo, capture_output=True, text=True)
+    if done.returncode != 0 or not complete(folder):
+        last = (done.stderr or done.stdout).strip().splitlines()[-1:] or ["no output"]
+        raise ValueError(
+            f"names: the sweeps {names} could not be made (driver exit {done.returncode}: "
+            f"{last[0]}); expected their tables in {folder.as_posix()}"
+        )
+    return folder

@@ -13,7 +13,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -23,6 +23,7 @@ import numpy as np
 from stratexplain._validation import check_int
 from stratexplain.landmarks import Landmark
 from stratexplain.media import strategy_video, write_video
+from stratexplain.progress import progress as bar
 
 __all__ = ["VideoJob", "default_workers", "write_strategy_videos"]
 
@@ -92,6 +93,7 @@ def write_strategy_videos(
     freeze_seconds: float = 10.0,
     frame_stride: int = 1,
     workers: int | None = None,
+    progress: bool = False,
 ) -> list[dict[str, Any]]:
     """Draw and write the videos of every job, ``workers`` strategies at a time.
 
@@ -105,6 +107,8 @@ def write_strategy_videos(
     workers : int, optional
         Worker processes; default :func:`default_workers`. With 1 (or a single job) everything
         runs in this process.
+    progress : bool
+        Show a bar of the strategies done (:func:`stratexplain.progress.progress`).
 
     Returns
     -------
@@ -116,10 +120,15 @@ def write_strategy_videos(
     n = default_workers() if workers is None else check_int("workers", workers, low=1)
     n = min(n, len(jobs))
     if n <= 1:
-        return [_write(task, job, fps, freeze_seconds, frame_stride) for job in jobs]
+        steps = bar(jobs, "videos", unit="strategy", disable=not progress or not jobs)
+        return [_write(task, job, fps, freeze_seconds, frame_stride) for job in steps]
     context = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(max_workers=n, mp_context=context) as pool:
         futures = [
             pool.submit(_write, task, job, fps, freeze_seconds, frame_stride) for job in jobs
         ]
+        done = bar(as_completed(futures), "videos", total=len(futures), unit="strategy",
+                   disable=not progress)  # fmt: skip
+        for _ in done:
+            pass
         return [f.result() for f in futures]
