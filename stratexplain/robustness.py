@@ -35,6 +35,7 @@ __all__ = [
     "plot_landmarks",
     "plot_over_values",
     "read_sweep",
+    "readable",
 ]
 
 _SCALARS = (bool, int, float, str, type(None))
@@ -187,6 +188,38 @@ def metric_summary(table: pd.DataFrame, columns: Sequence[str]) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=["metric", "runs", "mean", "std", "min", "max"])
 
 
+READABLE = {
+    "robustness_maze": "Maze strategies",
+    "robustness_landmarks_maze": "Maze landmarks",
+    "robustness_socialnav": "Social navigation",
+    "maze_strategies": "Maze strategies",
+    "landmarks_maze": "Maze landmarks",
+    "socialnav_strategies": "Social navigation",
+    "adjusted_rand_index": "ARI against the true strategies",
+    "ari_clusters_vs_passing_modes": "ARI against the passing modes",
+    "k": "k picked",
+    "seed": "seed",
+}
+"""Words for the run and metric names the robustness figures show."""
+
+
+def readable(name: str) -> str:
+    """A run's or metric's name in words for a figure (the name itself when not known).
+
+    Examples
+    --------
+    >>> readable("adjusted_rand_index"), readable("maze_strategies__seed=3"), readable("steps")
+    ('ARI against the true strategies', 'Maze strategies', 'steps')
+    """
+    return READABLE.get(name, READABLE.get(name.split("__")[0], name))
+
+
+def _integer_axis(axis: Any) -> None:
+    from matplotlib.ticker import MaxNLocator
+
+    axis.set_major_locator(MaxNLocator(integer=True))
+
+
 def plot_k_counts(counts: pd.DataFrame, ax: Any = None, title: str = "") -> Any:
     """A bar chart of :func:`k_counts`: how many runs picked each k. Returns the axes."""
     import matplotlib.pyplot as plt
@@ -195,7 +228,8 @@ def plot_k_counts(counts: pd.DataFrame, ax: Any = None, title: str = "") -> Any:
     ax.bar(counts["k"].astype(str), counts["runs"], color="tab:blue")
     ax.set_xlabel("k picked by silhouette analysis")
     ax.set_ylabel("runs")
-    ax.set_title(title)
+    _integer_axis(ax.yaxis)
+    ax.set_title(readable(title))
     return ax
 
 
@@ -211,9 +245,11 @@ def plot_over_values(
     values = pd.to_numeric(table[column], errors="coerce")
     ax.plot(table[x], values, "o", color="tab:blue")
     ax.axhline(values.mean(), color="grey", linestyle="--", label=f"mean {values.mean():.3g}")
-    ax.set_xlabel(x)
-    ax.set_ylabel(column)
-    ax.set_title(title)
+    ax.set_xlabel(readable(x))
+    ax.set_ylabel(readable(column))
+    if pd.api.types.is_integer_dtype(table[x]):
+        _integer_axis(ax.xaxis)
+    ax.set_title(readable(title))
     ax.legend(loc="best", fontsize="small")
     return ax
 
@@ -245,5 +281,6 @@ def plot_landmarks(landmarks: pd.DataFrame, ax: Any = None, title: str = "") -> 
             fontsize="small",
         )
     ax.set_ylabel("landmarks")
-    ax.set_title(title)
+    _integer_axis(ax.yaxis)
+    ax.set_title(readable(title))
     return ax

@@ -72,3 +72,23 @@ def test_k_counts_summary_and_figures(tmp_path):
     assert rb.read_sweep(path)["run"].tolist() == ["a", "c", "d"]
     with pytest.raises(ValueError, match="not a file"):
         rb.read_sweep(tmp_path / "missing.csv")
+
+
+def test_robustness_figures_speak_words_and_count_in_integers():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from stratexplain.robustness import plot_k_counts, plot_over_values, readable
+
+    table = pd.DataFrame({"seed": [0, 1, 2], "adjusted_rand_index": [1.0, 0.98, 1.0]})
+    ax = plot_over_values(table, "adjusted_rand_index", title="robustness_maze")
+    assert ax.get_title() == "Maze strategies" and ax.get_ylabel() == readable(
+        "adjusted_rand_index"
+    )
+    ax.figure.canvas.draw()
+    ticks = ax.get_xticks()
+    assert all(float(t).is_integer() for t in ticks), ticks
+    ax = plot_k_counts(pd.DataFrame({"k": [4, 5], "runs": [1, 2], "share": [1 / 3, 2 / 3]}))
+    ax.figure.canvas.draw()
+    assert all(float(t).is_integer() for t in ax.get_yticks())
+    assert readable("unknown_metric") == "unknown_metric"
