@@ -42,6 +42,7 @@ def plot_strategy_scatter(
     true_labels: np.ndarray | None = None,
     ax: Axes | None = None,
     strategy_names: list[str] | None = None,
+    true_names: list[str] | None = None,
 ) -> Axes:
     """The 2-D embedding of the latent strategies, one colour per strategy cluster.
 
@@ -55,6 +56,9 @@ def plot_strategy_scatter(
         True strategies, drawn as marker shapes (to see whether clusters match them).
     strategy_names : list of str, optional
         Legend names of the clusters (default "strategy 1", ...).
+    true_names : list of str, optional
+        Legend names of the true strategies, indexed by their label (default "true strategy 1",
+        ...), so that a marker can be matched to the strategy it stands for.
     """
     embedding = np.asarray(embedding, dtype=float)
     if embedding.shape != (len(clusters.labels), 2):
@@ -104,7 +108,11 @@ def plot_strategy_scatter(
                     ls="",
                     marker=_TRUE_MARKERS[int(t) % len(_TRUE_MARKERS)],
                     color="#555555",
-                    label=f"true strategy {int(t) + 1}",
+                    label=(
+                        f"true: {true_names[int(t)]}"
+                        if true_names is not None
+                        else f"true strategy {int(t) + 1}"
+                    ),
                 )
             )
     ax.set_xlabel("t-SNE 1")

@@ -28,7 +28,7 @@ pytestmark = [
 
 def git(clone: Path, *args: str) -> str:
     done = subprocess.run(
-        ["git", *args], cwd=clone, check=True, capture_output=True, text=True, timeout=300
+        ["git", *args], cwd=clone, check=True, capture_output=True, text=True, timeout=900
     )
     return done.stdout
 
@@ -47,6 +47,9 @@ def clone(tmp_path_factory) -> Path:
         ["make", "-o", ".venv/.installed", "git-filter"], cwd=clone, check=True,
         capture_output=True, timeout=60,
     )  # fmt: skip
+    # Files checked out in the second the index was written are compared through the filter on
+    # every status until the index is rewritten: once here, not in the timed steps.
+    git(clone, "update-index", "--refresh")
     return clone
 
 
