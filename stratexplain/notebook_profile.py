@@ -165,6 +165,26 @@ def use_profile(
     return values
 
 
+def _declared(repo: Path, profile: Path, names: list[str]) -> set[str]:
+    """The parameters the notebooks of a profile's runs ``names`` declare."""
+    import json
+    import re
+
+    if not profile.is_file():
+        return set()
+    runs = (yaml.safe_load(profile.read_text(encoding="utf-8")) or {}).get("runs") or []
+    declared: set[str] = set()
+    for run in runs:
+        path = repo / "notebooks" / str(run.get("notebook", ""))
+        if run.get("name") not in names or not path.is_file():
+            continue
+        for cell in json.loads(path.read_text(encoding="utf-8")).get("cells", []):
+            if "parameters" in cell.get("metadata", {}).get("tags", []):
+                source = "".join(cell["source"])
+                declared.update(re.findall(r"^([A-Za-z_]\w*)\s*(?::[^=]+)?=", source, re.M))
+    return declared
+
+
 SMALL_SWEEP = {"n_demonstrations": 40, "n_trajectories": 40, "n_games": 12, "k_max": 6}
 """The sizes of the small seed sweeps that :func:`find_sweeps` makes (the smoke profile's)."""
 
@@ -206,8 +226,10 @@ def find_sweeps(
                "--output-dir", str(folder.parent.resolve()), "--sweep", f"seed=0:{make_seeds}"]  # fmt: skip
     for name in names:
         command += ["--only", name]
+    declared = _declared(repo, profiles / "beyond.yaml", names)
     for key, value in SMALL_SWEEP.items():
-        command += ["-p", f"{key}={value}"]
+        if key in declared:  # the driver refuses a -p that no selected notebook declares
+            command += ["-p", f"{key}={value}"]
     print(
         f"No sweep tables for {names} (make beyond writes them); making small ones: seeds "
         f"0-{make_seeds - 1} at the smoke profile's sizes, {len(names) * make_seeds} runs"

@@ -90,3 +90,29 @@ def test_every_notebook_loads_its_profile_in_the_cell_after_its_parameters():
         source = nb.cells[i + 1].source
         assert f'use_profile(globals(), "{path.name}")' in source, path.name
         assert len(source.splitlines()) <= 4, path.name
+
+
+def test_sweep_tables_are_found_where_make_beyond_writes_them(tmp_path, capsys, monkeypatch):
+    from stratexplain.notebook_profile import _declared, find_sweeps
+
+    monkeypatch.delenv("PYTHONPATH", raising=False)  # no driver importable outside the repo
+    maze = _declared(REPO, driver.PROFILES / "beyond.yaml", ["robustness_maze"])
+    assert {"n_demonstrations", "k_max"} <= maze and "n_games" not in maze
+
+    names = ["robustness_maze", "robustness_socialnav"]
+    beyond = tmp_path / "output" / "beyond" / "sweeps"
+    beyond.mkdir(parents=True)
+    for name in names:
+        (beyond / f"{name}.csv").write_text("run,seed,ok\n")
+    interactive = tmp_path / "output" / "interactive" / "sweeps"
+    assert find_sweeps(names, interactive, fallbacks=[beyond]) == beyond
+    assert "sweep tables from" in capsys.readouterr().out
+    # nowhere, and no driver to make them (a folder outside the repository): a clear error
+    (tmp_path / "elsewhere" / "analysis" / "profiles").mkdir(parents=True)
+    with pytest.raises(ValueError, match=r"names: the sweeps \['robustness_maze'\] could not be"):
+        find_sweeps(
+            ["robustness_maze"],
+            interactive,
+            profiles_dir=tmp_path / "elsewhere" / "analysis" / "profiles",
+        )
+    assert "making small ones" in capsys.readouterr().out
