@@ -58,7 +58,7 @@ def test_make_venv_sets_up_the_filter(clone):
     assert git(clone, "check-attr", "filter", "--", NOTEBOOK).strip().endswith("nbstripout")
 
 
-def test_a_notebook_executed_in_place_leaves_git_status_clean(clone, monkeypatch):
+def test_a_notebook_executed_in_place_is_no_change_to_git(clone, monkeypatch):
     from nbclient import NotebookClient
 
     path = clone / NOTEBOOK
@@ -77,9 +77,14 @@ def test_a_notebook_executed_in_place_leaves_git_status_clean(clone, monkeypatch
     nbformat.write(nb, path)
     saved = nbformat.read(path, as_version=4)
     assert any(c.get("outputs") for c in saved.cells if c.cell_type == "code"), "no outputs saved"
-    status = git(clone, "status", "--porcelain", "--untracked-files=no")
-    assert status == "", git(clone, "diff")
+    # git diff compares through the filter: no change
+    assert git(clone, "diff", "--stat") == ""
+    # git status lists a file whose size changed without comparing contents (git's fast path),
+    # until it is staged; staging it stages nothing new
+    git(clone, "add", "-A", "notebooks")
+    assert git(clone, "status", "--porcelain", "--untracked-files=no") == ""
+    assert git(clone, "diff", "--cached", "--stat") == ""
     # the filter strips outputs only: a real edit still shows
     params.source = committed + "\n# an edit"
     nbformat.write(nb, path)
-    assert git(clone, "status", "--porcelain", "--untracked-files=no").split() == ["M", NOTEBOOK]
+    assert git(clone, "diff", "--stat").split()[:1] == [NOTEBOOK]

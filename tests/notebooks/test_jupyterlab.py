@@ -5,7 +5,7 @@ JupyterLab runs from this environment on 127.0.0.1 (a free port, a token) with i
 and runtime folders in the test's temporary folder, and serves a temporary folder: copies of the
 notebooks and profiles, nothing of the repository. The copy is a git repository with the
 notebooks' git filter of ``make venv``: the notebook switched to the smoke profile by its one
-``profile`` line, Run All, its progress bar shown, saved, leaves ``git status`` clean.
+``profile`` line, Run All, its progress bar shown, saved, is no change to git.
 """
 
 from __future__ import annotations
@@ -236,6 +236,10 @@ def test_run_all_in_jupyterlab_and_play_the_executed_videos(smoke, tmp_path):
         while not any(c.get("outputs") for c in nbformat.read(notebook, as_version=4).cells):
             assert time.monotonic() < deadline, "Ctrl+S did not save the outputs"
             time.sleep(1)
+        # no change through the filter; git status lists the resized file until it is staged,
+        # and staging it stages nothing
+        assert _git(root, "diff", "--stat") == ""
+        _git(root, "add", "-A", "notebooks")
         assert _git(root, "status", "--porcelain", "--untracked-files=no") == ""
 
         _open(session, url.format(path="executed/landmarks_maze.ipynb"))
