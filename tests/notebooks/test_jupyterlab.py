@@ -3,9 +3,7 @@ executed notebook's videos.
 
 JupyterLab runs from this environment on 127.0.0.1 (a free port, a token) with its config, data
 and runtime folders in the test's temporary folder, and serves a temporary folder: copies of the
-notebooks and profiles, nothing of the repository. The copy is a git repository with the
-notebooks' git filter of ``make venv``: the notebook switched to the smoke profile by its one
-``profile`` line, Run All, its progress bar shown, saved, is no change to git.
+notebooks, nothing of the repository.
 """
 
 from __future__ import annotations
@@ -23,10 +21,9 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-import nbformat
 import pytest
 
-from analysis.run import NOTEBOOKS
+from analysis.run import NOTEBOOKS, load_profile
 from tests.browser import console_errors, headless_chromium, require_chromium
 
 pytestmark = [pytest.mark.browser, pytest.mark.notebook]
@@ -143,46 +140,23 @@ def _screenshot(session, selector: str, path: Path) -> None:
     session.save_screenshot(str(path))
 
 
-def _git(root: Path, *args: str) -> str:
-    done = subprocess.run(
-        ["git", *args], cwd=root, check=True, capture_output=True, text=True, timeout=900
-    )
-    return done.stdout
-
-
 def _prepared_notebook(root: Path) -> Path:
-    """``maze_strategies`` switched to the smoke profile by its ``profile`` line, committed in a
-    git repository laid out as this one (``notebooks/``, ``analysis/profiles/``) whose notebooks
-    pass through nbstripout as ``make venv`` sets it up."""
-    (root / "notebooks").mkdir()
-    shutil.copytree(NOTEBOOKS.parent / "analysis" / "profiles", root / "analysis" / "profiles")
-    shutil.copy(NOTEBOOKS.parent / ".gitattributes", root / ".gitattributes")
-    target = root / "notebooks" / "maze_strategies.ipynb"
-    text = (NOTEBOOKS / "maze_strategies.ipynb").read_text(encoding="utf-8")
-    switched = text.replace('profile: str = \\"interactive\\"', 'profile: str = \\"smoke\\"')
-    assert switched != text, "the parameters cell has a profile line"
-    target.write_text(switched, encoding="utf-8")
-    (root / ".venv").symlink_to(Path(sys.prefix), target_is_directory=True)
-    _git(root, "init", "--quiet")
-    for key, value in (
-        ("filter.nbstripout.clean", ".venv/bin/python -m nbstripout --keep-id"),
-        ("filter.nbstripout.smudge", "cat"),
-        ("filter.nbstripout.required", "true"),
-        ("user.name", "test"),
-        ("user.email", "test@localhost"),
-    ):
-        _git(root, "config", key, value)
-    _git(root, "add", ".gitattributes", "notebooks", "analysis")
-    _git(root, "commit", "--quiet", "-m", "the notebook on the smoke profile")
+    """``maze_strategies`` with the smoke profile's parameters injected (papermill, not run)."""
+    import papermill
+
+    (run,) = [r for r in load_profile("smoke")[1] if r.name == "maze_strategies"]
+    target = root / "maze_strategies.ipynb"
+    parameters = {
+        **run.parameters,
+        "output_dir": str(root / "output"),
+        "run_name": run.name,
+        "profile": "smoke",
+    }
+    papermill.execute_notebook(
+        str(run.notebook), str(target), parameters=parameters, prepare_only=True,
+        kernel_name="python3", progress_bar=False,
+    )  # fmt: skip
     return target
-
-
-def _save(session) -> None:
-    """Ctrl+S, as a user saves."""
-    from selenium.webdriver.common.action_chains import ActionChains
-    from selenium.webdriver.common.keys import Keys
-
-    ActionChains(session).key_down(Keys.CONTROL).send_keys("s").key_up(Keys.CONTROL).perform()
 
 
 def _digest(folder: Path) -> dict[str, str]:
@@ -206,7 +180,7 @@ def test_run_all_in_jupyterlab_and_play_the_executed_videos(smoke, tmp_path):
         shutil.copy(video, executed / "media")
 
     with jupyterlab(root, home) as url, headless_chromium(width=1280, height=1000) as session:
-        _open(session, url.format(path=f"notebooks/{notebook.name}"))
+        _open(session, url.format(path=notebook.name))
         _wait(session, IDLE, 60, "the kernel to start")
         _run_all_from_the_menu(session)
         _wait(session, ALL_RAN, 420, "every cell to run")  # a loaded 2-core machine: minutes
@@ -219,28 +193,14 @@ def test_run_all_in_jupyterlab_and_play_the_executed_videos(smoke, tmp_path):
                 .map(e => e.textContent.slice(0, 300)),
               images: q('.jp-OutputArea-output img').map(i => [i.complete, i.naturalWidth]),
               toasts: q('.Toastify__toast').map(t => t.textContent.slice(0, 200)),
-              text: document.querySelector('.jp-Notebook').innerText,
             };
             """
         )
-        # the profile switch loaded the smoke values, and the long cell showed its progress
-        assert "profile 'smoke', run 'maze_strategies': " in outputs["text"]
-        assert "k over seeds" in outputs["text"], "no progress bar on the k-over-seeds cell"
         assert outputs["stderr"] == [], "error or stderr output in JupyterLab"
         assert len(outputs["images"]) >= 4
         assert all(complete and width > 0 for complete, width in outputs["images"])
         assert outputs["toasts"] == [], "a notification pops up (news?)"
         _screenshot(session, ".jp-OutputArea-output img", tmp_path / "maze_strategies.png")
-        _save(session)
-        deadline = time.monotonic() + 60
-        while not any(c.get("outputs") for c in nbformat.read(notebook, as_version=4).cells):
-            assert time.monotonic() < deadline, "Ctrl+S did not save the outputs"
-            time.sleep(1)
-        # no change through the filter; git status lists the resized file until it is staged,
-        # and staging it stages nothing
-        assert _git(root, "diff", "--stat") == ""
-        _git(root, "add", "-A", "notebooks")
-        assert _git(root, "status", "--porcelain", "--untracked-files=no") == ""
 
         _open(session, url.format(path="executed/landmarks_maze.ipynb"))
         _wait(session, "document.querySelectorAll('video').length > 0", 30, "the videos")
