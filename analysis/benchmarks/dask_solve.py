@@ -1,4 +1,5 @@
-"""Benchmark of social-navigation solves on a Dask LocalCluster (not part of the test suite).
+"""Benchmark of social-navigation solves on a Dask LocalCluster (not part of the test suite), on
+the benchmark game (the C++ ILQGames example, ``sn.CPP_EXAMPLE``).
 
 Solves the same ``--n`` perturbed games (``scale = 0.3``) here, as the baseline, and on a
 ``LocalCluster`` of each ``--workers`` count (worker processes on 127.0.0.1, one chunk of games
@@ -23,7 +24,6 @@ from collections.abc import Callable
 import numpy as np
 
 from stratexplain.tasks import socialnav as sn
-from stratexplain.tasks.socialnav.dataset import _solve_chunk
 
 
 def _best(solve: Callable[[], object], repeats: int) -> float:
@@ -45,10 +45,11 @@ def main(argv: list[str] | None = None) -> int:
 
     from distributed import Client, LocalCluster
 
-    x0 = sn.perturbed_initial_states(args.n, seed=0, scale=0.3)
+    game = sn.CPP_EXAMPLE  # the benchmark game
+    x0 = sn.perturbed_initial_states(args.n, seed=0, scale=0.3, scenario=game)
     warm = x0[: args.slots]
-    sn.solve_games(warm, slots=args.slots)  # compile here
-    local = _best(lambda: sn.solve_games(x0, slots=args.slots), args.repeats)
+    sn.solve_games(warm, scenario=game, slots=args.slots)  # compile here
+    local = _best(lambda: sn.solve_games(x0, scenario=game, slots=args.slots), args.repeats)
     rows = [("local (this process)", local)]
     for workers in args.workers:
         with (
@@ -61,9 +62,9 @@ def main(argv: list[str] | None = None) -> int:
             ) as cluster,
             Client(cluster) as client,
         ):
-            client.run(_solve_chunk, warm, sn.NOMINAL, args.slots, False, {})  # compile on each
+            client.run(sn.solve_chunk, warm, game, args.slots, False, {})  # compile on each
             seconds = _best(
-                lambda c=client: sn.solve_games_on(c, x0, slots=args.slots), args.repeats
+                lambda c=client: sn.solve_games_on(c, x0, game, slots=args.slots), args.repeats
             )
         rows.append((f"dask, {workers} worker(s)", seconds))
     print(f"{args.n} games, slots {args.slots}, best of {args.repeats}:")

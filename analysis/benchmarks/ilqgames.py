@@ -1,4 +1,5 @@
-"""Benchmark of the ILQGames solver on the social navigation game (not part of the test suite).
+"""Benchmark of the ILQGames solver on the benchmark social-navigation game, the C++ ILQGames
+example (``sn.CPP_EXAMPLE``, the game the C++ reference solves; not part of the test suite).
 
 Prints: the compile time of the solver's jitted functions in a new process, with an empty and
 with a filled persistent compilation cache; the nominal game's solve time after compilation; the
@@ -46,10 +47,11 @@ import jax.numpy as jnp
 import numpy as np
 
 from stratexplain import ilqgames
-from stratexplain.ilqgames.batch import _default_slots, _default_workers
-from stratexplain.ilqgames.iteration import _fresh_state, _iterate, _lq_about
-from stratexplain.ilqgames.solver import _game
+from stratexplain.ilqgames import default_slots, default_workers, iterate, lq_about
 from stratexplain.tasks import socialnav as sn
+
+GAME = sn.CPP_EXAMPLE  # the benchmark game: the C++ reference's example, which runs here
+OPTIONS = sn.solver_options(GAME)
 
 REFERENCE_MS = 20.0  # C++ reference, median per solve of the nominal game, single thread
 
@@ -57,21 +59,21 @@ _CHILD = """
 import json, sys, time
 start = time.perf_counter()
 import jax, jax.numpy as jnp
-from stratexplain.ilqgames.batch import _default_workers
-from stratexplain.ilqgames.iteration import _fresh_state
-from stratexplain.ilqgames.solver import _compiled, _game
+from stratexplain import ilqgames
 from stratexplain.tasks import socialnav as sn
-slots = -(-int(sys.argv[1]) // _default_workers())  # slots per worker thread
+slots = -(-int(sys.argv[1]) // ilqgames.default_workers())  # slots per worker thread
 imported = time.perf_counter() - start
-dynamics, costs, terminal = sn.game_functions()
-steps = sn.NOMINAL.steps
-game = _game(dynamics, costs, terminal, sn.CONTROL_DIMS, steps, 12, sn.SOLVER_OPTIONS)
-fns = _compiled(game)
-x0 = jnp.asarray(sn.NOMINAL.x0, jnp.float32)
+game = sn.CPP_EXAMPLE
+dynamics, costs, terminal = sn.game_functions(game)
+steps = game.steps
+problem = ilqgames.prepare_game(
+    dynamics, costs, terminal, sn.CONTROL_DIMS, steps, 12, sn.solver_options(game))
+fns = ilqgames.compiled_functions(problem)
+x0 = jnp.asarray(game.x0, jnp.float32)
 us0 = jnp.zeros((steps, 6), jnp.float32)
 out = {"import": imported}
 t = time.perf_counter(); fns.one.lower(x0, us0).compile(); out["one"] = time.perf_counter() - t
-state = jax.vmap(lambda x, u: _fresh_state(x, u, sn.CONTROL_DIMS))(
+state = jax.vmap(lambda x, u: ilqgames.fresh_state(x, u, sn.CONTROL_DIMS))(
     jnp.broadcast_to(x0, (slots, 12)), jnp.broadcast_to(us0, (slots, steps, 6)))
 t = time.perf_counter(); fns.advance.lower(state, 1).compile(); out["advance"] = time.perf_counter() - t
 t = time.perf_counter(); fns.totals.lower(state[1], state[2]).compile(); out["totals"] = time.perf_counter() - t
@@ -103,9 +105,9 @@ def _child_compile(cache_dir: str, slots: int) -> dict[str, float]:
 
 def _pieces(x0: np.ndarray, batch: int) -> dict[str, float]:
     """Milliseconds per game of each part of one iteration, for a vmapped batch."""
-    dynamics, costs, terminal = sn.game_functions()
-    horizon = sn.NOMINAL.steps  # the solver's horizon: the number of controls
-    game = _game(dynamics, costs, terminal, sn.CONTROL_DIMS, horizon, 12, sn.SOLVER_OPTIONS)
+    dynamics, costs, terminal = sn.game_functions(GAME)
+    horizon = GAME.steps  # the solver's horizon: the number of controls
+    game = ilqgames.prepare_game(dynamics, costs, terminal, sn.CONTROL_DIMS, horizon, 12, OPTIONS)
     ks = jnp.arange(horizon)
     x0 = jnp.asarray(x0[:batch], jnp.float32)
     us = jnp.zeros((batch, horizon, 6), jnp.float32)
@@ -125,7 +127,7 @@ def _pieces(x0: np.ndarray, batch: int) -> dict[str, float]:
         )
     else:
         quad = jax.jit(jax.vmap(lambda a, b: approx.quadratize(a[:-1], b, ks)))
-    lq = jax.jit(jax.vmap(lambda a, b: _lq_about(game, a, b)))
+    lq = jax.jit(jax.vmap(lambda a, b: lq_about(game, a, b)))
     P, alpha = lq(xs, us)
 
     def trial(x, a, b, p, al):  # noqa: ANN001, ANN202
@@ -134,8 +136,8 @@ def _pieces(x0: np.ndarray, batch: int) -> dict[str, float]:
         )
 
     tr = jax.jit(jax.vmap(trial))
-    it = jax.jit(jax.vmap(lambda s: _iterate(game, s)))
-    state = jax.vmap(lambda x, u: _fresh_state(x, u, sn.CONTROL_DIMS))(x0, us)
+    it = jax.jit(jax.vmap(lambda s: iterate(game, s)))
+    state = jax.vmap(lambda x, u: ilqgames.fresh_state(x, u, sn.CONTROL_DIMS))(x0, us)
     state = it(state)  # the first operating point and the LQ game about it
     jax.block_until_ready(it(state))
 
@@ -160,7 +162,7 @@ def _pieces(x0: np.ndarray, batch: int) -> dict[str, float]:
 def _statistics(sol: ilqgames.Solution) -> dict[str, Any]:
     """Mean distance to goal at the last state, mean player costs, iterations, converged."""
     last = np.asarray(sol.xs)[:, -1].reshape(-1, sn.N_AGENTS, sn.STATE_DIM)[:, :, :2]
-    distance = np.linalg.norm(last - sn.NOMINAL.goal_array, axis=-1).mean()
+    distance = np.linalg.norm(last - GAME.goal_array, axis=-1).mean()
     return {
         "mean_goal_distance": float(distance),
         "mean_player_costs": [float(c) for c in np.asarray(sol.player_costs).mean(axis=0)],
@@ -217,9 +219,9 @@ def _run_reference(path: str, games: np.ndarray, processes: int, repeats: int) -
 
 def _games_per_second(games: np.ndarray, slots: int, workers: int | None) -> tuple[float, Any]:
     """Seconds of one solve of ``games`` after compilation, and its solution."""
-    sn.solve_games(games[: slots + 1], slots=slots, workers=workers)  # compile
+    sn.solve_games(games[: slots + 1], scenario=GAME, slots=slots, workers=workers)  # compile
     start = time.perf_counter()
-    sol = sn.solve_games(games, slots=slots, workers=workers)
+    sol = sn.solve_games(games, scenario=GAME, slots=slots, workers=workers)
     return time.perf_counter() - start, sol
 
 
@@ -227,7 +229,7 @@ _CPU_CHILD = """
 import json, sys
 from analysis.benchmarks.ilqgames import _games_per_second
 from stratexplain.tasks import socialnav as sn
-games = sn.perturbed_initial_states(500, seed=0, scale=0.3)
+games = sn.perturbed_initial_states(500, seed=0, scale=0.3, scenario=sn.CPP_EXAMPLE)
 seconds, _ = _games_per_second(games, int(sys.argv[1]), None)
 print(json.dumps({"seconds": seconds}))
 """
@@ -235,11 +237,12 @@ print(json.dumps({"seconds": seconds}))
 
 def _nominal_seconds(repeats: int) -> list[float]:
     """Seconds of ``repeats`` solves of the nominal game (after one to compile)."""
-    sn.SocialNavigation().solve()
+    task = sn.SocialNavigation(game=GAME.name)
+    task.solve()
     times = []
     for _ in range(repeats):
         start = time.perf_counter()
-        sn.SocialNavigation().solve()
+        task.solve()
         times.append(time.perf_counter() - start)
     return times
 
@@ -252,7 +255,7 @@ def _dataset_games(args: argparse.Namespace) -> None:
     solves), so that both see the same drift in the machine's load; every round's ratio is
     printed, then their min and median.
     """
-    games = sn.perturbed_initial_states(500, seed=0, scale=0.3)
+    games = sn.perturbed_initial_states(500, seed=0, scale=0.3, scenario=GAME)
     platform = jax.devices()[0].platform
     print(f"\nthe dataset's {len(games)} games (seed 0, scale 0.3), one solve after compilation:")
     rounds = args.rounds if args.reference else 1
@@ -267,7 +270,7 @@ def _dataset_games(args: argparse.Namespace) -> None:
         label = f"  round {r + 1}: " if rounds > 1 else "  "
         print(
             f"{label}ours on {platform} ({len(jax.devices())} device(s), {args.slots} slots, "
-            f"workers {args.workers or _default_workers()}): {seconds:.2f} s = "
+            f"workers {args.workers or default_workers()}): {seconds:.2f} s = "
             f"{len(games) / seconds:.1f} games/s; nominal solve {1000 * min(nominal):.1f} / "
             f"{1000 * statistics.median(nominal):.1f} ms (min / median of 20)"
         )
@@ -351,7 +354,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.rounds < 1:
         parser.error(f"--rounds: got {args.rounds}; expected an integer >= 1")
     if args.slots is None:
-        args.slots = _default_slots(args.workers or _default_workers())
+        args.slots = default_slots(args.workers or default_workers())
     if args.reference and not os.access(args.reference, os.X_OK):
         parser.error(f"--reference: {args.reference!r} is not an executable file")
 
@@ -379,25 +382,33 @@ def main(argv: list[str] | None = None) -> int:
             f"  {'all':<34} {total_cold:6.2f} / {total_warm:6.2f}   (import of jax and the package: {cold['import']:.1f} s)"
         )
 
-    sol = sn.SocialNavigation().solve()
-    single_s = _median_seconds(lambda: sn.SocialNavigation().solve(), max(args.repeats, 9))
+    task = sn.SocialNavigation(game=GAME.name)
+    sol = task.solve()
+    single_s = _median_seconds(task.solve, max(args.repeats, 9))
     print(
         f"\nnominal game after compile: {int(sol.iterations)} iterations (reference 12), "
         f"{1000 * single_s:.1f} ms per solve (median) = {1000 * single_s / REFERENCE_MS:.2f} x the reference"
     )
 
-    games = sn.perturbed_initial_states(max(max(args.batches), args.singles), seed=0, scale=1.0)
+    games = sn.perturbed_initial_states(
+        max(max(args.batches), args.singles), seed=0, scale=1.0, scenario=GAME
+    )
     rows = []
     for b in args.batches:
         if b == 1:  # one game at a time through the batched path, averaged over several games
             batches = [games[i : i + 1] for i in range(args.singles)]
         else:
             batches = [games[:b]]
-        sn.solve_games(batches[0], slots=args.slots, workers=args.workers)  # compile for this shape
+        sn.solve_games(
+            batches[0], scenario=GAME, slots=args.slots, workers=args.workers
+        )  # compile for this shape
         repeats = 1 if b >= 100 else 3
         start = time.perf_counter()
         for _ in range(repeats):
-            sols = [sn.solve_games(x, slots=args.slots, workers=args.workers) for x in batches]
+            sols = [
+                sn.solve_games(x, scenario=GAME, slots=args.slots, workers=args.workers)
+                for x in batches
+            ]
         total = (time.perf_counter() - start) / repeats
         iters = np.concatenate([s.iterations for s in sols])
         conv = np.concatenate([s.converged for s in sols])
@@ -418,12 +429,12 @@ def main(argv: list[str] | None = None) -> int:
 
     if not args.skip_workers_check:
         big = games[: max(args.batches)]
-        workers = args.workers or _default_workers()
+        workers = args.workers or default_workers()
         timing: dict[int, list[float]] = {}
         for w in (1, workers, 1, workers):  # alternated, against drift in the machine's load
-            sn.solve_games(big[: args.slots + 1], slots=args.slots, workers=w)
+            sn.solve_games(big[: args.slots + 1], scenario=GAME, slots=args.slots, workers=w)
             start = time.perf_counter()
-            sol_w = sn.solve_games(big, slots=args.slots, workers=w)
+            sol_w = sn.solve_games(big, scenario=GAME, slots=args.slots, workers=w)
             timing.setdefault(w, []).append(time.perf_counter() - start)
             if w == 1:
                 sol_one = sol_w

@@ -51,9 +51,14 @@ runs:
     notebook: socialnav_strategies.ipynb
     parameters:
       n_games: 500
+      game: ilqgames_jl  # the paper's game (iLQGames.jl); cpp_example is the benchmark game
+      x64: true
       scale: 0.3
       latent: response
       k_max: 8
+      k_table_games: [cpp_example, ilqgames_jl]
+      k_table_scales: [0.3, 0.6, 1.0]
+      k_table_k_max: 12
   - name: explanation_text_socialnav
     notebook: explanation_text.ipynb
     after: [socialnav_strategies]  # reads its 500 games from the cache
@@ -118,6 +123,8 @@ runs:
     notebook: socialnav_strategies.ipynb
     parameters:
       n_games: 500
+      game: ilqgames_jl
+      x64: true
       scale: 0.3
       latent: response
       k_max: 8

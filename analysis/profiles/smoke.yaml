@@ -43,9 +43,14 @@ runs:
     notebook: socialnav_strategies.ipynb
     parameters:
       n_games: 12
+      game: ilqgames_jl
+      x64: true
       scale: 0.3
       latent: response
       k_max: 6
+      k_table_games: [cpp_example, ilqgames_jl]
+      k_table_scales: [0.3]
+      k_table_k_max: 6
   - name: robot_partner
     notebook: robot_partner.ipynb
     parameters:

@@ -48,12 +48,15 @@ A two-player scalar game with linear dynamics and quadratic costs:
 from __future__ import annotations
 
 from stratexplain.ilqgames.approx import linearize, quadratize
+from stratexplain.ilqgames.batch import default_slots, default_workers
 from stratexplain.ilqgames.cache import CACHE_ENV as CACHE_ENV
 from stratexplain.ilqgames.cache import enable_compilation_cache
+from stratexplain.ilqgames.iteration import fresh_state, iterate, lq_about
 from stratexplain.ilqgames.lq import solve_lq_game
 from stratexplain.ilqgames.problem import (
     STATUS_REASONS,
     Approximations,
+    Game,
     PlayerCosts,
     Solution,
     SolverOptions,
@@ -64,12 +67,27 @@ from stratexplain.ilqgames.problem import Array as Array
 from stratexplain.ilqgames.problem import Dynamics as Dynamics
 from stratexplain.ilqgames.problem import RunningCost as RunningCost
 from stratexplain.ilqgames.problem import TerminalCost as TerminalCost
-from stratexplain.ilqgames.solver import make_solver, solve
+from stratexplain.ilqgames.solver import (
+    CompiledGame,
+    compiled_functions,
+    make_solver,
+    prepare_game,
+    solve,
+)
 from stratexplain.ilqgames.trajectory import feedback_policy, player_costs, rollout
 
 __all__ = [
     "STATUS_REASONS",
     "Approximations",
+    "CompiledGame",
+    "Game",
+    "compiled_functions",
+    "default_slots",
+    "default_workers",
+    "fresh_state",
+    "iterate",
+    "lq_about",
+    "prepare_game",
     "PlayerCosts",
     "Solution",
     "SolverOptions",

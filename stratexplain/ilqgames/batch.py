@@ -12,7 +12,7 @@ the batch axis (:func:`_batch_sharding`), so every device advances its part of t
 SPMD call; no code change is needed.
 
 On a single CPU device the slots are split among ``workers`` threads (default one per CPU core, at
-most 2, :func:`_default_workers`). Worker ``w`` takes games ``w, w + workers, ...``, a fixed split, so the
+most 2, :func:`default_workers`). Worker ``w`` takes games ``w, w + workers, ...``, a fixed split, so the
 results do not depend on thread timing; the workers call the same compiled function from their own
 threads, and XLA runs the calls concurrently on separate cores.
 
@@ -27,7 +27,8 @@ from __future__ import annotations
 
 import os
 import threading
-from typing import TYPE_CHECKING, Any
+from collections.abc import Callable
+from typing import Any
 
 import jax
 import jax.numpy as jnp
@@ -35,18 +36,15 @@ import numpy as np
 from jax import lax
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
-from stratexplain.ilqgames.iteration import _EMPTY, _FRESH, _is_active, _iterate
-from stratexplain.ilqgames.problem import _CONVERGED, Array, _Game
+from stratexplain.ilqgames.iteration import _EMPTY, _FRESH, _is_active, iterate
+from stratexplain.ilqgames.problem import _CONVERGED, Array, Game
 
-if TYPE_CHECKING:
-    from stratexplain.ilqgames.solver import _Compiled
-
-__all__: list[str] = []
+__all__ = ["default_slots", "default_workers"]
 
 
-def _advance_slots(game: _Game, state: tuple[Array, ...], passes: int) -> tuple[Array, ...]:
+def _advance_slots(game: Game, state: tuple[Array, ...], passes: int) -> tuple[Array, ...]:
     """Up to ``passes`` iterations of every active game in a batch of slots (vmapped)."""
-    body = jax.vmap(lambda s: _iterate(game, s))
+    body = jax.vmap(lambda s: iterate(game, s))
 
     def cond(c):
         j, st = c
@@ -56,7 +54,7 @@ def _advance_slots(game: _Game, state: tuple[Array, ...], passes: int) -> tuple[
     return state
 
 
-def _default_workers() -> int:
+def default_workers() -> int:
     """Worker threads of a batch solve: one per CPU core, at most 2, on a single CPU device;
     one on an accelerator or with several devices (the devices share the work instead)."""
     if jax.default_backend() != "cpu" or jax.device_count() > 1:
@@ -64,7 +62,7 @@ def _default_workers() -> int:
     return max(1, min(2, os.cpu_count() or 1))
 
 
-def _default_slots(workers: int) -> int:
+def default_slots(workers: int) -> int:
     """Games in flight by default: 16 per worker thread on a single CPU device; 1024 on an
     accelerator or with several devices."""
     if jax.default_backend() != "cpu" or jax.device_count() > 1:
@@ -82,7 +80,8 @@ def _batch_sharding() -> NamedSharding | None:
 
 
 def _solve_slots(
-    fns: _Compiled,
+    advance: Callable[..., tuple[Any, ...]],
+    totals: Callable[[Any, Any], Any],
     x0: np.ndarray,
     us0: np.ndarray,
     slots: int,
@@ -91,7 +90,9 @@ def _solve_slots(
     workers: int = 1,
     sharding: NamedSharding | None = None,
 ) -> tuple[np.ndarray, ...]:
-    """Solve a batch with ``slots`` games in flight, split among ``workers`` threads; a finished
+    """Solve a batch with ``slots`` games in flight, split among ``workers`` threads, by the
+    compiled functions ``advance(state, passes)`` (:func:`_advance_slots`) and ``totals(xs,
+    us)`` (every game's player costs); a finished
     game's place takes the next one of that worker's share. With a ``sharding`` (see
     :func:`_batch_sharding`) each worker's slots, rounded up to a multiple of the devices, are
     sharded over the devices.
@@ -145,7 +146,7 @@ def _solve_slots(
             state = (it, xs, us, P, alpha, status)
             if sharding is not None:
                 state = jax.device_put(state, sharding)
-            state = fns.advance(state, passes)
+            state = advance(state, passes)
             it, xs, us, P, alpha, status = (np.array(a) for a in state)
             done = np.flatnonzero((owner >= 0) & (status >= 0))
             for slot in done:
@@ -184,7 +185,7 @@ def _solve_slots(
             if errors:
                 raise errors[0]
     # Each game's costs, once at the end, in chunks of the slots' shape (one compiled function).
-    totals = []
+    chunks = []
     for start in range(0, n_games, c):
         chunk = slice(start, start + c)
         pad = c - len(out["xs"][chunk])
@@ -192,8 +193,8 @@ def _solve_slots(
             np.concatenate([a, np.repeat(a[-1:], pad, 0)])
             for a in (out["xs"][chunk], out["us"][chunk])
         )
-        totals.append(np.asarray(fns.totals(xs_c, us_c))[: c - pad])
-    out["player_costs"] = np.concatenate(totals)
+        chunks.append(np.asarray(totals(xs_c, us_c))[: c - pad])
+    out["player_costs"] = np.concatenate(chunks)
     return (
         out["xs"], out["us"], out["P"], out["alpha"], out["status"] == _CONVERGED,
         out["iterations"], out["player_costs"], out["status"],

@@ -29,16 +29,16 @@ from stratexplain.ilqgames.problem import (
     _NONFINITE,
     _RUNNING,
     Array,
-    _Game,
+    Game,
 )
 from stratexplain.ilqgames.trajectory import player_costs, rollout
 
-__all__: list[str] = []
+__all__ = ["fresh_state", "iterate", "lq_about"]
 
 _FRESH, _EMPTY = -2, -3
 
 
-def _lq_about(game: _Game, xs: Array, us: Array) -> tuple[Array, Array]:
+def lq_about(game: Game, xs: Array, us: Array) -> tuple[Array, Array]:
     """The feedback Nash strategies of the (regularised) LQ game about ``(xs, us)``."""
     opts, dims = game.options, game.control_dims
     n, m = xs.shape[1], us.shape[1]
@@ -74,7 +74,7 @@ def _lq_about(game: _Game, xs: Array, us: Array) -> tuple[Array, Array]:
     )
 
 
-def _fresh_state(
+def fresh_state(
     x0: Array, us0: Array, control_dims: Sequence[int], status: int = _FRESH
 ) -> tuple[Array, ...]:
     """The iteration state of a game not yet started from ``x0`` with controls ``us0``."""
@@ -87,7 +87,7 @@ def _fresh_state(
     )  # fmt: skip
 
 
-def _iterate(game: _Game, state: tuple[Array, ...]) -> tuple[Array, ...]:
+def iterate(game: Game, state: tuple[Array, ...]) -> tuple[Array, ...]:
     """One ILQGames iteration of one game: line search on the current strategies, then the LQ game
     about the accepted operating point and the convergence test."""
     it, xs, us, P, alpha, status = state
@@ -123,7 +123,7 @@ def _iterate(game: _Game, state: tuple[Array, ...]) -> tuple[Array, ...]:
     change = jnp.max(jnp.abs(xs_new - xs))
     xs_acc = jnp.where(ok, xs_new, xs)
     us_acc = jnp.where(ok, us_new, us)
-    P_new, alpha_new = _lq_about(game, xs_acc, us_acc)
+    P_new, alpha_new = lq_about(game, xs_acc, us_acc)
     finite = jnp.all(jnp.isfinite(P_new)) & jnp.all(jnp.isfinite(alpha_new))
     it_new = jnp.where(fresh, it, it + 1)
     outcome = jnp.where(
@@ -162,11 +162,11 @@ def _is_active(status: Array) -> Array:
     return (status == _RUNNING) | (status == _FRESH)
 
 
-def _solve_one(game: _Game, x0: Array, us0: Array) -> tuple[Array, ...]:
+def _solve_one(game: Game, x0: Array, us0: Array) -> tuple[Array, ...]:
     """One game, pure JAX, the whole iteration a ``lax.while_loop``."""
-    state = _fresh_state(x0, us0, game.control_dims)
+    state = fresh_state(x0, us0, game.control_dims)
     it, xs, us, P, alpha, status = lax.while_loop(
-        lambda c: _is_active(c[-1]), lambda c: _iterate(game, c), state
+        lambda c: _is_active(c[-1]), lambda c: iterate(game, c), state
     )
     totals = player_costs(game.costs, game.terminal_costs, xs, us)
     return xs, us, P, alpha, status == _CONVERGED, it, totals, status

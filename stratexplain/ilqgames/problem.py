@@ -21,6 +21,7 @@ from stratexplain._validation import check_int
 from stratexplain._validation import fail as _fail
 
 __all__ = [
+    "Game",
     "STATUS_REASONS",
     "Approximations",
     "Array",
@@ -263,7 +264,7 @@ def approximations_of(dynamics: Any, costs: Any, terminal_costs: Any) -> Approxi
     )
 
 
-class _Game(NamedTuple):
+class Game(NamedTuple):
     """The ILQGames problem of one game, closed over by the jitted pieces."""
 
     dynamics: Dynamics
@@ -311,7 +312,7 @@ def _check_problem(
     Returns
     -------
     costs, terminal_costs, control_dims, horizon
-        As tuples and ints, for :class:`_Game`.
+        As tuples and ints, for :class:`Game`.
     """
     if not callable(dynamics):
         raise _fail("dynamics", repr(dynamics), "a function dynamics(x, u, k) -> next state")

@@ -21,9 +21,9 @@ from stratexplain._validation import fail as _fail
 from stratexplain.ilqgames.batch import (
     _advance_slots,
     _batch_sharding,
-    _default_slots,
-    _default_workers,
     _solve_slots,
+    default_slots,
+    default_workers,
 )
 from stratexplain.ilqgames.cache import _ensure_cache
 from stratexplain.ilqgames.iteration import _solve_one
@@ -31,6 +31,7 @@ from stratexplain.ilqgames.problem import (
     Approximations,
     Array,
     Dynamics,
+    Game,
     RunningCost,
     Solution,
     SolverOptions,
@@ -38,16 +39,18 @@ from stratexplain.ilqgames.problem import (
     _check_approximations,
     _check_horizon_and_dims,
     _check_problem,
-    _Game,
     approximations_of,
 )
 from stratexplain.ilqgames.trajectory import player_costs
 
-__all__ = ["make_solver", "solve"]
+__all__ = ["CompiledGame", "compiled_functions", "make_solver", "prepare_game", "solve"]
 
 
-class _Compiled(NamedTuple):
-    """The jitted functions of one problem."""
+class CompiledGame(NamedTuple):
+    """The jitted functions of one problem (:func:`compiled_functions`): ``one(x0, us0)`` solves
+    one game, ``many`` a vmapped batch, ``advance(state, passes)`` iterates a batch of slots
+    (states of :func:`~stratexplain.ilqgames.iteration.fresh_state`, vmapped), ``totals(xs,
+    us)`` gives a batch's player costs."""
 
     one: Callable[..., tuple[Array, ...]]
     many: Callable[..., tuple[Array, ...]]
@@ -58,7 +61,7 @@ class _Compiled(NamedTuple):
 _COMPILED: dict[Any, Any] = {}
 
 
-def _compiled(game: _Game) -> _Compiled:
+def compiled_functions(game: Game) -> CompiledGame:
     """The jitted functions of one problem, built once and kept (jax.jit caches per shape)."""
     found = _COMPILED.get(game)
     if found is None:
@@ -74,7 +77,7 @@ def _compiled(game: _Game) -> _Compiled:
                 xs, us
             )
 
-        found = _Compiled(
+        found = CompiledGame(
             jax.jit(one),
             jax.jit(jax.vmap(one)),
             jax.jit(advance, static_argnums=1),
@@ -84,7 +87,7 @@ def _compiled(game: _Game) -> _Compiled:
     return found
 
 
-def _game(
+def prepare_game(
     dynamics: Dynamics,
     costs: Sequence[RunningCost],
     terminal_costs: Sequence[TerminalCost] | None,
@@ -93,9 +96,12 @@ def _game(
     state_dim: int,
     options: dict[str, Any],
     approximations: Approximations | None = None,
-) -> _Game:
-    """The checked problem of one game (enabling the persistent compilation cache first);
-    ``approximations`` default to those the game's functions carry (:func:`approximations_of`)."""
+) -> Game:
+    """The checked problem of one game (:class:`~stratexplain.ilqgames.problem.Game`), enabling
+    the persistent compilation cache first; ``options`` are
+    :class:`~stratexplain.ilqgames.SolverOptions`' fields, ``approximations`` default to those the
+    game's functions carry (:func:`approximations_of`). With :func:`compiled_functions` it gives
+    the jitted functions that :func:`solve` runs, e.g. to time their parts."""
     _ensure_cache()
     opts = SolverOptions(**options)
     dtype = jnp.result_type(float)
@@ -107,7 +113,7 @@ def _game(
     approx = _check_approximations(
         approximations, int(state_dim), sum(dims), len(dims), terminal_t is not None, dtype
     )
-    return _Game(dynamics, costs_t, terminal_t, dims, horizon, opts, approx)
+    return Game(dynamics, costs_t, terminal_t, dims, horizon, opts, approx)
 
 
 def make_solver(
@@ -140,10 +146,10 @@ def make_solver(
     >>> fn is make_solver(dynamics, costs, (1,), 5, state_dim=1)
     True
     """
-    game = _game(
+    game = prepare_game(
         dynamics, costs, terminal_costs, control_dims, horizon, state_dim, options, approximations
     )
-    fns = _compiled(game)
+    fns = compiled_functions(game)
     return fns.many if batched else fns.one
 
 
@@ -313,20 +319,22 @@ def _solve(
             raise _fail("initial_controls", f"an array of shape {us0.shape}", f"shape {expected}")
         if not np.all(np.isfinite(us0)):
             raise _fail("initial_controls", "non-finite values", "finite controls")
-    workers = _default_workers() if workers is None else workers
-    slots = _default_slots(workers) if slots is None else slots
+    workers = default_workers() if workers is None else workers
+    slots = default_slots(workers) if slots is None else slots
     slots, passes, workers = (
         check_int(name, value, low=1)
         for name, value in (("slots", slots), ("passes", passes), ("workers", workers))
     )
-    game = _game(dynamics, costs, terminal_costs, control_dims, horizon, n, options, approximations)
-    fns = _compiled(game)
+    game = prepare_game(
+        dynamics, costs, terminal_costs, control_dims, horizon, n, options, approximations
+    )
+    fns = compiled_functions(game)
     if not batched:
         out = fns.one(jnp.asarray(x0_arr, dtype), jnp.asarray(us0, dtype))
         return Solution(*(np.asarray(a) for a in jax.device_get(out)))
     np_dtype = np.dtype(dtype)
     out = _solve_slots(
-        fns, x0_arr.astype(np_dtype), us0.astype(np_dtype), slots, passes, progress, workers,
+        fns.advance, fns.totals, x0_arr.astype(np_dtype), us0.astype(np_dtype), slots, passes, progress, workers,
         _batch_sharding(),
     )  # fmt: skip
     return Solution(*out)

@@ -98,13 +98,13 @@ _SHARDED = """
 import json, sys
 import jax, numpy as np
 from stratexplain.ilqgames import solve
-from stratexplain.ilqgames.batch import _batch_sharding, _default_workers
+from stratexplain.ilqgames.batch import _batch_sharding, default_workers
 from tests.ilqgames.problems import WALKERS, X0_WALKERS
 dynamics, costs = WALKERS
 x0 = np.concatenate([X0_WALKERS, X0_WALKERS[:2] + 0.1])
 sol = solve(dynamics, costs, x0, (2, 2), 20, slots=3)
 np.savez(sys.argv[1], xs=sol.xs, P=sol.P, iterations=sol.iterations)
-print(json.dumps({"devices": jax.device_count(), "workers": _default_workers(),
+print(json.dumps({"devices": jax.device_count(), "workers": default_workers(),
                   "sharded": _batch_sharding() is not None}))
 """
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from stratexplain.ilqgames import Solution, feedback_policy, solve
-from stratexplain.ilqgames.batch import _default_slots
+from stratexplain.ilqgames.batch import default_slots
 from tests.ilqgames.problems import WALKERS, X0_WALKERS
 
 
@@ -44,10 +44,10 @@ def test_solution_accessors():
         feedback_policy(sol)
 
 
-def test_default_slots_are_sixteen_per_cpu_worker():
+def testdefault_slots_are_sixteen_per_cpu_worker():
     if jax.default_backend() != "cpu" or jax.device_count() > 1:
         pytest.skip("the CPU default; accelerators and several devices get 1024")
-    assert [_default_slots(w) for w in (1, 2)] == [16, 32]
+    assert [default_slots(w) for w in (1, 2)] == [16, 32]
     dynamics, costs = WALKERS
     default = solve(dynamics, costs, X0_WALKERS, (2, 2), 20, workers=2)
     explicit = solve(dynamics, costs, X0_WALKERS, (2, 2), 20, workers=2, slots=32)

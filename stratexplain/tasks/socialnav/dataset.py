@@ -21,6 +21,7 @@ from stratexplain.data import TrajectoryDataset
 from stratexplain.tasks.socialnav.game import (
     AGENTS,
     CONTROL_DIMS,
+    CPP_EXAMPLE,
     N_AGENTS,
     NOMINAL,
     STATE_COLUMNS,
@@ -31,35 +32,72 @@ from stratexplain.tasks.socialnav.game import (
 
 __all__ = [
     "LATENTS",
+    "LATENT_ALIASES",
+    "canonical_latent",
     "PERTURBATION_STD",
     "REFERENCE_STATISTICS",
     "SOLVER_OPTIONS",
     "game_latents",
     "perturbed_initial_states",
     "policy_response",
+    "solve_chunk",
     "solve_dataset",
     "solve_games",
+    "solver_options",
     "solver_statistics",
 ]
 
-#: The solver settings of the reference runs (DESIGN.md, "Social navigation").
-SOLVER_OPTIONS: dict[str, Any] = {
-    "max_iterations": 100,
-    "tolerance": 0.1,
-    "state_regularization": 5.0,
-    "control_regularization": 5.0,
-    "initial_step": 0.75,
-    "step_decay": 0.5,
-    "max_backtracking": 10,
-    "trust_region": 2.0,
-}
+#: The solver settings of the C++ reference runs (DESIGN.md, "Social navigation"), used for a
+#: scenario that names none; a scenario's own (:attr:`Scenario.solver_options`) come first.
+SOLVER_OPTIONS: dict[str, Any] = CPP_EXAMPLE.solver_options
+
+
+def solver_options(scenario: Scenario = NOMINAL, **options: Any) -> dict[str, Any]:
+    """The solver settings of a game: its own (or :data:`SOLVER_OPTIONS`), then ``options``.
+
+    Examples
+    --------
+    >>> solver_options(CPP_EXAMPLE)["max_iterations"], solver_options()["max_backtracking"]
+    (100, 19)
+    """
+    return {**(scenario.solver_options or SOLVER_OPTIONS), **options}
+
 
 #: Standard deviations of the initial-condition perturbation at ``scale = 1``: position (m),
 #: speed (m/s), heading (rad).
 PERTURBATION_STD: dict[str, float] = {"position": 0.5, "speed": 0.05, "heading": 0.2}
 
 #: The latent strategy vectors :func:`solve_dataset` can give a game (see :func:`game_latents`).
-LATENTS = ("response", "positions", "states", "strategy")
+#: ``"policy"`` and ``"policy_pca"`` are the same numbers, the solver's policy z = (P, alpha)
+#: flattened; they differ in how they are clustered
+#: (:func:`~stratexplain.tasks.socialnav.clusters.latent_clustering_options`: as they are, or
+#: standardised and reduced by PCA).
+LATENTS = ("response", "positions", "states", "policy", "policy_pca")
+
+#: Deprecated latent names and the names that replace them.
+LATENT_ALIASES: dict[str, str] = {"strategy": "policy_pca"}
+
+
+def canonical_latent(latent: str) -> str:
+    """The latent's name in :data:`LATENTS`; a deprecated alias warns and is translated.
+
+    Examples
+    --------
+    >>> canonical_latent("policy")
+    'policy'
+    """
+    if isinstance(latent, str) and latent in LATENT_ALIASES:
+        import warnings
+
+        new = LATENT_ALIASES[latent]
+        warnings.warn(
+            f"latent {latent!r} is deprecated; use {new!r} (the same numbers and scaling)",
+            DeprecationWarning,
+            stacklevel=3,
+        )
+        return new
+    return check_choice("latent", latent, LATENTS)
+
 
 #: What the ILQGames reference (C++) gives over the 500 games
 #: ``perturbed_initial_states(500, seed=0, scale=0.3)`` (DESIGN.md, "Social navigation"): the mean
@@ -129,7 +167,7 @@ def solve_games(
     :func:`stratexplain.ilqgames.solve`), with a tqdm bar of finished games when ``progress``.
     """
     dynamics, costs, terminal = game_functions(scenario)
-    opts = {**SOLVER_OPTIONS, **options}
+    opts = solver_options(scenario, **options)
     x0 = np.asarray(x0, dtype=float)
     extra = {} if x0.ndim == 1 else {"slots": slots, "progress": progress}
     return ilqgames.solve(
@@ -144,10 +182,12 @@ def solve_games(
     )
 
 
-def _solve_chunk(
+def solve_chunk(
     x0: np.ndarray, scenario: Scenario, slots: int | None, x64: bool, options: dict[str, Any]
 ) -> tuple[np.ndarray, ...]:
-    """On a worker: :func:`solve_games` of one chunk, its fields as numpy arrays."""
+    """:func:`solve_games` of one chunk, its fields as numpy arrays (what a Dask worker runs for
+    :func:`solve_games_on`; calling it on every worker once, ``client.run(solve_chunk, ...)``,
+    compiles the solver there)."""
     with jax.enable_x64(x64):
         sol = solve_games(x0, scenario=scenario, slots=slots, progress=False, **options)
     return tuple(np.asarray(f) for f in sol)
@@ -181,7 +221,7 @@ def solve_games_on(
     parts = [p for p in np.array_split(np.arange(len(x0)), min(chunks, len(x0))) if len(p)]
     x64 = bool(jax.config.read("jax_enable_x64"))
     futures = [
-        client.submit(_solve_chunk, x0[p], scenario, slots, x64, dict(options), pure=False)
+        client.submit(solve_chunk, x0[p], scenario, slots, x64, dict(options), pure=False)
         for p in parts
     ]
     from distributed import as_completed
@@ -270,17 +310,17 @@ def game_latents(
     ----------
     xs : array, shape (B, horizon, 12)
         The games' trajectories.
-    latent : {"response", "positions", "states", "strategy"}
+    latent : {"response", "positions", "states", "policy", "policy_pca"}
         ``"response"``: the agents' positions along the closed-loop response of the game's
         feedback strategy from the nominal start (:func:`policy_response`, without the
         feedforward term), flattened (m); ``"positions"``: the agents' positions along the game
-        itself, flattened (m); ``"states"``: the joint states, flattened; ``"strategy"``: the
-        feedback strategy's raw gains and feedforward terms, ``P`` and ``alpha`` flattened
-        (mixed units, dominated by a few games' large gains: k-means on it needs
-        standardisation and PCA).
+        itself, flattened (m); ``"states"``: the joint states, flattened; ``"policy"`` (and
+        ``"policy_pca"``, the same numbers): the solver's policy z itself, the raw gains and
+        feedforward terms ``P`` and ``alpha`` flattened (mixed units, a few games' gains
+        hundreds of times the median). ``"strategy"`` is a deprecated name of ``"policy_pca"``.
     us, P, alpha : arrays, optional
         The games' controls, gains and feedforward terms (``us`` and ``P`` for ``"response"``,
-        ``P`` and ``alpha`` for ``"strategy"``).
+        ``P`` and ``alpha`` for the policy).
     scenario : Scenario
     start : array, shape (12,), optional
         The common start of the ``"response"`` (default the scenario's nominal one).
@@ -290,21 +330,23 @@ def game_latents(
     ndarray, shape (B, d)
         ``"response"`` and ``"positions"`` in the layout (step, agent, x/y).
     """
-    check_choice("latent", latent, LATENTS)
+    latent = canonical_latent(latent)
     xs = np.asarray(xs, dtype=float)
     b = xs.shape[0]
     if latent == "states":
         return xs.reshape(b, -1)
     if latent == "positions":
         return xs.reshape(b, xs.shape[1], N_AGENTS, STATE_DIM)[..., :2].reshape(b, -1)
-    needed = {"response": ("us", "P"), "strategy": ("P", "alpha")}[latent]
+    needed = {"response": ("us", "P"), "policy": ("P", "alpha"), "policy_pca": ("P", "alpha")}[
+        latent
+    ]
     given = {"us": us, "P": P, "alpha": alpha}
     missing = [name for name in needed if given[name] is None]
     if missing:
         raise _fail(
             ", ".join(missing), None, f"the games' {' and '.join(needed)} for latent {latent!r}"
         )
-    if latent == "strategy":
+    if latent in ("policy", "policy_pca"):
         return np.concatenate(
             [
                 np.asarray(P, dtype=float).reshape(b, -1),
@@ -372,6 +414,7 @@ def solve_dataset(
     drop_failed: bool = False,
     client: Any = None,
     chunks: int | None = None,
+    x64: bool = False,
     **options: Any,
 ) -> TrajectoryDataset:
     """Solve ``n`` perturbed games and collect them as a :class:`TrajectoryDataset`.
@@ -380,11 +423,12 @@ def solve_dataset(
     ----------
     n, seed, scale
         The initial states, see :func:`perturbed_initial_states`.
-    latent : {"response", "positions", "states", "strategy"}
+    latent : {"response", "positions", "states", "policy", "policy_pca"}
         The latent strategy vector of a game (:func:`game_latents`): the closed-loop response of
         its feedback strategy from the nominal start (default), its own flattened agent positions
         (the paper's footnote), its flattened joint states, or its raw feedback strategy (``P``
-        and ``alpha`` flattened).
+        and ``alpha`` flattened; ``"policy_pca"`` the same, clustered after standardisation and
+        PCA).
     scenario : Scenario
     slots : int, optional
         Games in flight at once in the batched solver (default: the solver's, 16 per CPU
@@ -398,8 +442,11 @@ def solve_dataset(
         solved by :func:`solve_games` on a worker (see :func:`solve_games_on`). None: here.
     chunks : int, optional
         With ``client``: how many chunks (default one per worker).
+    x64 : bool
+        Solve in float64 (:func:`stratexplain.ilqgames.solve`'s ``x64``): slower, and games that
+        no longer depend on float32 rounding, which differs between machines and batch shapes.
     **options
-        Override :data:`SOLVER_OPTIONS`.
+        Override the scenario's solver options (:func:`solver_options`).
 
     Returns
     -------
@@ -408,13 +455,16 @@ def solve_dataset(
         ``converged``, ``iterations``, ``status``, ``player_costs``, ``xs``, ``us``, ``P``,
         ``alpha``. ``metadata`` records the settings, the convergence rate and the solve time.
     """
-    check_choice("latent", latent, LATENTS)
+    latent = canonical_latent(latent)
     x0 = perturbed_initial_states(n, seed=seed, scale=scale, scenario=scenario)
     start = time.perf_counter()
+    precision = {"x64": True} if x64 else {}
     if client is None:
-        sol = solve_games(x0, scenario=scenario, slots=slots, progress=progress, **options)
+        sol = solve_games(
+            x0, scenario=scenario, slots=slots, progress=progress, **precision, **options
+        )
     else:
-        sol = solve_games_on(client, x0, scenario, slots, chunks, progress, **options)
+        sol = solve_games_on(client, x0, scenario, slots, chunks, progress, **precision, **options)
     seconds = time.perf_counter() - start
     converged = np.asarray(sol.converged, dtype=bool)
     keep = converged if drop_failed else np.ones(len(x0), dtype=bool)
@@ -453,7 +503,9 @@ def solve_dataset(
             "latent": latent,
             "response_start": scenario.x0.tolist(),
             "scenario": _jsonable(asdict(scenario)),
-            "solver_options": ilqgames.options_dict(**{**SOLVER_OPTIONS, **options}),
+            "solver_options": ilqgames.options_dict(**solver_options(scenario, **options)),
+            "game": scenario.name,
+            "x64": bool(x64),
             "converged": int(converged.sum()),
             "convergence_rate": float(converged.mean()),
             "solve_seconds": float(seconds),

@@ -1,19 +1,25 @@
-"""The social navigation game: three unicycle agents cross paths to their goals.
+"""The social navigation game (paper Sec. VII): three unicycle agents cross paths to their goals.
 
 Each agent ``i`` has the state :math:`s_i = (p_x, p_y, v, \\psi)` and the control
 :math:`a_i = (\\dot v, \\dot\\psi)`; the joint state stacks the three agents in order, the joint
-control likewise. The nominal scenario and the costs are those of the 3-player unicycle example of
-the ILQGames reference code, on its time grid: the states :math:`x_0, \\ldots, x_{99}` at
-:math:`t_k = 0.1\\,k` s (0 to 9.9 s), the 99 controls :math:`u_0, \\ldots, u_{98}` between them, each
-step integrated by two RK4 substeps of 0.05 s, and every player's cost summed over those 100 states
-(state terms) and 99 controls (control terms), the goal term at :math:`x_{99}` alone.
+control likewise. Two games share the time grid, the starts and the goal positions: the states
+:math:`x_0, \\ldots, x_{99}` at :math:`t_k = 0.1\\,k` s, 99 controls between them, each step two RK4
+substeps of 0.05 s, every player's cost summed over those states and controls.
+
+* :data:`ILQGAMES_JL` (:data:`NOMINAL`, the paper's game): iLQGames.jl's three-player unicycle game
+  (``NPlayerUnicycleCost``), with soft bounds on the controls, a proximity radius of 2 m, a goal
+  cost on position and heading, the Euler linearisation and the solver defaults of that package.
+* :data:`CPP_EXAMPLE` (the benchmark game): the 3-player unicycle example of the ILQGames C++
+  reference code, which we can build and time here.
+
+See ``docs/social-navigation.md`` for the facts of both and where they come from.
 
 Examples
 --------
 >>> NOMINAL.x0.shape, NOMINAL.horizon, NOMINAL.steps, NOMINAL.duration, STATE_COLUMNS[:4]
 ((12,), 100, 99, 10.0, ('1.px', '1.py', '1.v', '1.psi'))
->>> NOMINAL.goal_steps().tolist()
-[99]
+>>> NOMINAL.goal_steps().tolist(), NOMINAL is SCENARIOS["ilqgames_jl"], CPP_EXAMPLE.proximity
+([99], True, 1.2)
 """
 
 from __future__ import annotations
@@ -28,7 +34,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from stratexplain._validation import check_int, check_number
+from stratexplain._validation import check_choice, check_int, check_number
 from stratexplain._validation import fail as _fail
 from stratexplain.ilqgames import PlayerCosts
 
@@ -36,13 +42,20 @@ __all__ = [
     "AGENTS",
     "CONTROL_DIM",
     "CONTROL_DIMS",
+    "CPP_EXAMPLE",
     "FEATURES",
+    "GAMES",
+    "ILQGAMES_JL",
+    "JL_RELEASE_SOLVER",
     "NOMINAL",
+    "SCENARIOS",
     "N_AGENTS",
     "STATE_COLUMNS",
     "STATE_DIM",
     "Scenario",
+    "euler_linearization",
     "game_functions",
+    "scenario_of",
     "state_quadratization",
     "unicycle_dynamics",
     "unicycle_linearization",
@@ -86,6 +99,21 @@ class Scenario:
     w_goal, goal_window : float, float
         Its x and y toward its goal, only at the states with :math:`t_k \\ge T -` ``goal_window``
         (s): on the reference's grid, :math:`x_{99}` alone.
+    goal_headings, w_goal_heading : tuple of float or None, float
+        Its heading toward ``goal_headings[i]`` (rad, not wrapped), in the goal's window; none
+        when ``goal_headings`` is None.
+    acceleration_bounds, turn_rate_bounds, w_control_bounds : (float, float) or None, float
+        Its own acceleration and turn rate outside the bounds (one-sided each side); none when
+        the bounds are None.
+    linearization : {"exact", "euler"}
+        The solver's Jacobians of a step: ``"exact"``, those of the RK4 step itself (the C++
+        reference's); ``"euler"``, those of an explicit Euler step,
+        :math:`I + dt\\,\\partial f/\\partial x` and :math:`dt\\,\\partial f/\\partial u`
+        (iLQGames.jl's ``linearize_discrete`` of ``Unicycle4D``), while the rollout stays RK4.
+    solver : tuple of (str, value) pairs
+        The solver settings this game is solved with by default (:attr:`solver_options`).
+    name : str
+        The game's name (``"cpp_example"``, ``"ilqgames_jl"`` or one's own).
 
     Every state term is charged at each of the ``horizon`` states, :math:`x_0` included (a
     constant, counted as the reference counts it), every control term at each of the ``steps``
@@ -118,6 +146,14 @@ class Scenario:
     proximity: float = 1.2
     w_goal: float = 300.0
     goal_window: float = 0.15
+    goal_headings: tuple[float, ...] | None = None
+    w_goal_heading: float = 0.0
+    acceleration_bounds: tuple[float, float] | None = None
+    turn_rate_bounds: tuple[float, float] | None = None
+    w_control_bounds: float = 0.0
+    linearization: str = "exact"
+    solver: tuple[tuple[str, Any], ...] = ()
+    name: str = "cpp_example"
 
     def __post_init__(self) -> None:
         if len(self.starts) != N_AGENTS or any(len(s) != STATE_DIM for s in self.starts):
@@ -132,11 +168,27 @@ class Scenario:
         )
         object.__setattr__(self, "rk4_substeps", substeps)
         check_number("goal_window", self.goal_window, low=0)
+        if self.goal_headings is not None and len(self.goal_headings) != N_AGENTS:
+            raise _fail("goal_headings", self.goal_headings, "None or three headings (rad)")
+        for name in ("acceleration_bounds", "turn_rate_bounds", "speed_bounds"):
+            bounds = getattr(self, name)
+            if bounds is not None and (len(bounds) != 2 or not bounds[0] < bounds[1]):
+                raise _fail(name, bounds, "None or a pair (low, high) with low < high")
+        for name in ("w_goal_heading", "w_control_bounds"):
+            check_number(name, getattr(self, name), low=0)
+        check_choice("linearization", self.linearization, ("exact", "euler"))
+        if not all(isinstance(p, tuple) and len(p) == 2 for p in self.solver):
+            raise _fail("solver", self.solver, "a tuple of (option, value) pairs")
 
     @property
     def x0(self) -> np.ndarray:
         """The nominal joint initial state, shape (12,)."""
         return np.asarray(self.starts, dtype=float).reshape(-1)
+
+    @property
+    def solver_options(self) -> dict[str, Any]:
+        """The solver settings of this game (:class:`~stratexplain.ilqgames.SolverOptions`)."""
+        return dict(self.solver)
 
     @property
     def goal_array(self) -> np.ndarray:
@@ -171,8 +223,100 @@ class Scenario:
         return k[self.goal_active(k)]
 
 
-#: The nominal scenario.
-NOMINAL = Scenario()
+#: The C++ ILQGames reference's solver settings (DESIGN.md, "Social navigation").
+_CPP_SOLVER: tuple[tuple[str, Any], ...] = (
+    ("max_iterations", 100),
+    ("tolerance", 0.1),
+    ("state_regularization", 5.0),
+    ("control_regularization", 5.0),
+    ("initial_step", 0.75),
+    ("step_decay", 0.5),
+    ("max_backtracking", 10),
+    ("trust_region", 2.0),
+)
+
+#: iLQGames.jl's ``iLQSolver`` defaults at the commit of its three-player timing scenario
+#: (7dd2743, ``timing/time_3p_unicycle.jl``, ``src/ilq_solver.jl``): regularisation 5 on the
+#: state and control Hessians, the feedforward term first scaled by 0.75 then halved, at most 20
+#: trials (the first and 19 backtrackings), 200 iterations, converged below 0.1, a trial aborted
+#: when a state entry leaves the last operating point by more than 2. The released package
+#: (v0.2.8) drops the regularisation (:data:`JL_RELEASE_SOLVER`); on this game that does not
+#: converge (see ``docs/social-navigation.md``).
+_JL_SOLVER: tuple[tuple[str, Any], ...] = (
+    ("max_iterations", 200),
+    ("tolerance", 0.1),
+    ("state_regularization", 5.0),
+    ("control_regularization", 5.0),
+    ("initial_step", 0.75),
+    ("step_decay", 0.5),
+    ("max_backtracking", 19),
+    ("trust_region", 2.0),
+)
+
+#: iLQGames.jl v0.2.8's ``iLQSolver`` defaults: no regularisation, the feedforward term first
+#: scaled by 0.5 then halved, 20 trials, 200 iterations, converged below ``0.5 / 10``, a trial
+#: aborted beyond ``30 * 0.05``. For comparison (pass them as solver options).
+JL_RELEASE_SOLVER: dict[str, Any] = {
+    "max_iterations": 200,
+    "tolerance": 0.05,
+    "state_regularization": 0.0,
+    "control_regularization": 0.0,
+    "initial_step": 0.5,
+    "step_decay": 0.5,
+    "max_backtracking": 19,
+    "trust_region": 1.5,
+}
+
+#: The benchmark game: the 3-player unicycle example of the ILQGames C++ reference code.
+CPP_EXAMPLE = Scenario(solver=_CPP_SOLVER, name="cpp_example")
+
+#: The paper's game: iLQGames.jl's three-player unicycle game (``NPlayerUnicycleCost`` defaults
+#: of ``src/n_player_unicycle_game.jl``, the scenario of ``timing/time_3p_unicycle.jl``). Its
+#: soft bounds and proximity cost are ``w * gap**2`` with w = 50 there, i.e. ``0.5 * 100 *
+#: gap**2`` in this class's convention; its quadratic costs are ``0.5 x' Q x`` as here. Its goal
+#: states (3, 0, 0, 0.05), (-0.1, -3, 0, 0.1), (0.1, 3, 0, 0.1) in (px, py, heading, v) weigh x,
+#: y and heading by 300 and the speed by 0.
+ILQGAMES_JL = Scenario(
+    proximity=2.0,
+    w_proximity=100.0,
+    w_speed_bounds=100.0,
+    goal_headings=(0.0, 0.0, 0.0),
+    w_goal_heading=300.0,
+    acceleration_bounds=(-9.81, 9.81),
+    turn_rate_bounds=(-math.radians(10.0), math.radians(10.0)),
+    w_control_bounds=100.0,
+    linearization="euler",
+    solver=_JL_SOLVER,
+    name="ilqgames_jl",
+)
+
+#: The games by name.
+SCENARIOS: dict[str, Scenario] = {"ilqgames_jl": ILQGAMES_JL, "cpp_example": CPP_EXAMPLE}
+
+#: The games' names, the paper's first.
+GAMES: tuple[str, ...] = tuple(SCENARIOS)
+
+#: The nominal scenario: the paper's game.
+NOMINAL = ILQGAMES_JL
+
+
+def scenario_of(game: str | Scenario) -> Scenario:
+    """The scenario of a game name of :data:`SCENARIOS` (a :class:`Scenario` is returned as is).
+
+    Examples
+    --------
+    >>> scenario_of("cpp_example") is CPP_EXAMPLE
+    True
+    >>> scenario_of("julia")
+    Traceback (most recent call last):
+    ...
+    ValueError: game: got 'julia'; expected one of ['ilqgames_jl', 'cpp_example']
+    """
+    if isinstance(game, Scenario):
+        return game
+    if not isinstance(game, str):
+        raise TypeError(f"game: got {game!r}; expected a game name or a Scenario")
+    return SCENARIOS[check_choice("game", game, GAMES)]
 
 
 # ---------------------------------------------------------------------------------------- dynamics
@@ -327,6 +471,46 @@ def unicycle_linearization(
     return A, B
 
 
+def euler_linearization(
+    xs: jax.Array, us: jax.Array, ks: jax.Array, dt: float = 0.1
+) -> tuple[jax.Array, jax.Array]:
+    """The Jacobians of an explicit Euler step of the unicycles along a trajectory.
+
+    iLQGames.jl linearises ``Unicycle4D`` so (``linearize_discrete``: :math:`A = I +
+    dt\\,\\partial f/\\partial x`, :math:`B = dt\\,\\partial f/\\partial u`) while it rolls the
+    game out with RK4; :data:`ILQGAMES_JL` does the same. Per agent, in our state order
+    :math:`(p_x, p_y, v, \\psi)`: :math:`\\partial p_x / \\partial v = dt \\cos\\psi`,
+    :math:`\\partial p_x / \\partial \\psi = -dt\\, v \\sin\\psi` (likewise :math:`p_y`), and the
+    controls move :math:`v` and :math:`\\psi` by ``dt`` alone.
+
+    Returns
+    -------
+    A : array, shape (T, 12, 12)
+    B : array, shape (T, 12, 6)
+    """
+    T = xs.shape[0]
+    s = xs.reshape(T, N_AGENTS, STATE_DIM)
+    v, cos, sin = s[..., 2], jnp.cos(s[..., 3]), jnp.sin(s[..., 3])
+    one, zero = jnp.ones_like(v), jnp.zeros_like(v)
+    a = jnp.stack(
+        [
+            jnp.stack([one, zero, dt * cos, -dt * v * sin], axis=-1),
+            jnp.stack([zero, one, dt * sin, dt * v * cos], axis=-1),
+            jnp.stack([zero, zero, one, zero], axis=-1),
+            jnp.stack([zero, zero, zero, one], axis=-1),
+        ],
+        axis=-2,
+    )  # (T, agent, 4, 4)
+    b = jnp.broadcast_to(
+        jnp.asarray([[0.0, 0.0], [0.0, 0.0], [dt, 0.0], [0.0, dt]], xs.dtype),
+        (T, N_AGENTS, STATE_DIM, CONTROL_DIM),
+    )
+    eye = jnp.eye(N_AGENTS, dtype=xs.dtype)
+    A = jnp.einsum("tapq,ab->tapbq", a, eye).reshape(T, N_AGENTS * STATE_DIM, -1)
+    B = jnp.einsum("tapq,ab->tapbq", b, eye).reshape(T, N_AGENTS * STATE_DIM, -1)
+    return A, B
+
+
 # ---------------------------------------------------------------------------------------- costs
 def _safe_norm(d: jax.Array) -> jax.Array:
     sq = jnp.sum(d * d)
@@ -350,9 +534,30 @@ def _state_cost(scenario: Scenario, i: int, x: jax.Array, k: jax.Array) -> jax.A
             gap = jnp.maximum(scenario.proximity - _safe_norm(s[i, :2] - s[j, :2]), 0.0)
             cost += 0.5 * scenario.w_proximity * gap**2
     goal = jnp.asarray(scenario.goals[i], dtype=x.dtype)
-    cost += jnp.where(
-        scenario.goal_active(k), 0.5 * scenario.w_goal * jnp.sum((s[i, :2] - goal) ** 2), 0.0
-    )
+    at_goal = 0.5 * scenario.w_goal * jnp.sum((s[i, :2] - goal) ** 2)
+    if scenario.goal_headings is not None:
+        at_goal += 0.5 * scenario.w_goal_heading * (s[i, 3] - scenario.goal_headings[i]) ** 2
+    cost += jnp.where(scenario.goal_active(k), at_goal, 0.0)
+    return cost
+
+
+def _gap(value: jax.Array, bounds: tuple[float, float]) -> jax.Array:
+    """How far ``value`` lies outside ``bounds`` (negative below, positive above, else 0)."""
+    lo, hi = bounds
+    return jnp.minimum(value - lo, 0.0) + jnp.maximum(value - hi, 0.0)
+
+
+def _control_bounds(scenario: Scenario) -> list[tuple[int, tuple[float, float]]]:
+    """(control index within an agent, bounds) of the game's soft control bounds."""
+    pairs = [(0, scenario.acceleration_bounds), (1, scenario.turn_rate_bounds)]
+    return [(c, b) for c, b in pairs if b is not None and scenario.w_control_bounds > 0]
+
+
+def _control_cost(scenario: Scenario, own: jax.Array) -> jax.Array:
+    """A player's control terms of its own controls (v_dot, psi_dot): quadratic and bounds."""
+    cost = 0.5 * scenario.w_control * jnp.sum(own**2)
+    for c, bounds in _control_bounds(scenario):
+        cost += 0.5 * scenario.w_control_bounds * _gap(own[c], bounds) ** 2
     return cost
 
 
@@ -428,6 +633,15 @@ def state_quadratization(
     blocks = blocks + (on[None, :, None, None] * own)[..., None, None] * jnp.eye(2, dtype=dtype)
     grads = grads + on[None, :, None, None] * eye[:, None, :, None] * (p - goal)[None]
     Q, grad_x = _to_state_blocks(blocks, grads)
+    if scenario.goal_headings is not None:  # the heading toward the goal's, in its window
+        heading = np.zeros((N_AGENTS, N_AGENTS * STATE_DIM), np.dtype(dtype))
+        heading[np.arange(N_AGENTS), STATE_DIM * np.arange(N_AGENTS) + 3] = 1.0
+        heading = jnp.asarray(heading)
+        w_psi = jnp.asarray(scenario.goal_active(ks), dtype) * scenario.w_goal_heading  # (T,)
+        h_psi = jnp.broadcast_to(w_psi[:, None], (T, N_AGENTS))
+        g_psi = w_psi[:, None] * (s[:, :, 3] - jnp.asarray(scenario.goal_headings, dtype))
+        Q = Q + h_psi.T[:, :, None, None] * (heading[:, :, None] * heading[:, None, :])[:, None]
+        grad_x = grad_x + g_psi.T[:, :, None] * heading[:, None, :]
     # Speed toward 0 and its one-sided bounds (each player's own speed) on the diagonal.
     v = s[:, :, 2]
     lo, hi = scenario.speed_bounds
@@ -475,7 +689,7 @@ def game_functions(
     def running(i: int) -> Callable:
         def cost(x: jax.Array, u: jax.Array, k: jax.Array) -> jax.Array:
             own = u.reshape(N_AGENTS, CONTROL_DIM)[i]
-            return 0.5 * scenario.w_control * jnp.sum(own**2) + _state_cost(scenario, i, x, k)
+            return _control_cost(scenario, own) + _state_cost(scenario, i, x, k)
 
         return cost
 
@@ -489,16 +703,32 @@ def game_functions(
     owner = np.kron(np.eye(N_AGENTS), np.ones(CONTROL_DIM))  # (3, 6): player i's controls
 
     def linearize(xs: jax.Array, us: jax.Array, ks: jax.Array) -> tuple[jax.Array, ...]:
+        if scenario.linearization == "euler":
+            return euler_linearization(xs, us, ks, dt)
         return unicycle_linearization(xs, us, ks, dt, substeps)
+
+    bounds = _control_bounds(scenario)
 
     def quadratize(xs: jax.Array, us: jax.Array, ks: jax.Array) -> tuple[jax.Array, ...]:
         Q, grad_x = state_quadratization(scenario, xs, ks)
         own = jnp.asarray(owner, xs.dtype)
         T = xs.shape[0]
-        R = jnp.broadcast_to(
-            scenario.w_control * jax.vmap(jnp.diag)(own)[:, None], (N_AGENTS, T, m, m)
-        )
-        r = scenario.w_control * own[:, None, :] * us[None]
+        if not bounds:  # quadratic controls alone: a constant Hessian
+            R = jnp.broadcast_to(
+                scenario.w_control * jax.vmap(jnp.diag)(own)[:, None], (N_AGENTS, T, m, m)
+            )
+            return Q, None, R, grad_x, scenario.w_control * own[:, None, :] * us[None]
+        h_u = scenario.w_control * jnp.ones_like(us)  # (T, 6): every control's own curvature
+        g_u = scenario.w_control * us
+        for c, b in bounds:
+            u_c = us[:, c::CONTROL_DIM]  # (T, 3): control c of every agent
+            gap = _gap(u_c, b)
+            h_u = h_u.at[:, c::CONTROL_DIM].add(
+                scenario.w_control_bounds * (gap != 0).astype(xs.dtype)
+            )
+            g_u = g_u.at[:, c::CONTROL_DIM].add(scenario.w_control_bounds * gap)
+        R = jax.vmap(jax.vmap(jnp.diag))(own[:, None, :] * h_u[None])  # (3, T, 6, 6)
+        r = own[:, None, :] * g_u[None]
         return Q, None, R, grad_x, r  # None: no state-control cross terms
 
     def quadratize_terminal(x: jax.Array) -> tuple[jax.Array, jax.Array]:

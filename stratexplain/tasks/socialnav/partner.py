@@ -174,10 +174,10 @@ def rollout_latent(
     """
     kind = str(dataset.metadata.get("latent", "positions"))
     traj = np.asarray(trajectory, dtype=float)
-    if kind == "strategy":
+    if kind in ("strategy", "policy", "policy_pca"):
         raise _fail(
             "dataset",
-            "games with the latent 'strategy' (raw gains)",
+            f"games with the latent {kind!r} (raw gains)",
             "a latent that a rolled-out trajectory has: 'response', 'positions' or 'states'",
         )
     if kind != "response":

@@ -4,8 +4,10 @@ interface: datasets of solved games, the grid of landmarks, drawing, the strateg
 Examples
 --------
 >>> task = SocialNavigation()
->>> task.name, task.agents, task.scenario.x0.shape
-('socialnav', ('1', '2', '3'), (12,))
+>>> task.name, task.agents, task.scenario.x0.shape, task.game
+('socialnav', ('1', '2', '3'), (12,), 'ilqgames_jl')
+>>> SocialNavigation(game="cpp_example").scenario.proximity
+1.2
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ from stratexplain.tasks.socialnav.game import (
     STATE_COLUMNS,
     STATE_DIM,
     Scenario,
+    scenario_of,
 )
 from stratexplain.tasks.socialnav.policies import strategy_policies
 from stratexplain.tasks.socialnav.words import SocialNavWords, narrate_socialnav
@@ -43,8 +46,14 @@ class SocialNavigation:
 
     Parameters
     ----------
-    scenario : Scenario
-        The game (default :data:`~stratexplain.tasks.socialnav.game.NOMINAL`).
+    game : {"ilqgames_jl", "cpp_example"}
+        The game by name (:data:`~stratexplain.tasks.socialnav.game.SCENARIOS`): the paper's
+        (iLQGames.jl's, the default) or the C++ ILQGames example (the benchmark game).
+    scenario : Scenario, optional
+        The game itself, instead of ``game`` (its ``name`` then names it).
+    x64 : bool
+        Solve the datasets' games in float64 (see
+        :func:`~stratexplain.tasks.socialnav.dataset.solve_dataset`).
     resolution : float
         Grid cell size (m) of :meth:`discretize`.
     solver_options : dict
@@ -56,13 +65,25 @@ class SocialNavigation:
         The default number of state clusters ``k_i`` per strategy for landmarks.
     """
 
-    scenario: Scenario = NOMINAL
+    game: str = NOMINAL.name
+    scenario: Scenario | None = None
+    x64: bool = False
     resolution: float = 0.5
     solver_options: dict[str, Any] = field(default_factory=dict)
     perturbation_scale: float = 0.3
     n_landmark_clusters: int = 8
     name: str = "socialnav"
     agents: tuple[str, ...] = AGENTS
+
+    def __post_init__(self) -> None:
+        if self.scenario is None:
+            object.__setattr__(self, "scenario", scenario_of(self.game))
+        elif not isinstance(self.scenario, Scenario):
+            raise TypeError(f"scenario: got {self.scenario!r}; expected a Scenario or None")
+        else:
+            object.__setattr__(self, "game", self.scenario.name)
+        if not isinstance(self.x64, bool):
+            raise TypeError(f"x64: got {self.x64!r}; expected True or False")
 
     def dataset(
         self, n: int, seed: int = 0, latent: str = "response", **options: Any
@@ -73,6 +94,7 @@ class SocialNavigation:
         The perturbations have this task's ``perturbation_scale`` unless ``scale`` is given.
         """
         options.setdefault("scale", self.perturbation_scale)
+        options.setdefault("x64", self.x64)
         return solve_dataset(
             n=n,
             seed=seed,

@@ -44,10 +44,13 @@ def _games(seed: int, n_per_turn: int = 5) -> TrajectoryDataset:
 
 def test_each_latent_is_clustered_and_compared_with_the_passing_modes():
     ds = _games(0)
-    table = sn.compare_latents(ds, ("response", "positions", "strategy"), k_range=range(2, 6))
-    assert table["latent"].tolist() == ["response", "positions", "strategy"]
-    assert table["dimension"].tolist() == [(HORIZON + 1) * 6] * 2 + [HORIZON * 6 * 13]
-    assert table["standardize"].tolist() == [False, False, True]
+    table = sn.compare_latents(ds, sn.K_TABLE_LATENTS, k_range=range(2, 6))
+    assert table["latent"].tolist() == ["response", "positions", "policy", "policy_pca"]
+    assert table["dimension"].tolist() == [(HORIZON + 1) * 6] * 2 + [HORIZON * 6 * 13] * 2
+    assert table["standardize"].tolist() == [False, False, False, True]
+    with pytest.warns(DeprecationWarning, match="'strategy' is deprecated; use 'policy_pca'"):
+        old = sn.compare_latents(ds, ("strategy",), k_range=range(2, 6))
+    assert old["latent"].tolist() == ["policy_pca"] and old["k"][0] == table["k"][3]
     response = table.set_index("latent").loc["response"]
     # The three turning rates are three strategies and three passing modes.
     modes = sn.passing_modes(ds.extras["xs"])
@@ -83,3 +86,48 @@ def test_k_over_seeds_solves_each_seed_and_counts_the_converged_games():
     assert np.all(table["ari_passing_modes"] > 0.9)
     with pytest.raises(ValueError, match="^latent: got"):
         sn.k_by_seed(task, [0], latent="nope")
+
+
+def test_label_agreement_matches_labels_one_to_one():
+    a = np.array([0, 0, 0, 1, 1, 2, 2, 2])
+    b = np.array([2, 2, 1, 0, 0, 1, 1, 1])  # a relabelled, one game moved
+    got = sn.label_agreement(a, b)
+    assert got["matched_fraction"] == pytest.approx(7 / 8)
+    assert got["ari"] == pytest.approx(adjusted_rand_score(a, b))
+    assert sn.label_agreement(a, a) == {"ari": 1.0, "matched_fraction": 1.0}
+    with pytest.raises(ValueError, match=r"^a, b: got arrays of shapes"):
+        sn.label_agreement(a, b[:3])
+
+
+def test_k_table_cells_follow_the_silhouette_curves_and_the_rule():
+    sets = {("hand_made", 0.3): _games(0), ("hand_made", 0.6): _games(1, n_per_turn=4)}
+    table, curves, labels = sn.k_table(sets, k_range=range(2, 6), progress=False)
+    assert list(table.columns[:7]) == list(sn.K_TABLE_COLUMNS)
+    assert len(table) == 2 * 4 * 2 and len(curves) == 2 * 4 * 4
+    assert set(table["min_cluster_fraction"]) == {0.05, 0.0}
+    for row in table.itertuples():
+        curve = curves[(curves["game"] == row.game) & (curves["scale"] == row.scale)
+                       & (curves["latent"] == row.latent)]  # fmt: skip
+        smallest = np.ceil(row.min_cluster_fraction * row.n_games - 1e-9)
+        allowed = curve[curve["min_size"] >= max(smallest, 1)]
+        assert row.k == allowed.loc[allowed["silhouette"].idxmax(), "k"]
+        sizes = [int(v) for v in row.sizes.split()]
+        assert sum(sizes) == row.n_games and len(sizes) == row.k and sizes == sorted(sizes)[::-1]
+        lab = labels[(row.game, row.scale, row.latent, row.min_cluster_fraction)]
+        assert sorted(np.bincount(lab).tolist(), reverse=True) == sizes
+    # The response latent finds the three turning rates in both sets.
+    response = table[(table["latent"] == "response") & (table["min_cluster_fraction"] == 0.05)]
+    assert response["k"].tolist() == [3, 3]
+
+
+def test_k_figure_draws_a_panel_per_game_and_latent():
+    from stratexplain.tasks.socialnav.k_figure import plot_k_curves
+
+    table, curves, _ = sn.k_table({("hand_made", 0.3): _games(0)}, k_range=range(2, 5),
+                                  latents=("response", "positions"), progress=False)  # fmt: skip
+    fig = plot_k_curves(curves, table)
+    axes = fig.axes
+    assert len(axes) == 2 and axes[0].get_title() == "hand_made, response"
+    assert axes[0].get_xlabel() == "k (clusters)" and axes[0].get_ylabel() == "mean silhouette"
+    with pytest.raises(ValueError, match=r"^curves: got a table without the columns"):
+        plot_k_curves(curves.drop(columns="k"), table)

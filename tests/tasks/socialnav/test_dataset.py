@@ -79,7 +79,7 @@ def test_strategy_latents(small_dataset):
                 )
             )
         ),
-        "strategy",
+        "policy",
     )
     assert strat.shape == (4, 99 * 6 * 12 + 99 * 6)
     with pytest.raises(ValueError, match="latent"):

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import jax
 import jax.numpy as jnp
 import numpy as np
+import pytest
 
 from stratexplain import ilqgames
 from stratexplain.tasks import socialnav as sn
@@ -23,16 +26,19 @@ def _states(seed: int, T: int) -> tuple[jax.Array, jax.Array, jax.Array]:
     return jnp.asarray(xs), jnp.asarray(rng.normal(size=(T, 6))), jnp.arange(T)
 
 
-def test_closed_forms_equal_automatic_differentiation():
-    scenario = sn.Scenario(horizon=16, goal_window=0.35)  # the goal acts at the last 3 states
+@pytest.mark.parametrize("game", sn.GAMES)
+def test_closed_forms_equal_automatic_differentiation(game):
+    # The goal acts at the last 3 states.
+    scenario = dataclasses.replace(sn.scenario_of(game), horizon=16, goal_window=0.35)
     dynamics, costs, terminal = sn.game_functions(scenario)
     closed = ilqgames.approximations_of(dynamics, costs, terminal)
     assert None not in closed
     with jax.enable_x64(True):
         xs, us, ks = _states(0, scenario.steps)
         A, B = jax.jit(lambda *a: ilqgames.linearize(dynamics, *a))(xs, us, ks)
-        for got, want in zip(closed.linearize(xs, us, ks), (A, B), strict=True):
-            np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
+        if scenario.linearization == "exact":  # else an Euler step's (test_game.py)
+            for got, want in zip(closed.linearize(xs, us, ks), (A, B), strict=True):
+                np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
         quads = jax.jit(lambda *a: [ilqgames.quadratize(g, *a) for g in costs])(xs, us, ks)
         auto = [np.stack(parts) for parts in zip(*quads, strict=True)]
         assert scenario.goal_active(ks).any()
