@@ -104,7 +104,7 @@ def compare_latents(
     start = dataset.metadata.get("response_start")
     modes = passing_modes(extras["xs"])
     rows = []
-    for latent in latents:
+    for latent in [canonical_latent(name) for name in latents]:
         scaling = latent_clustering_options(latent)
         z = game_latents(
             extras["xs"], latent, us=extras["us"], P=extras["P"], alpha=extras["alpha"],

@@ -14,7 +14,6 @@ from scipy.optimize import minimize
 from stratexplain import ilqgames
 from stratexplain.tasks import socialnav as sn
 
-
 #: Tolerances at which each game's nominal solve converges in float32 (iLQGames.jl's game does
 #: not reach 1e-3 within 300 iterations: float32 noise in its updates).
 TIGHT = {"cpp_example": 1e-3, "ilqgames_jl": 1e-2}
