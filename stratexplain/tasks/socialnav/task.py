@@ -53,7 +53,8 @@ class SocialNavigation:
         The game itself, instead of ``game`` (its ``name`` then names it).
     x64 : bool
         Solve the datasets' games in float64 (see
-        :func:`~stratexplain.tasks.socialnav.dataset.solve_dataset`).
+        :func:`~stratexplain.tasks.socialnav.dataset.solve_dataset`; the default, so that the
+        same seed gives the same games on any machine and batch shape).
     resolution : float
         Grid cell size (m) of :meth:`discretize`.
     solver_options : dict
@@ -67,7 +68,7 @@ class SocialNavigation:
 
     game: str = NOMINAL.name
     scenario: Scenario | None = None
-    x64: bool = False
+    x64: bool = True
     resolution: float = 0.5
     solver_options: dict[str, Any] = field(default_factory=dict)
     perturbation_scale: float = 0.3
@@ -130,8 +131,10 @@ class SocialNavigation:
         return strategy_policies(dataset, clusters, action_std=action_std)
 
     def solve(self, x0: np.ndarray | None = None, **options: Any) -> ilqgames.Solution:
-        """Solve the game from ``x0`` (default the nominal initial state; (B, 12) for a batch)."""
+        """Solve the game from ``x0`` (default the nominal initial state; (B, 12) for a batch),
+        in float64 when ``x64`` (this task's unless given)."""
         x0 = self.scenario.x0 if x0 is None else x0
+        options.setdefault("x64", self.x64)
         return solve_games(x0, scenario=self.scenario, **{**self.solver_options, **options})
 
     def discretize(self, states: np.ndarray) -> np.ndarray:
