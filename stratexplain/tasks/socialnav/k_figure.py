@@ -47,8 +47,10 @@ def plot_k_curves(
     -------
     Figure
     """
-    for name, frame, columns in (("curves", curves, _CURVE_COLUMNS), ("table", table,
-                                                                        _TABLE_COLUMNS)):
+    for name, frame, columns in (
+        ("curves", curves, _CURVE_COLUMNS),
+        ("table", table, _TABLE_COLUMNS),
+    ):
         missing = [c for c in columns if c not in frame.columns]
         if missing:
             raise _fail(name, f"a table without the columns {missing}", f"columns {columns}")
