@@ -43,8 +43,10 @@ def _smoke_dataset(smoke, parameters):
     for path in sorted((smoke.output_dir / "cache").glob("dataset-socialnav-*.npz")):
         ds = TrajectoryDataset.load(path)
         meta = ds.metadata
-        if (meta["n"], meta["seed"], meta["latent"], meta["scale"]) == (
-            parameters["n_games"], parameters["seed"], parameters["latent"], parameters["scale"]
+        # The k table's games of the other game share n, seed, latent and scale.
+        if (meta["n"], meta["seed"], meta["latent"], meta["scale"], meta.get("game")) == (
+            parameters["n_games"], parameters["seed"], parameters["latent"], parameters["scale"],
+            parameters.get("game", sn.NOMINAL.name),
         ):  # fmt: skip
             found.append(ds)
     assert len(found) == 1, f"expected the run's one dataset in the cache, found {len(found)}"
@@ -61,7 +63,8 @@ def test_smoke_notebook_metrics_match_what_its_saved_games_give(smoke):
     converged = np.asarray(ds.extras["converged"], dtype=bool)
     assert metrics["n_converged"] == int(converged.sum())
     assert metrics["convergence_rate"] == pytest.approx(converged.mean())
-    assert metrics["nominal_converged"] and 5 <= metrics["nominal_iterations"] <= 20
+    # iLQGames.jl's game takes about twice the C++ example's 12 iterations.
+    assert metrics["nominal_converged"] and 5 <= metrics["nominal_iterations"] <= 40
     games = ds.subset(converged)
     e = games.extras
     # The response latent, recomputed by hand: each game's feedback strategy, no feedforward,
@@ -94,3 +97,14 @@ def test_smoke_notebook_metrics_match_what_its_saved_games_give(smoke):
         metrics["mean_player_costs"], np.asarray(ds.extras["player_costs"]).mean(axis=0), rtol=1e-6
     )
     assert metrics["latents"]["response"]["k"] == clusters.k
+    # The k table: every cell of its games, scales, latents and rules, and the run's own
+    # setting (same games, k range and rule) gives the run's k.
+    k_table = pd.read_csv(smoke.output_dir / "tables" / "socialnav_strategies__k_table.csv")
+    assert list(k_table.columns[:7]) == list(sn.K_TABLE_COLUMNS)
+    cells = len(parameters["k_table_games"]) * len(parameters["k_table_scales"]) * 4 * 2
+    assert len(k_table) == cells
+    if parameters["k_table_k_max"] == parameters["k_max"]:
+        own = k_table[(k_table["game"] == parameters["game"]) & (k_table["latent"] == "response")
+                      & (k_table["scale"] == parameters["scale"])
+                      & (k_table["min_cluster_fraction"] == 0.05)]  # fmt: skip
+        assert own["k"].tolist() == [clusters.k]
