@@ -53,3 +53,29 @@ def testdefault_slots_are_sixteen_per_cpu_worker():
     explicit = solve(dynamics, costs, X0_WALKERS, (2, 2), 20, workers=2, slots=32)
     for a, b in zip(default, explicit, strict=True):
         np.testing.assert_array_equal(a, b)
+
+
+def test_batch_does_not_import_the_solver_and_benchmarks_use_public_names():
+    import ast
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    batch = ast.parse((root / "stratexplain/ilqgames/batch.py").read_text())
+    modules = {n.module for n in ast.walk(batch) if isinstance(n, ast.ImportFrom)}
+    assert "stratexplain.ilqgames.solver" not in modules  # solver imports batch, not back
+    for name in ("ilqgames.py", "dask_solve.py"):
+        tree = ast.parse((root / "analysis/benchmarks" / name).read_text())
+        private = [
+            a.name
+            for n in ast.walk(tree)
+            if isinstance(n, ast.ImportFrom) and (n.module or "").startswith("stratexplain")
+            for a in n.names
+            if a.name.startswith("_")
+        ]
+        private += [
+            n.attr
+            for n in ast.walk(tree)
+            if isinstance(n, ast.Attribute) and isinstance(n.value, ast.Name)
+            and n.value.id in ("sn", "ilqgames") and n.attr.startswith("_")
+        ]  # fmt: skip
+        assert private == [], (name, private)
