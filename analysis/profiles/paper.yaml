@@ -52,9 +52,16 @@ runs:
     notebook: socialnav_strategies.ipynb
     parameters:
       n_games: 500
+      game: ilqgames_jl  # the paper's game (iLQGames.jl); cpp_example is the benchmark game
+      x64: true
       scale: 0.3
       latent: response
       k_max: 8
+      # The k table on this run's own games (8 cells); the 48-cell table over both games and three
+      # scales is the beyond profile's socialnav_k_table (six 500-game sets to solve).
+      k_table_games: [ilqgames_jl]
+      k_table_scales: [0.3]
+      k_table_k_max: 12
   - name: explanation_text_socialnav
     notebook: explanation_text.ipynb
     after: [socialnav_strategies]  # reads its 500 games from the cache

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from stratexplain.ilqgames import Solution, feedback_policy, solve
-from stratexplain.ilqgames.batch import _default_slots
+from stratexplain.ilqgames.batch import default_slots
 from tests.ilqgames.problems import WALKERS, X0_WALKERS
 
 
@@ -44,12 +44,38 @@ def test_solution_accessors():
         feedback_policy(sol)
 
 
-def test_default_slots_are_sixteen_per_cpu_worker():
+def testdefault_slots_are_sixteen_per_cpu_worker():
     if jax.default_backend() != "cpu" or jax.device_count() > 1:
         pytest.skip("the CPU default; accelerators and several devices get 1024")
-    assert [_default_slots(w) for w in (1, 2)] == [16, 32]
+    assert [default_slots(w) for w in (1, 2)] == [16, 32]
     dynamics, costs = WALKERS
     default = solve(dynamics, costs, X0_WALKERS, (2, 2), 20, workers=2)
     explicit = solve(dynamics, costs, X0_WALKERS, (2, 2), 20, workers=2, slots=32)
     for a, b in zip(default, explicit, strict=True):
         np.testing.assert_array_equal(a, b)
+
+
+def test_batch_does_not_import_the_solver_and_benchmarks_use_public_names():
+    import ast
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    batch = ast.parse((root / "stratexplain/ilqgames/batch.py").read_text())
+    modules = {n.module for n in ast.walk(batch) if isinstance(n, ast.ImportFrom)}
+    assert "stratexplain.ilqgames.solver" not in modules  # solver imports batch, not back
+    for name in ("ilqgames.py", "dask_solve.py"):
+        tree = ast.parse((root / "analysis/benchmarks" / name).read_text())
+        private = [
+            a.name
+            for n in ast.walk(tree)
+            if isinstance(n, ast.ImportFrom) and (n.module or "").startswith("stratexplain")
+            for a in n.names
+            if a.name.startswith("_")
+        ]
+        private += [
+            n.attr
+            for n in ast.walk(tree)
+            if isinstance(n, ast.Attribute) and isinstance(n.value, ast.Name)
+            and n.value.id in ("sn", "ilqgames") and n.attr.startswith("_")
+        ]  # fmt: skip
+        assert private == [], (name, private)
