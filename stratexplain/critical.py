@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from stratexplain._validation import check_int
+from stratexplain._validation import check_int, check_number
 from stratexplain._validation import fail as _fail
 from stratexplain.clustering import StrategyClusters
 from stratexplain.data import TrajectoryDataset
@@ -40,23 +40,36 @@ from stratexplain.landmarks import Landmark, StrategyLandmarks, as_discretizatio
 from stratexplain.policies import (
     DEFAULT_SMOOTHING,
     Categorical,
+    CountStatistics,
     Distribution,
     Gaussian,
+    PolicyStatistics,
     StatePolicies,
     StrategyPolicy,
     closed_form_policies,
+    has_strategy_policies,
+    policy_discretization,
+    policy_statistics,
     task_policies,
+    visit_counts,
 )
 
 __all__ = [
+    "DEFAULT_FDR",
     "DEFAULT_THRESHOLD",
+    "MIN_PERMUTATIONS",
     "Categorical",
     "CriticalStates",
     "Gaussian",
+    "PermutationTest",
+    "benjamini_hochberg",
     "critical_state_ablation",
+    "default_permutations",
     "find_critical_states",
     "kl_divergence",
     "mean_pairwise_kl",
+    "permutation_test",
+    "relabelled",
     "strategy_criticality",
     "with_initial_landmarks",
 ]
@@ -69,6 +82,13 @@ The mean pairwise KL divergence bounds from above the mutual information between
 :math:`D_{KL}(\\pi_i \\| \\bar\\pi) \\le \\frac{1}{k}\\sum_j D_{KL}(\\pi_i \\| \\pi_j)` for the mixture
 :math:`\\bar\\pi`. Below one bit, the action taken at a state says less about the strategy being
 followed than it takes to tell two equally likely strategies apart for certain."""
+
+
+DEFAULT_FDR = 0.05
+"""The Benjamini-Hochberg level ``q`` over the scored states."""
+
+MIN_PERMUTATIONS = 200
+"""The fewest label permutations of the default test (:func:`default_permutations`)."""
 
 
 def kl_divergence(p: Distribution, q: Distribution, floor: float = 1e-12) -> float:
@@ -161,8 +181,12 @@ class CriticalStates:
     ----------
     states : DataFrame
         One row per scored discretised state (at least ``min_clusters`` clusters with data):
-        ``key`` (the discretised state as text), ``n_clusters``, ``criticality`` (the mean
-        pairwise KL) and ``critical`` (above the threshold), and ``state``, a real state of it
+        ``key`` (the discretised state as text), ``n_clusters``, ``visits`` (of all
+        trajectories), ``criticality`` (the mean pairwise KL), ``null_mean`` (its mean under
+        permuted labels), ``p_value`` (the permutation p-value), ``q_value`` (Benjamini-Hochberg
+        over the scored states), ``n_null`` (permutations in which the state is still scored),
+        ``above_threshold``, ``critical`` (above the threshold and ``q_value <= fdr``; the
+        threshold alone when not tested, p and q then NaN) and ``state``, a real state of it
         (its first visit).
     scores : DataFrame
         One row per strategy and step of its representative trajectory: ``strategy``,
@@ -188,6 +212,10 @@ class CriticalStates:
         The policies compared.
     min_clusters : int
         The fewest clusters with data at a scored state.
+    n_permutations : int
+        ``B``, the label permutations of the test (0: not tested, the threshold alone decides).
+    fdr : float
+        The Benjamini-Hochberg level ``q``.
     """
 
     states: pd.DataFrame
@@ -198,6 +226,17 @@ class CriticalStates:
     per_strategy: pd.DataFrame
     policies: StatePolicies
     min_clusters: int = 2
+    n_permutations: int = 0
+    fdr: float = DEFAULT_FDR
+
+    def visit_correlation(self, column: str = "criticality") -> float:
+        """Spearman's correlation of ``column`` of :attr:`states` with ``visits`` (NaN if undefined)."""
+        from scipy.stats import spearmanr
+
+        table = self.states
+        if len(table) < 3 or table[column].nunique() < 2 or table["visits"].nunique() < 2:
+            return float("nan")
+        return float(spearmanr(table[column], table["visits"]).statistic)
 
     @property
     def has_critical(self) -> np.ndarray:
@@ -251,6 +290,273 @@ def _as_policies(
     return made
 
 
+@dataclass(frozen=True, eq=False)
+class PermutationTest:
+    """The permutation null of the criticality of every scored state.
+
+    Attributes
+    ----------
+    observed : ndarray of shape (m,)
+        The mean pairwise KL with the clusters' labels (as the permutations compute it).
+    p_values : ndarray of shape (m,)
+        :math:`(1 + \\#\\{b: T_b \\ge T\\}) / (1 + B_s)` over the ``B_s`` permutations in which the
+        state is still scored (at least ``min_clusters`` clusters with data): the conditional
+        permutation p-value.
+    null_mean : ndarray of shape (m,)
+        The mean criticality over those permutations.
+    n_null : ndarray of int, shape (m,)
+        ``B_s``.
+    n_permutations : int
+        ``B``.
+    """
+
+    observed: np.ndarray
+    p_values: np.ndarray
+    null_mean: np.ndarray
+    n_null: np.ndarray
+    n_permutations: int
+
+
+def default_permutations(n_scored: int, fdr: float = DEFAULT_FDR) -> int:
+    """``max(200, ceil(m / q))``: enough label permutations that a single state can pass BH.
+
+    With ``B`` permutations the smallest p-value is ``1 / (B + 1)``; Benjamini-Hochberg at level
+    ``q`` over ``m`` states needs ``p <= q / m`` for the strongest one.
+
+    Examples
+    --------
+    >>> default_permutations(84)
+    1680
+    >>> default_permutations(3)
+    200
+    """
+    n_scored = check_int("n_scored", n_scored, low=0)
+    fdr = check_number("fdr", fdr, low=0, low_open=True, high=1)
+    return max(MIN_PERMUTATIONS, math.ceil(n_scored / fdr))
+
+
+def benjamini_hochberg(p_values: np.ndarray) -> np.ndarray:
+    """Benjamini-Hochberg adjusted p-values (q-values) of a set of p-values.
+
+    Examples
+    --------
+    >>> benjamini_hochberg(np.array([0.01, 0.04, 0.03, 0.5])).round(3).tolist()
+    [0.04, 0.04, 0.04, 0.5]
+    """
+    p = np.asarray(p_values, dtype=float)
+    if p.ndim != 1 or np.any(~np.isfinite(p)) or np.any((p < 0) | (p > 1)):
+        raise _fail("p_values", "values outside [0, 1] or not a vector", "p-values in [0, 1]")
+    m = len(p)
+    if m == 0:
+        return p.copy()
+    order = np.argsort(p, kind="stable")
+    ranked = p[order] * m / np.arange(1, m + 1)
+    q = np.minimum.accumulate(ranked[::-1])[::-1]
+    out = np.empty(m)
+    out[order] = np.minimum(q, 1.0)
+    return out
+
+
+def permutation_test(
+    statistics: PolicyStatistics | CountStatistics,
+    labels: np.ndarray,
+    k: int,
+    n_permutations: int,
+    seed: int = 0,
+    min_clusters: int = 2,
+    progress: bool = False,
+) -> PermutationTest:
+    """Test the criticality of the states of ``statistics`` against permuted strategy labels.
+
+    Every permutation re-estimates every cluster's policy at every state from the summed
+    statistics of its (permuted) members, in batches of one-hot matrix products.
+
+    Parameters
+    ----------
+    statistics : PolicyStatistics
+        From :func:`~stratexplain.policies.policy_statistics`.
+    labels : ndarray of int, shape (l,)
+        The clusters' labels.
+    k : int
+        Number of clusters.
+    n_permutations : int
+        ``B`` >= 1.
+    seed : int
+        Seed of the permutations.
+    min_clusters : int
+    progress : bool
+        Show a tqdm bar.
+    """
+    from tqdm.auto import tqdm
+
+    n_permutations = check_int("n_permutations", n_permutations, low=1)
+    rng = np.random.default_rng(check_int("seed", seed, low=0))
+    labels = np.asarray(labels, dtype=int)
+    observed = statistics.criticality(labels[None], k, min_clusters)[0]
+    tol = 1e-9 * np.maximum(np.abs(np.nan_to_num(observed)), 1.0)
+    exceed = np.zeros(statistics.n_states)
+    defined = np.zeros(statistics.n_states)
+    total = np.zeros(statistics.n_states)
+    batch = int(max(1, min(n_permutations, 2_000_000 // (k * _width(statistics) + 1))))
+    bar = tqdm(total=n_permutations, desc="permutations", disable=not progress, leave=False)
+    done = 0
+    while done < n_permutations:
+        b = min(batch, n_permutations - done)
+        perms = np.stack([rng.permutation(labels) for _ in range(b)])
+        null = statistics.criticality(perms, k, min_clusters)
+        ok = ~np.isnan(null)
+        defined += ok.sum(axis=0)
+        exceed += (ok & (np.nan_to_num(null, nan=-np.inf) >= observed - tol)).sum(axis=0)
+        total += np.where(ok, null, 0.0).sum(axis=0)
+        done += b
+        bar.update(b)
+    bar.close()
+    with np.errstate(invalid="ignore"):
+        null_mean = np.where(defined > 0, total / np.maximum(defined, 1), np.nan)
+    return PermutationTest(
+        observed=observed,
+        p_values=(1.0 + exceed) / (1.0 + defined),
+        null_mean=null_mean,
+        n_null=defined.astype(int),
+        n_permutations=n_permutations,
+    )
+
+
+def _width(statistics: PolicyStatistics | CountStatistics) -> int:
+    """Numbers per labelling and cluster that a batch of the test holds at once."""
+    if isinstance(statistics, CountStatistics):
+        return 4 * len(statistics.pair_state) + 4 * statistics.n_states
+    return statistics.n_states * 4 * statistics.stats.shape[-1]
+
+
+def relabelled(clusters: StrategyClusters, labels: np.ndarray) -> StrategyClusters:
+    """``clusters`` with new labels: centres and representatives re-picked from the new members.
+
+    Each representative is the member nearest its cluster's mean feature vector, as
+    :func:`~stratexplain.clustering.cluster_strategies` picks them.
+    """
+    labels = np.asarray(labels, dtype=int)
+    if labels.shape != clusters.labels.shape or set(np.unique(labels)) - set(range(clusters.k)):
+        raise _fail(
+            "labels", f"an array of shape {labels.shape}", f"{clusters.labels.shape} in 0..k-1"
+        )
+    x = np.asarray(clusters.features, dtype=float)
+    reps = np.array(clusters.representatives, dtype=int)
+    centers = np.array(clusters.feature_centers, dtype=float)
+    for c in range(clusters.k):
+        members = np.flatnonzero(labels == c)
+        if len(members) == 0:
+            continue
+        centers[c] = x[members].mean(axis=0)
+        reps[c] = members[int(np.argmin(np.linalg.norm(x[members] - centers[c], axis=1)))]
+    return replace(clusters, labels=labels, representatives=reps, feature_centers=centers)
+
+
+def _closed_form_test(
+    task: Any,
+    dataset: TrajectoryDataset,
+    clusters: StrategyClusters,
+    model: StatePolicies,
+    rows: np.ndarray,
+    n_permutations: int,
+    seed: int,
+    min_clusters: int,
+    progress: bool,
+) -> PermutationTest:
+    """The permutation test of a task's closed-form policies: the task is asked again per
+    permutation (representatives re-picked), a loop (slow; tasks with statistics are batched)."""
+    from tqdm.auto import tqdm
+
+    rng = np.random.default_rng(seed)
+    states = policy_discretization(task)
+
+    def score(labelled: StrategyClusters) -> np.ndarray:
+        again = closed_form_policies(
+            dataset, labelled, list(task.strategy_policies(dataset, labelled)), states
+        )
+        out = np.full(len(rows), np.nan)
+        for r, key in enumerate(rows):
+            dists = again.distributions(int(key))
+            if len(dists) >= min_clusters:
+                out[r] = mean_pairwise_kl(list(dists.values()))
+        return out
+
+    observed = score(clusters)
+    tol = 1e-9 * np.maximum(np.abs(np.nan_to_num(observed)), 1.0)
+    nulls = np.array(
+        [
+            score(relabelled(clusters, rng.permutation(clusters.labels)))
+            for _ in tqdm(
+                range(n_permutations), desc="permutations", disable=not progress, leave=False
+            )
+        ]
+    ).reshape(n_permutations, len(rows))
+    ok = ~np.isnan(nulls)
+    defined = ok.sum(axis=0)
+    exceed = (ok & (np.nan_to_num(nulls, nan=-np.inf) >= observed - tol)).sum(axis=0)
+    with np.errstate(invalid="ignore"):
+        null_mean = np.where(
+            defined > 0, np.where(ok, nulls, 0).sum(axis=0) / np.maximum(defined, 1), np.nan
+        )
+    return PermutationTest(
+        observed, (1.0 + exceed) / (1.0 + defined), null_mean, defined, n_permutations
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class _Scored:
+    """Everything of the states' scoring that does not depend on the threshold."""
+
+    model: StatePolicies
+    scored: np.ndarray
+    n_with: np.ndarray
+    criticality: np.ndarray
+    visits: np.ndarray
+    test: PermutationTest | None
+    q_values: np.ndarray
+    fdr: float
+
+
+def _score(
+    dataset: TrajectoryDataset,
+    clusters: StrategyClusters,
+    policies: Any,
+    discretize: Any,
+    smoothing: float,
+    min_clusters: int,
+    n_permutations: int | None,
+    fdr: float,
+    seed: int,
+    progress: bool,
+) -> _Scored:
+    model = _as_policies(policies, dataset, clusters, discretize, smoothing)
+    n_keys = len(model.keys)
+    n_with = np.array([len(model.distributions(key)) for key in range(n_keys)])
+    scored = n_with >= min_clusters
+    criticality = np.full(n_keys, np.nan)
+    for key in np.flatnonzero(scored):
+        criticality[key] = mean_pairwise_kl(list(model.distributions(key).values()))
+    visits = visit_counts(model.key_index, n_keys).sum(axis=0).astype(int)
+    rows = np.flatnonzero(scored)
+    # Only a task can re-estimate its policies under other labels: fixed policies are not tested.
+    test = None
+    if not isinstance(policies, StatePolicies | Sequence) and len(rows):
+        b = default_permutations(len(rows), fdr) if n_permutations is None else n_permutations
+        stats = policy_statistics(policies, dataset, model, rows)
+        if stats is not None:
+            test = permutation_test(
+                stats, clusters.labels, clusters.k, b, seed, min_clusters, progress
+            )
+        else:
+            test = _closed_form_test(
+                policies, dataset, clusters, model, rows, b, seed, min_clusters, progress
+            )
+    q = np.full(n_keys, np.nan)
+    if test is not None:
+        q[rows] = benjamini_hochberg(test.p_values)
+    return _Scored(model, scored, n_with, criticality, visits, test, q, fdr)
+
+
 def find_critical_states(
     dataset: TrajectoryDataset,
     clusters: StrategyClusters,
@@ -259,19 +565,30 @@ def find_critical_states(
     discretize: Callable[[np.ndarray], np.ndarray] | Any | None = None,
     smoothing: float = DEFAULT_SMOOTHING,
     min_clusters: int = 2,
+    n_permutations: int | None = None,
+    fdr: float = DEFAULT_FDR,
+    seed: int = 0,
+    progress: bool = False,
 ) -> CriticalStates:
-    """Score every discretised state where the strategies have data and find each one's critical state.
+    """Score every discretised state where the strategies have data, test it against permuted
+    labels and find each strategy's critical state.
+
+    With a task, a scored state is critical when its criticality is above ``threshold`` *and*
+    its permutation p-value (:func:`permutation_test`: the clusters' labels permuted ``B``
+    times, every cluster policy re-estimated each time) survives Benjamini-Hochberg at level
+    ``fdr`` over the scored states. Policies given as such (a :class:`StatePolicies` or a
+    sequence of callables) cannot be re-estimated under other labels: they are judged by the
+    threshold alone and their p-values are NaN.
 
     Parameters
     ----------
     dataset : TrajectoryDataset
     clusters : StrategyClusters
         Its strategy clusters.
-    policies : StatePolicies, sequence of callables, or a task
-        The strategy policies: from :mod:`stratexplain.policies`; one closed-form
-        ``policy(state, step) -> distribution`` per cluster; or a task, whose policies
-        :func:`~stratexplain.policies.task_policies` makes (estimated from the clusters unless it
-        has ``strategy_policies``).
+    policies : task, StatePolicies or sequence of callables
+        A task, whose policies :func:`~stratexplain.policies.task_policies` makes; or policies
+        from :mod:`stratexplain.policies`; or one closed-form ``policy(state, step) ->
+        distribution`` per cluster.
     threshold : float
         The criticality threshold ``t`` in nats (default :data:`DEFAULT_THRESHOLD`, one bit).
     discretize : callable or task, optional
@@ -282,6 +599,15 @@ def find_critical_states(
         The smoothing strength of estimated policies (:data:`~stratexplain.policies.DEFAULT_SMOOTHING`).
     min_clusters : int
         A state is scored where at least this many clusters (>= 2) have data.
+    n_permutations : int, optional
+        ``B``; default :func:`default_permutations` (at least 200, and enough that one state of
+        the ``m`` scored ones can pass: ``m / fdr``).
+    fdr : float
+        The Benjamini-Hochberg level ``q`` (default 0.05).
+    seed : int
+        Seed of the permutations.
+    progress : bool
+        Show a progress bar over the permutations.
 
     Returns
     -------
@@ -289,31 +615,55 @@ def find_critical_states(
     """
     if not isinstance(clusters, StrategyClusters):
         raise _fail("clusters", type(clusters).__name__, "the StrategyClusters of the dataset")
+    t = _check_threshold(threshold)
+    min_clusters = check_int("min_clusters", min_clusters, low=2)
+    if n_permutations is not None:
+        n_permutations = check_int("n_permutations", n_permutations, low=1)
+    fdr = check_number("fdr", fdr, low=0, low_open=True, high=1)
+    seed = check_int("seed", seed, low=0)
+    scored = _score(
+        dataset, clusters, policies, discretize, smoothing, min_clusters, n_permutations, fdr,
+        seed, progress,
+    )  # fmt: skip
+    return _assemble(dataset, clusters, scored, t, min_clusters)
+
+
+def _check_threshold(threshold: Any) -> float:
     if isinstance(threshold, bool) or not isinstance(threshold, int | float | np.number):
         raise _fail("threshold", repr(threshold), "a finite criticality threshold in nats")
     if not np.isfinite(threshold) or threshold < 0:
         raise _fail("threshold", threshold, "a finite criticality threshold >= 0 (nats)")
-    min_clusters = check_int("min_clusters", min_clusters, low=2)
-    model = _as_policies(policies, dataset, clusters, discretize, smoothing)
-    t = float(threshold)
-    n_keys = len(model.keys)
-    n_with = np.array([len(model.distributions(key)) for key in range(n_keys)])
-    scored = n_with >= min_clusters
-    criticality = np.full(n_keys, np.nan)
-    for key in np.flatnonzero(scored):
-        criticality[key] = mean_pairwise_kl(list(model.distributions(key).values()))
-    critical = scored & (np.nan_to_num(criticality, nan=-np.inf) > t)
+    return float(threshold)
 
+
+def _assemble(
+    dataset: TrajectoryDataset,
+    clusters: StrategyClusters,
+    s: _Scored,
+    t: float,
+    min_clusters: int,
+) -> CriticalStates:
+    model, scored, n_with, criticality = s.model, s.scored, s.n_with, s.criticality
+    above = scored & (np.nan_to_num(criticality, nan=-np.inf) > t)
+    critical = above & (s.q_values <= s.fdr) if s.test is not None else above
+    rows = np.flatnonzero(scored)
     first_visit: dict[int, tuple[int, int]] = {}
     for j, traj_keys in enumerate(model.key_index):
         for step, key in enumerate(traj_keys.tolist()):
             first_visit.setdefault(key, (j, step))
-    rows = np.flatnonzero(scored)
+    nan = np.full(len(rows), np.nan)
+    test = s.test
     states = pd.DataFrame(
         {
             "key": [_key_text(model.keys[key]) for key in rows],
             "n_clusters": n_with[rows],
+            "visits": s.visits[rows],
             "criticality": criticality[rows],
+            "null_mean": nan if test is None else test.null_mean,
+            "p_value": nan if test is None else test.p_values,
+            "q_value": s.q_values[rows],
+            "n_null": np.zeros(len(rows), dtype=int) if test is None else test.n_null,
+            "above_threshold": above[rows],
             "critical": critical[rows],
             "state": [
                 _key_text(dataset.trajectories[first_visit[key][0]][first_visit[key][1]])
@@ -408,6 +758,8 @@ def find_critical_states(
         per_strategy=pd.DataFrame(summary),
         policies=model,
         min_clusters=min_clusters,
+        n_permutations=0 if s.test is None else s.test.n_permutations,
+        fdr=s.fdr,
     )
 
 
@@ -419,12 +771,17 @@ def critical_state_ablation(
     thresholds: Sequence[float] = (DEFAULT_THRESHOLD,),
     n_shuffles: int = 1,
     seed: int = 0,
+    n_permutations: int | None = None,
+    fdr: float = DEFAULT_FDR,
+    progress: bool = False,
 ) -> pd.DataFrame:
     """Critical states with the clusters' own labels and with shuffled labels, over settings.
 
-    Shuffling the strategy labels of the trajectories (a seeded permutation) keeps the data and
-    the estimator and removes what the clusters know: states the strategies really disagree on
-    should be critical with the clusters' labels and not with shuffled ones.
+    Shuffling the strategy labels of the trajectories (a seeded permutation, representatives
+    re-picked among the new members, see :func:`relabelled`) keeps the data and the estimator
+    and removes what the clusters know: states the strategies really disagree on should be
+    critical with the clusters' labels and not with shuffled ones. Every labelling gets the
+    permutation test of :func:`find_critical_states`.
 
     Parameters
     ----------
@@ -434,46 +791,56 @@ def critical_state_ablation(
     smoothings : sequence of float
         Smoothing strengths to try (ignored for closed-form policies).
     thresholds : sequence of float
-        Thresholds ``t`` to try.
+        Thresholds ``t`` to try (the permutation test does not depend on them).
     n_shuffles : int
         Number of shuffled labellings.
     seed : int
-        Seed of the permutations.
+        Seed of the shuffles and of the permutation tests.
+    n_permutations, fdr, progress
+        See :func:`find_critical_states`.
 
     Returns
     -------
     DataFrame
         One row per labelling, smoothing and threshold: ``labels`` (``"clusters"`` or
-        ``"shuffled <i>"``), ``smoothing``, ``threshold``, ``n_scored``, ``n_critical``,
+        ``"shuffled <i>"``), ``smoothing``, ``threshold``, ``n_scored``, ``n_above_threshold``,
+        ``n_critical`` (above the threshold and through the test), ``n_permutations``,
         ``max_criticality``, ``strategies_with_critical`` and ``mean_first_coverage`` (over the
         strategies with a critical state).
     """
     n_shuffles = check_int("n_shuffles", n_shuffles, low=0)
-    rng = np.random.default_rng(check_int("seed", seed, low=0))
+    seed = check_int("seed", seed, low=0)
+    fdr = check_number("fdr", fdr, low=0, low_open=True, high=1)
+    ts = [_check_threshold(t) for t in thresholds]
+    rng = np.random.default_rng(seed)
     labellings = [("clusters", clusters)]
     for i in range(n_shuffles):
         labellings.append(
-            (f"shuffled {i + 1}", replace(clusters, labels=rng.permutation(clusters.labels)))
+            (f"shuffled {i + 1}", relabelled(clusters, rng.permutation(clusters.labels)))
+        )
+    if not has_strategy_policies(task):
+        raise _fail(
+            "task", type(task).__name__, "a task with strategy policies (see task_policies)"
         )
     rows = []
     for name, labelled in labellings:
         for alpha in smoothings:
-            model = task_policies(task, dataset, labelled, smoothing=alpha)
-            if model is None:
-                raise _fail(
-                    "task", type(task).__name__, "a task with strategy policies (see task_policies)"
-                )
-            for t in thresholds:
-                result = find_critical_states(dataset, labelled, model, threshold=t)
+            scored = _score(
+                dataset, labelled, task, None, alpha, 2, n_permutations, fdr, seed, progress
+            )
+            for t in ts:
+                result = _assemble(dataset, labelled, scored, t, 2)
                 table = result.per_strategy
                 with_one = table[table["has_critical"]]
                 rows.append(
                     {
                         "labels": name,
-                        "smoothing": model.smoothing,
-                        "threshold": float(t),
+                        "smoothing": scored.model.smoothing,
+                        "threshold": t,
                         "n_scored": len(result.states),
+                        "n_above_threshold": int(result.states["above_threshold"].sum()),
                         "n_critical": int(result.states["critical"].sum()),
+                        "n_permutations": result.n_permutations,
                         "max_criticality": float(result.states["criticality"].max())
                         if len(result.states)
                         else float("nan"),
@@ -483,7 +850,7 @@ def critical_state_ablation(
                         else float("nan"),
                     }
                 )
-            if model.smoothing is None:
+            if scored.model.smoothing is None:
                 break  # closed-form policies: the smoothing changes nothing
     return pd.DataFrame(rows)
 

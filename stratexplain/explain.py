@@ -224,6 +224,7 @@ def explain_strategies(
     min_coverage: float = 0.95,
     critical_threshold: float = DEFAULT_THRESHOLD,
     smoothing: float = DEFAULT_SMOOTHING,
+    critical_permutations: int | None = None,
     backend: str | Backend = "template",
     start_state: Any | None = None,
     **backend_options: Any,
@@ -244,8 +245,10 @@ def explain_strategies(
     k_range, min_cluster_size, min_cluster_fraction, standardize, pca
         See :func:`~stratexplain.clustering.cluster_strategies`; ``min_cluster_size``
         defaults to 2, the fewest trajectories a strategy needs for landmarks.
-    n_state_clusters, min_coverage, critical_threshold, smoothing
-        See :func:`~stratexplain.pipeline.task_landmarks`.
+    n_state_clusters, min_coverage, critical_threshold, smoothing, critical_permutations
+        See :func:`~stratexplain.pipeline.task_landmarks`; a state is critical when its
+        criticality is above ``critical_threshold`` and survives the permutation test of
+        :func:`~stratexplain.critical.find_critical_states`.
     backend : str or Backend
         Who writes the text: ``"template"`` (the task's ``narrate``, offline) or ``"openai"``.
     start_state : state vector, optional
@@ -282,6 +285,7 @@ def explain_strategies(
         critical_threshold=critical_threshold,
         smoothing=smoothing,
         seed=seed,
+        critical_permutations=critical_permutations,
     )
     names = strategy_names(task, dataset, clusters)
     engine = make_backend(backend, **backend_options)

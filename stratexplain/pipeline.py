@@ -19,7 +19,7 @@ from stratexplain.critical import (
 )
 from stratexplain.data import TrajectoryDataset
 from stratexplain.landmarks import StrategyLandmarks, find_landmarks
-from stratexplain.policies import DEFAULT_SMOOTHING, task_policies
+from stratexplain.policies import DEFAULT_SMOOTHING, has_strategy_policies
 
 __all__ = ["DEFAULT_STATE_CLUSTERS", "TaskLandmarks", "strategy_names", "task_landmarks"]
 
@@ -60,6 +60,8 @@ def task_landmarks(
     critical_threshold: float = DEFAULT_THRESHOLD,
     smoothing: float = DEFAULT_SMOOTHING,
     seed: int = 0,
+    critical_permutations: int | None = None,
+    progress: bool = False,
 ) -> TaskLandmarks:
     """Landmarks of every strategy of a task, starting at its strategy-critical state.
 
@@ -81,6 +83,12 @@ def task_landmarks(
     smoothing : float
         The smoothing strength of policies estimated from the clusters.
     seed : int
+        Seed of the state clusters and of the critical states' permutation test.
+    critical_permutations : int, optional
+        ``B``, the label permutations of the critical states' test (default: enough that one
+        state can pass, see :func:`~stratexplain.critical.default_permutations`).
+    progress : bool
+        Show a progress bar over the permutations.
 
     Examples
     --------
@@ -105,10 +113,19 @@ def task_landmarks(
         min_coverage=min_coverage,
         seed=seed,
     )
-    policies = task_policies(task, dataset, clusters, smoothing=smoothing)
-    if policies is None:
+    if not has_strategy_policies(task):
         return TaskLandmarks(found, found, None, int(k_i))
-    critical = find_critical_states(dataset, clusters, policies, threshold=critical_threshold)
+    # The task itself, so that the policies can be re-estimated under permuted labels.
+    critical = find_critical_states(
+        dataset,
+        clusters,
+        task,
+        threshold=critical_threshold,
+        smoothing=smoothing,
+        n_permutations=critical_permutations,
+        seed=seed,
+        progress=progress,
+    )
     anchored = with_initial_landmarks(found, critical, dataset, clusters, discretize=task)
     return TaskLandmarks(anchored, found, critical, int(k_i))
 

@@ -21,6 +21,7 @@ from stratexplain import ilqgames
 from stratexplain._validation import fail as _fail
 from stratexplain.data import TrajectoryDataset
 from stratexplain.narration.narrator import MAX_WORDS
+from stratexplain.policies import DEFAULT_SMOOTHING
 from stratexplain.tasks.socialnav import draw
 from stratexplain.tasks.socialnav.dataset import solve_dataset, solve_games
 from stratexplain.tasks.socialnav.game import (
@@ -31,7 +32,7 @@ from stratexplain.tasks.socialnav.game import (
     STATE_DIM,
     Scenario,
 )
-from stratexplain.tasks.socialnav.policies import strategy_policies
+from stratexplain.tasks.socialnav.policies import feedback_actions, strategy_policies
 from stratexplain.tasks.socialnav.words import SocialNavWords, narrate_socialnav
 
 __all__ = ["SocialNavigation"]
@@ -98,14 +99,23 @@ class SocialNavigation:
         :func:`~stratexplain.tasks.socialnav.words.narrate_socialnav`."""
         return narrate_socialnav(state_b, state_c, words=self.words(), max_words=max_words)
 
+    def member_actions(
+        self, dataset: TrajectoryDataset, states: np.ndarray, steps: np.ndarray
+    ) -> np.ndarray:
+        """Every game's feedback strategy at given states and steps (for critical states).
+
+        See :func:`~stratexplain.tasks.socialnav.policies.feedback_actions`.
+        """
+        return feedback_actions(dataset, states, steps)
+
     def strategy_policies(
-        self, dataset: TrajectoryDataset, clusters: Any, action_std: float = 0.5
+        self, dataset: TrajectoryDataset, clusters: Any, smoothing: float = DEFAULT_SMOOTHING
     ) -> list[Callable[[np.ndarray, int], Any]]:
-        """Each cluster's feedback strategy with Gaussian action noise (for critical states).
+        """Each cluster's Gaussian of its member games' feedback strategies.
 
         See :func:`~stratexplain.tasks.socialnav.policies.strategy_policies`.
         """
-        return strategy_policies(dataset, clusters, action_std=action_std)
+        return strategy_policies(dataset, clusters, smoothing=smoothing)
 
     def solve(self, x0: np.ndarray | None = None, **options: Any) -> ilqgames.Solution:
         """Solve the game from ``x0`` (default the nominal initial state; (B, 12) for a batch)."""
