@@ -37,9 +37,11 @@ runs:
       freeze_seconds: 10.0
       critical_threshold: 0.6931471805599453  # ln 2 nats (one bit), the library's default
       smoothing: 0.5  # Dirichlet(1/2), the library's default
-      ablation_smoothing: [0.05, 0.1, 0.25, 1.0, 2.0]
+      # Each labelling and smoothing of the ablation runs its own permutation test (B >= m / 0.05
+      # permutations; a shuffled labelling scores ~590 states): fewer rows than before.
+      ablation_smoothing: [0.1, 2.0]
       ablation_thresholds: [0.25, 0.5, 1.0]
-      n_shuffles: 3
+      n_shuffles: 1
   - name: explanation_text
     notebook: explanation_text.ipynb
     parameters:
@@ -86,8 +88,11 @@ runs:
       fps: 10
       freeze_seconds: 10.0
       critical_threshold: 0.6931471805599453  # ln 2 nats (one bit), the library's default
+      # The critical states' permutation test is the shuffled-label null (thousands of
+      # labellings); a shuffled labelling's own test would cost minutes of Gaussian policies.
+      ablation_smoothing: []
       ablation_thresholds: [0.25, 0.5, 1.0]
-      n_shuffles: 3
+      n_shuffles: 0
   # Robustness over seeds 0-19: one run per seed of the maze's and social navigation's strategy
   # notebooks and of the maze's landmarks (no videos), then their summary. Run them under
   # `--scheduler local:N` to spread the 60 runs over worker processes.

@@ -63,6 +63,7 @@ runs:
       fps: 2
       frame_stride: 5
       freeze_seconds: 1.0
+      ablation_smoothing: []
       ablation_thresholds: []
       n_shuffles: 1
   - name: overcooked_cramped_room

@@ -131,7 +131,16 @@ def test_maze_landmarks_notebook(smoke):
         assert scored[key] == pytest.approx(value, rel=1e-9), key
     threshold = metrics["critical_threshold"]
     assert threshold == pytest.approx(np.log(2))
-    critical = {key for key, value in by_hand.items() if value > threshold}
+    q_values = {
+        tuple(int(v) for v in _state(s)): q
+        for s, q in zip(
+            tables["scored_states"]["state"], tables["scored_states"]["q_value"], strict=True
+        )
+    }
+    # Critical: above the threshold and through the permutation test (BH at 0.05).
+    critical = {
+        key for key, value in by_hand.items() if value > threshold and q_values[key] <= 0.05
+    }
     # A strategy has a critical state exactly when its games pass one before they first reach a
     # state no other strategy has data at.
     summary = tables["critical_states"]
@@ -197,12 +206,13 @@ def test_maze_landmarks_notebook(smoke):
 def test_socialnav_landmarks_notebook(smoke):
     metrics = smoke.metrics("landmarks_socialnav")
     tables = _tables(smoke, "landmarks_socialnav")
-    assert metrics["policies"] == "closed form" and metrics["smoothing"] is None
+    assert metrics["policies"] == "members" and metrics["smoothing"] == 0.5
     assert metrics["k"] >= 2 and len(metrics["landmarks_per_strategy"]) == metrics["k"]
     check_definition_one_landmarks(tables, metrics["min_coverage"])
     summary, landmarks = tables["critical_states"], tables["landmarks"]
     scored = tables["scored_states"]
-    assert (scored["critical"] == (scored["criticality"] > metrics["critical_threshold"])).all()
+    above = scored["criticality"] > metrics["critical_threshold"]
+    assert (scored["critical"] == (above & (scored["q_value"] <= 0.05))).all()
     assert (scored["n_clusters"] >= 2).all()
     for row in summary.itertuples():
         first = landmarks[(landmarks["strategy"] == row.strategy) & (landmarks["order"] == 1)]
