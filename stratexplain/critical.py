@@ -56,6 +56,7 @@ from stratexplain.policies import (
 
 __all__ = [
     "DEFAULT_FDR",
+    "DEFAULT_STOP_AFTER",
     "DEFAULT_THRESHOLD",
     "MIN_PERMUTATIONS",
     "Categorical",
@@ -89,6 +90,9 @@ DEFAULT_FDR = 0.05
 
 MIN_PERMUTATIONS = 200
 """The fewest label permutations of the default test (:func:`default_permutations`)."""
+
+DEFAULT_STOP_AFTER = 10
+"""Exceedances after which a state is no longer permuted (Besag-Clifford, :func:`permutation_test`)."""
 
 
 def kl_divergence(p: Distribution, q: Distribution, floor: float = 1e-12) -> float:
@@ -301,11 +305,11 @@ class PermutationTest:
     p_values : ndarray of shape (m,)
         :math:`(1 + \\#\\{b: T_b \\ge T\\}) / (1 + B_s)` over the ``B_s`` permutations in which the
         state is still scored (at least ``min_clusters`` clusters with data): the conditional
-        permutation p-value.
+        permutation p-value; ``h / B_s`` for a state stopped at its ``h``-th exceedance.
     null_mean : ndarray of shape (m,)
         The mean criticality over those permutations.
     n_null : ndarray of int, shape (m,)
-        ``B_s``.
+        ``B_s`` (up to the stop, for a stopped state).
     n_permutations : int
         ``B``.
     """
@@ -365,15 +369,16 @@ def permutation_test(
     seed: int = 0,
     min_clusters: int = 2,
     progress: bool = False,
+    stop_after: int | None = DEFAULT_STOP_AFTER,
 ) -> PermutationTest:
     """Test the criticality of the states of ``statistics`` against permuted strategy labels.
 
     Every permutation re-estimates every cluster's policy at every state from the summed
-    statistics of its (permuted) members, in batches of one-hot matrix products.
+    statistics of its (permuted) members, in batches (one-hot products or bincounts).
 
     Parameters
     ----------
-    statistics : PolicyStatistics
+    statistics : PolicyStatistics or CountStatistics
         From :func:`~stratexplain.policies.policy_statistics`.
     labels : ndarray of int, shape (l,)
         The clusters' labels.
@@ -386,36 +391,67 @@ def permutation_test(
     min_clusters : int
     progress : bool
         Show a tqdm bar.
+    stop_after : int or None
+        Besag and Clifford's sequential test (1991): a state whose statistic has been reached
+        ``h = stop_after`` times is no longer permuted, and its p-value is ``h / L`` with ``L``
+        the permutations (where it is scored) until the ``h``-th; a valid p-value that spares
+        the states that are clearly not critical. None permutes every state ``B`` times.
     """
     from tqdm.auto import tqdm
 
     n_permutations = check_int("n_permutations", n_permutations, low=1)
+    if stop_after is not None:
+        stop_after = check_int("stop_after", stop_after, low=1)
     rng = np.random.default_rng(check_int("seed", seed, low=0))
     labels = np.asarray(labels, dtype=int)
+    n_states = statistics.n_states
     observed = statistics.criticality(labels[None], k, min_clusters)[0]
     tol = 1e-9 * np.maximum(np.abs(np.nan_to_num(observed)), 1.0)
-    exceed = np.zeros(statistics.n_states)
-    defined = np.zeros(statistics.n_states)
-    total = np.zeros(statistics.n_states)
+    exceed = np.zeros(n_states)
+    defined = np.zeros(n_states)
+    total = np.zeros(n_states)
+    p_stopped = np.full(n_states, np.nan)
+    active = np.arange(n_states)
+    current = statistics
     batch = int(max(1, min(n_permutations, 2_000_000 // (k * _width(statistics) + 1))))
     bar = tqdm(total=n_permutations, desc="permutations", disable=not progress, leave=False)
     done = 0
-    while done < n_permutations:
+    while done < n_permutations and len(active):
         b = min(batch, n_permutations - done)
         perms = np.stack([rng.permutation(labels) for _ in range(b)])
-        null = statistics.criticality(perms, k, min_clusters)
+        null = current.criticality(perms, k, min_clusters)
         ok = ~np.isnan(null)
-        defined += ok.sum(axis=0)
-        exceed += (ok & (np.nan_to_num(null, nan=-np.inf) >= observed - tol)).sum(axis=0)
-        total += np.where(ok, null, 0.0).sum(axis=0)
+        hit = ok & (np.nan_to_num(null, nan=-np.inf) >= observed[active] - tol[active])
+        if stop_after is not None:
+            reached = exceed[active][None] + np.cumsum(hit, axis=0)
+            stops = (reached >= stop_after).any(axis=0)
+            for i in np.flatnonzero(stops):
+                at = int(np.argmax(reached[:, i] >= stop_after))  # the h-th exceedance
+                state = active[i]
+                used = defined[state] + ok[: at + 1, i].sum()
+                p_stopped[state] = stop_after / used
+                exceed[state] = stop_after
+                defined[state] = used
+                total[state] += np.where(ok[: at + 1, i], null[: at + 1, i], 0.0).sum()
+            go = ~stops
+        else:
+            go = np.ones(len(active), dtype=bool)
+        going = active[go]
+        defined[going] += ok[:, go].sum(axis=0)
+        exceed[going] += hit[:, go].sum(axis=0)
+        total[going] += np.where(ok[:, go], null[:, go], 0.0).sum(axis=0)
+        if not go.all():
+            active = going
+            current = statistics.subset(active)
         done += b
         bar.update(b)
     bar.close()
     with np.errstate(invalid="ignore"):
         null_mean = np.where(defined > 0, total / np.maximum(defined, 1), np.nan)
+    p_values = np.where(np.isnan(p_stopped), (1.0 + exceed) / (1.0 + defined), p_stopped)
     return PermutationTest(
         observed=observed,
-        p_values=(1.0 + exceed) / (1.0 + defined),
+        p_values=np.minimum(p_values, 1.0),
         null_mean=null_mean,
         n_null=defined.astype(int),
         n_permutations=n_permutations,

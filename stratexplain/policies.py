@@ -44,7 +44,7 @@ array([0.125, 0.875])
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -651,6 +651,18 @@ class PolicyStatistics:
         """``K``, the number of states."""
         return int(self.stats.shape[1])
 
+    def subset(self, states: np.ndarray) -> PolicyStatistics:
+        """The statistics of some of the states (positions ``0..K-1``)."""
+        states = np.asarray(states, dtype=int)
+        return replace(
+            self,
+            rows=self.rows[states],
+            stats=self.stats[:, states],
+            support=self.support[:, states],
+            prior_cov=None if self.prior_cov is None else self.prior_cov[states],
+            center=None if self.center is None else self.center[states],
+        )
+
     def _sums(self, onehot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Per labelling, cluster and state: the summed statistics and support."""
         b, k, n = onehot.shape
@@ -769,6 +781,23 @@ class CountStatistics:
     def n_states(self) -> int:
         """``K``, the number of states."""
         return len(self.rows)
+
+    def subset(self, states: np.ndarray) -> CountStatistics:
+        """The statistics of some of the states (positions ``0..K-1``, ascending)."""
+        states = np.asarray(states, dtype=int)
+        new = np.full(self.n_states, -1)
+        new[states] = np.arange(len(states))
+        keep = new[self.pair_state] >= 0
+        pair_new = np.cumsum(keep) - 1
+        entry = keep[self.pair]
+        return replace(
+            self,
+            rows=self.rows[states],
+            pair_state=new[self.pair_state[keep]],
+            trajectory=self.trajectory[entry],
+            pair=pair_new[self.pair[entry]],
+            count=self.count[entry],
+        )
 
     def criticality(self, labels: np.ndarray, k: int, min_clusters: int = 2) -> np.ndarray:
         """The mean pairwise KL divergence at every state, for each labelling, shape (b, K).

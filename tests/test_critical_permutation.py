@@ -117,13 +117,13 @@ def test_p_values_are_those_of_permutations_re_estimated_by_hand(walks):
     task = Walks()
     model = task_policies(task, ds, clusters)
     rows = np.flatnonzero(model.n_clusters_with_data() >= 2)
+    stats = policy_statistics(task, ds, model, rows)
     n_perm = 40
-    test = permutation_test(
-        policy_statistics(task, ds, model, rows), clusters.labels, 2, n_perm, seed=3
-    )
+    full = permutation_test(stats, clusters.labels, 2, n_perm, seed=3, stop_after=None)
+    sequential = permutation_test(stats, clusters.labels, 2, n_perm, seed=3, stop_after=3)
     rng = np.random.default_rng(3)
-    exceed, defined = np.zeros(len(rows)), np.zeros(len(rows))
-    for _ in range(n_perm):
+    nulls = np.full((n_perm, len(rows)), np.nan)
+    for b in range(n_perm):
         labels = rng.permutation(clusters.labels)
         again = estimate_categorical_policies(
             ds, replace(clusters, labels=labels), task.discretize, task.policy_actions, MOVES
@@ -131,10 +131,21 @@ def test_p_values_are_those_of_permutations_re_estimated_by_hand(walks):
         for i, r in enumerate(rows):
             dists = again.distributions(int(r))
             if len(dists) >= 2:
-                defined[i] += 1
-                exceed[i] += mean_pairwise_kl(list(dists.values())) >= test.observed[i] - 1e-12
-    np.testing.assert_array_equal(test.n_null, defined)
-    np.testing.assert_allclose(test.p_values, (1 + exceed) / (1 + defined))
+                nulls[b, i] = mean_pairwise_kl(list(dists.values()))
+    hits = nulls >= full.observed - 1e-12
+    defined = ~np.isnan(nulls)
+    np.testing.assert_array_equal(full.n_null, defined.sum(axis=0))
+    np.testing.assert_allclose(full.p_values, (1 + hits.sum(axis=0)) / (1 + defined.sum(axis=0)))
+    # Besag-Clifford: stop at the third exceedance, p = 3 / (permutations until then).
+    for i in range(len(rows)):
+        count = np.cumsum(hits[:, i])
+        if count[-1] >= 3:
+            until = int(np.argmax(count >= 3))
+            expected = 3 / defined[: until + 1, i].sum()
+        else:
+            expected = full.p_values[i]
+        assert sequential.p_values[i] == pytest.approx(expected), i
+    assert (sequential.n_null <= full.n_null).all() and (sequential.n_null < full.n_null).any()
 
 
 def test_benjamini_hochberg_matches_statsmodels():
