@@ -13,6 +13,13 @@ task's closed-form ``strategy_policies``. A state is scored only where at least 
 data, and the sum runs over those ``k_s`` clusters (the paper's ``k`` when every cluster has data
 there). ``t`` is an absolute divergence in nats, :data:`DEFAULT_THRESHOLD` unless given.
 
+The statistic grows with how little data a state has, so a threshold alone flags noise. A state
+is critical only when its criticality is also above what permuted strategy labels give: the
+labels are permuted ``B`` times (:func:`default_permutations`), every cluster policy is
+re-estimated from its permuted members each time (:func:`permutation_test`, batched over
+permutations), and the permutation p-values must survive Benjamini-Hochberg at
+:data:`DEFAULT_FDR` over the scored states.
+
 Such states are where the strategies branch. A strategy's critical state, its first landmark
 (appendix A: "we use these strategy-critical states to determine the initial strategy
 landmark"), is found among the critical states its trajectories pass through while they still
