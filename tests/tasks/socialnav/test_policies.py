@@ -87,6 +87,7 @@ def test_feedback_actions_are_every_games_law_at_every_state(games):
 
 def test_member_policies_of_the_task_match_the_callables(games):
     dataset, clusters = games
+
     class Games:  # what the task gives: each game's own law, states on a grid
         member_actions = staticmethod(feedback_actions)
 
