@@ -42,6 +42,7 @@ from stratexplain.tasks.overcooked.dataset import (
 )
 from stratexplain.tasks.overcooked.encoding import AGENTS, decode_state, state_columns
 from stratexplain.tasks.overcooked.episodes import SoupEpisode, role_combination, soup_episodes
+from stratexplain.tasks.overcooked.env import replay_trial
 from stratexplain.tasks.overcooked.events import EVENT_KINDS, trial_events
 from stratexplain.tasks.overcooked.layouts import LAYOUTS, PAPER_NAMES, Layout, layout_of
 from stratexplain.tasks.overcooked.strategies import cluster_names, division_of_labour
@@ -77,6 +78,7 @@ __all__ = [
     "layout_of",
     "load_trials",
     "parse_seconds",
+    "replay_trial",
     "role_combination",
     "role_crosstab",
     "role_table",
