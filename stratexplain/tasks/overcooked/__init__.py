@@ -41,8 +41,8 @@ from stratexplain.tasks.overcooked.dataset import (
     trial_summary,
 )
 from stratexplain.tasks.overcooked.encoding import AGENTS, decode_state, state_columns
-from stratexplain.tasks.overcooked.episodes import SoupEpisode, role_combination, soup_episodes
 from stratexplain.tasks.overcooked.env import replay_trial
+from stratexplain.tasks.overcooked.episodes import SoupEpisode, role_combination, soup_episodes
 from stratexplain.tasks.overcooked.events import EVENT_KINDS, trial_events
 from stratexplain.tasks.overcooked.layouts import LAYOUTS, PAPER_NAMES, Layout, layout_of
 from stratexplain.tasks.overcooked.strategies import cluster_names, division_of_labour

@@ -1,0 +1,453 @@
+"""The landmark robot for Overcooked, its baselines, and partner games with the cloned humans.
+
+**Strategies.** A kitchen's strategies are the per-soup clusters of its soup episodes
+(``get_task("overcooked", layout=...)``'s dataset clustered with
+:func:`~stratexplain.clustering.cluster_strategies`), read through their division of labour
+(:func:`~stratexplain.tasks.overcooked.strategies.division_of_labour`): the share of the onions
+Player 1 put in and the share of the dishes Player 1 fetched. A player's **part** in a strategy
+is ``"onions"`` when it put in at least half of the onions and ``"dishes"`` (fetch a dish, plate,
+serve: one player nearly always does all three) when it fetched at least half of the dishes.
+Clusters that give both players the same parts are one strategy for the robot (they differ only
+in pot or occupancy, which the robot does not act on). A soup's **landmarks** are its stages (the
+onions in, cooking, plated, served); the robot works towards its part of the next one and
+leaves the rest to its partner.
+
+**The robot** (:class:`RoleAgent`) plans with overcooked-ai's ``MediumLevelActionManager`` and
+``MotionPlanner`` (:func:`~stratexplain.tasks.overcooked.env.action_manager`): the motion goals
+of its part (onion dispensers and pots, the dish dispenser and ready or cooking pots, the
+serving window), the nearest by plan cost, its first action; with nothing of its part to do it
+stays. It infers its partner's strategy with eq. 3 (:func:`~stratexplain.partner.update_belief`):
+the likelihood of the partner's action under a strategy is Boltzmann-rational
+(:func:`~stratexplain.partner.boltzmann_probabilities`) in minus the plan cost, after that action,
+to the nearest motion goal of the partner's part.
+
+**Robots** compared on the same seeded games (:data:`ROBOTS`):
+
+- ``landmarks``: follows the part of the strategy its belief ranks first;
+- ``wrong_landmarks``: the part of the strategy its belief ranks last (with one strategy only:
+  its partner's part of it);
+- ``no_landmarks``: both parts, always (a planner partner that follows no strategy);
+- ``greedy``: overcooked-ai's ``GreedyHumanModel``;
+- ``human_model``: the cloned human model itself (a cloned pair).
+
+A game is 1,200 steps from the kitchen's start state; the robot plays Player 1 in even-seeded
+games and Player 2 in odd ones. ``GreedyHumanModel`` and the robots' unsticking draw from
+NumPy's global generator, which each game seeds.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from stratexplain._validation import check_choice, check_int
+from stratexplain.partner import (
+    DEFAULT_FLOOR,
+    boltzmann_probabilities,
+    steps_until_identified,
+    uniform_belief,
+    update_belief,
+)
+from stratexplain.tasks.overcooked.env import action_manager, data_mdp, import_planning, step
+from stratexplain.tasks.overcooked.human_model import ClonedHuman, HumanModel
+from stratexplain.tasks.overcooked.layouts import LAYOUTS
+
+__all__ = [
+    "GAME_STEPS",
+    "ROBOTS",
+    "PartnerStrategy",
+    "RoleAgent",
+    "bootstrap_ci",
+    "kitchen_strategies",
+    "partner_table",
+    "play_game",
+    "play_games",
+]
+
+GAME_STEPS = 1200
+ROBOTS: tuple[str, ...] = ("landmarks", "wrong_landmarks", "no_landmarks", "greedy", "human_model")
+PARTS = ("onions", "dishes")
+
+
+@dataclass(frozen=True)
+class PartnerStrategy:
+    """A division of labour the robot can play.
+
+    Attributes
+    ----------
+    name : str
+        The names of the clusters it merges, joined with ``" / "``.
+    parts : tuple of frozenset
+        Player 1's and Player 2's parts (subsets of ``{"onions", "dishes"}``).
+    onions_P1, dish_P1 : float
+        The clusters' share of the onions put in and of the dishes fetched by Player 1 (weighted
+        by their soups).
+    soups : int
+        Soups of the clusters.
+    clusters : tuple of int
+    """
+
+    name: str
+    parts: tuple[frozenset, frozenset]
+    onions_P1: float
+    dish_P1: float
+    soups: int
+    clusters: tuple[int, ...]
+
+
+def _parts(onions_p1: float, dish_p1: float) -> tuple[frozenset, frozenset]:
+    p1 = {p for p, share in zip(PARTS, (onions_p1, dish_p1), strict=True) if share >= 0.5}
+    p2 = {p for p, share in zip(PARTS, (onions_p1, dish_p1), strict=True) if share < 0.5}
+    return frozenset(p1), frozenset(p2)
+
+
+def kitchen_strategies(
+    layout: str, seed: int = 0, k_max: int = 6, cache: Any = None
+) -> tuple[list[PartnerStrategy], pd.DataFrame]:
+    """The strategies of a kitchen's soup episodes, as divisions of labour the robot can play.
+
+    Parameters
+    ----------
+    layout : str
+    seed : int
+        Seeds the clustering.
+    k_max : int
+        Largest k of the silhouette analysis (from 2).
+    cache : ArtifactCache, optional
+        Where the soup episodes' dataset is kept.
+
+    Returns
+    -------
+    strategies : list of PartnerStrategy
+        Largest first.
+    labour : DataFrame
+        :func:`~stratexplain.tasks.overcooked.strategies.division_of_labour` of the clusters,
+        with the column ``partner_strategy`` (the index into ``strategies``).
+    """
+    from stratexplain.artifacts import ArtifactCache
+    from stratexplain.clustering import cluster_strategies
+    from stratexplain.tasks import get_task
+    from stratexplain.tasks.overcooked.strategies import division_of_labour
+
+    name = check_choice("layout", layout, LAYOUTS)
+    task = get_task("overcooked", layout=name)
+    cache = cache or ArtifactCache(None)
+    ds = cache.dataset(task, 10**6, seed=seed)
+    clusters = cluster_strategies(
+        ds, k_range=range(2, min(check_int("k_max", k_max, low=2), len(ds) - 1) + 1), seed=seed
+    )
+    labour = division_of_labour(ds, clusters.labels, clusters.k)
+    groups: dict[tuple[frozenset, frozenset], list[int]] = {}
+    for row in labour.itertuples():
+        groups.setdefault(_parts(row.onions_in_P1, row.dish_P1), []).append(int(row.strategy))
+    strategies = []
+    for parts, members in groups.items():
+        rows = labour[labour["strategy"].isin(members)]
+        w = rows["soups"].to_numpy(dtype=float)
+        strategies.append(
+            PartnerStrategy(
+                name=" / ".join(rows["name"]),
+                parts=parts,
+                onions_P1=float(np.average(rows["onions_in_P1"], weights=w)),
+                dish_P1=float(np.average(rows["dish_P1"], weights=w)),
+                soups=int(w.sum()),
+                clusters=tuple(members),
+            )
+        )
+    strategies.sort(key=lambda s: -s.soups)
+    index = {c: i for i, s in enumerate(strategies) for c in s.clusters}
+    labour = labour.assign(partner_strategy=[index[int(c)] for c in labour["strategy"]])
+    return strategies, labour
+
+
+def _motion_goals(mlam: Any, state: Any, player: int, parts: frozenset) -> list | None:
+    """The motion goals of ``player``'s part in ``state`` (None: nothing of its part to do)."""
+    me, other = state.players[player], state.players[1 - player]
+    mdp = mlam.mdp
+    counters = mdp.get_counter_objects_dict(state, list(mdp.terrain_pos_dict["X"]))
+    pots = mdp.get_pot_states(state)
+    if me.has_object():
+        held = me.get_object().name
+        if held == "onion":
+            goals = mlam.put_onion_in_pot_actions(pots)
+        elif held == "dish":
+            goals = mlam.pickup_soup_with_dish_actions(pots, only_nearly_ready=True)
+        else:
+            goals = mlam.deliver_soup_actions()
+    else:
+        goals = []
+        soon = len(pots["ready"]) + len(pots["cooking"]) > 0
+        other_dish = other.has_object() and other.get_object().name == "dish"
+        if "dishes" in parts and soon and not other_dish:
+            goals = mlam.pickup_dish_actions(counters)
+        elif "onions" in parts and (pots["empty"] or pots["1_items"] or pots["2_items"]):
+            goals = mlam.pickup_onion_actions(counters)
+        if not goals:
+            return None
+    valid = [
+        g for g in goals if mlam.motion_planner.is_valid_motion_start_goal_pair(me.pos_and_or, g)
+    ]
+    return valid or None
+
+
+def _greedy_class() -> type:
+    import_planning()
+    from overcooked_ai_py.agents.agent import GreedyHumanModel
+
+    return GreedyHumanModel
+
+
+class RoleAgent:
+    """A planner partner that does its part of a division of labour (see the module docstring).
+
+    Parameters
+    ----------
+    mlam : MediumLevelActionManager
+    player : int
+    parts : frozenset
+        Its part, a subset of ``{"onions", "dishes"}``; settable (:attr:`parts`).
+    """
+
+    def __init__(self, mlam: Any, player: int, parts: frozenset) -> None:
+        greedy = _greedy_class()(mlam, auto_unstuck=True)
+        greedy.set_agent_index(player)
+        self._greedy, self.mlam, self.player, self.parts = greedy, mlam, player, frozenset(parts)
+
+    def action(self, state: Any) -> Any:
+        from overcooked_ai_py.mdp.actions import Action
+
+        goals = _motion_goals(self.mlam, state, self.player, self.parts)
+        if goals is None:
+            self._greedy.prev_state = state
+            return Action.STAY
+        # GreedyHumanModel's goal choice and unsticking, on our goals.
+        self._greedy.ml_action = lambda _state: goals
+        return self._greedy.action(state)[0]
+
+
+def _likelihoods(
+    mlam: Any,
+    state: Any,
+    action: Any,
+    player: int,
+    strategies: Sequence[PartnerStrategy],
+    beta: float,
+) -> np.ndarray:
+    """p(a | s; strategy) of ``player``'s action under each strategy (eq. 3's likelihood)."""
+    from overcooked_ai_py.mdp.actions import Action
+
+    me = state.players[player]
+    planner = mlam.motion_planner
+    out = np.empty(len(strategies))
+    memo: dict[frozenset, float] = {}
+    for i, strategy in enumerate(strategies):
+        parts = strategy.parts[player]
+        if parts in memo:
+            out[i] = memo[parts]
+            continue
+        goals = _motion_goals(mlam, state, player, parts)
+        rewards = np.empty(len(Action.ALL_ACTIONS))
+        for j, a in enumerate(Action.ALL_ACTIONS):
+            if goals is None:  # nothing to do: staying is what the strategy expects
+                rewards[j] = 0.0 if a == Action.STAY else -1.0
+                continue
+            if a == Action.INTERACT:
+                at_goal = me.pos_and_or in goals
+                rewards[j] = 0.0 if at_goal else -(1 + _cost(planner, me.pos_and_or, goals))
+                continue
+            new = mlam.mdp._move_if_direction(me.position, me.orientation, a)
+            rewards[j] = -(1 + _cost(planner, new, goals))
+        p = boltzmann_probabilities(rewards, beta)[Action.ACTION_TO_INDEX[action]]
+        memo[parts] = out[i] = p
+    return out
+
+
+def _cost(planner: Any, start: Any, goals: list) -> float:
+    costs = [
+        planner.get_plan(start, g)[2]
+        for g in goals
+        if planner.is_valid_motion_start_goal_pair(start, g)
+    ]
+    return float(min(costs)) if costs else 50.0
+
+
+def _team_parts(events: np.ndarray) -> tuple[float, float]:
+    """Player 1's share of the onions potted and of the dishes fetched in a game."""
+    onions, dishes = events[:, 0], events[:, 1]
+    return (
+        float(onions[0] / onions.sum()) if onions.sum() else 0.5,
+        float(dishes[0] / dishes.sum()) if dishes.sum() else 0.5,
+    )
+
+
+def _truth(strategies: Sequence[PartnerStrategy], events: np.ndarray) -> int:
+    """The strategy nearest to the division of labour the game showed."""
+    shares = np.array(_team_parts(events))
+    d = [np.sum((shares - (s.onions_P1, s.dish_P1)) ** 2) for s in strategies]
+    return int(np.argmin(d))
+
+
+def play_game(
+    layout: str,
+    robot: str,
+    human: HumanModel,
+    strategies: Sequence[PartnerStrategy],
+    seed: int,
+    cache_dir: Any = None,
+    steps: int = GAME_STEPS,
+    beta: float = 1.0,
+    floor: float = DEFAULT_FLOOR,
+) -> dict[str, Any]:
+    """One game of ``robot`` with the cloned human of ``layout``.
+
+    Returns
+    -------
+    dict
+        ``robot``, ``layout``, ``seed``, ``robot_player``, ``soups``, ``steps``, ``seconds``,
+        ``unstuck_moves`` (the cloned human's), and for the two landmark robots ``truth`` (the
+        strategy nearest the game's division of labour), ``steps_to_identify`` (None: never)
+        and ``final_belief``.
+    """
+    import_planning()
+    from overcooked_ai_py.mdp.actions import Action
+
+    name = check_choice("layout", layout, LAYOUTS)
+    robot = check_choice("robot", robot, ROBOTS)
+    seed = check_int("seed", seed, low=0)
+    start = time.perf_counter()
+    np.random.seed(seed)  # noqa: NPY002 (GreedyHumanModel's unsticking draws from the global generator)
+    rng = np.random.default_rng(seed)
+    mdp = data_mdp(name)
+    mlam = action_manager(name, cache_dir)
+    r = seed % 2
+    h = 1 - r
+    person = ClonedHuman(human, h, rng)
+    inferring = robot in ("landmarks", "wrong_landmarks")
+    if robot == "human_model":
+        agent: Any = ClonedHuman(human, r, rng)
+    elif robot == "greedy":
+        agent = _greedy_class()(mlam, auto_unstuck=True)
+        agent.set_agent_index(r)
+    else:
+        agent = RoleAgent(mlam, r, frozenset(PARTS))
+    belief = uniform_belief(len(strategies))
+    beliefs = [belief]
+    events = np.zeros((2, 2))  # per player: onions potted, dishes fetched
+    state = mdp.get_standard_start_state()
+    soups = 0
+    for _ in range(steps):
+        if inferring:
+            order = np.argsort(-belief, kind="stable")
+            pick = order[0] if robot == "landmarks" else order[-1]
+            if robot == "wrong_landmarks" and len(strategies) == 1:
+                agent.parts = strategies[0].parts[h]
+            else:
+                agent.parts = strategies[pick].parts[r]
+        joint = [None, None]
+        joint[r] = agent.action(state) if robot != "greedy" else agent.action(state)[0]
+        joint[h] = person.action(state)
+        if inferring:
+            like = _likelihoods(mlam, state, joint[h], h, strategies, beta)
+            belief = update_belief(belief, like, floor)
+            beliefs.append(belief)
+        state, delivered, infos = step(mdp, state, tuple(joint))
+        soups += delivered
+        ev = infos["event_infos"]
+        events[:, 0] += ev["potting_onion"]
+        events[:, 1] += ev["dish_pickup"]
+    out: dict[str, Any] = {
+        "robot": robot,
+        "layout": name,
+        "seed": seed,
+        "robot_player": r,
+        "soups": soups,
+        "steps": steps,
+        "unstuck_moves": person.unstuck_moves,
+        "onions_P1": _team_parts(events)[0],
+        "dish_P1": _team_parts(events)[1],
+    }
+    if inferring:
+        truth = _truth(strategies, events)
+        out["truth"] = truth
+        out["steps_to_identify"] = steps_until_identified(np.array(beliefs), truth)
+        out["final_belief"] = [float(b) for b in belief]
+    out["seconds"] = time.perf_counter() - start
+    del Action
+    return out
+
+
+def play_games(
+    layout: str,
+    human: HumanModel,
+    strategies: Sequence[PartnerStrategy],
+    n_games: int,
+    robots: Sequence[str] = ROBOTS,
+    seed: int = 0,
+    cache_dir: Any = None,
+    steps: int = GAME_STEPS,
+    progress: bool = True,
+) -> pd.DataFrame:
+    """:func:`play_game` for every robot on the same ``n_games`` seeds (``seed`` ... ``seed + n -
+    1``): one row per game."""
+    from tqdm.auto import tqdm
+
+    n_games = check_int("n_games", n_games, low=1)
+    jobs = [(rb, seed + g) for rb in robots for g in range(n_games)]
+    rows = [
+        play_game(layout, rb, human, strategies, s, cache_dir=cache_dir, steps=steps)
+        for rb, s in tqdm(jobs, desc=f"partner games ({layout})", disable=not progress)
+    ]
+    return pd.DataFrame(rows)
+
+
+def bootstrap_ci(
+    values: Any, seed: int = 0, n_boot: int = 2000, level: float = 0.95
+) -> list[float]:
+    """Percentile bootstrap interval of the mean of ``values`` (``[lo, hi]``)."""
+    v = np.asarray(values, dtype=float)
+    if v.ndim != 1 or len(v) == 0:
+        raise ValueError(f"values: got shape {v.shape}; expected a non-empty 1-d array")
+    rng = np.random.default_rng(seed)
+    means = v[rng.integers(len(v), size=(n_boot, len(v)))].mean(axis=1)
+    lo, hi = np.quantile(means, [(1 - level) / 2, (1 + level) / 2])
+    return [float(lo), float(hi)]
+
+
+def partner_table(
+    games: pd.DataFrame, real_teams: float, within: int = 100, seed: int = 0
+) -> pd.DataFrame:
+    """One row per robot: soups per 1,200 steps with a bootstrap 95% interval, and how often the
+    landmark robots identified the strategy within ``within`` steps.
+
+    Returns
+    -------
+    DataFrame
+        ``robot``, ``layout``, ``games``, ``soups_per_1200``, ``soups_per_1200_ci``,
+        ``identified_within_100`` (None for robots that infer nothing) and
+        ``real_teams_soups_per_1200``.
+    """
+    rows = []
+    for robot in [r for r in ROBOTS if r in set(games["robot"])]:
+        g = games[games["robot"] == robot]
+        per = g["soups"].to_numpy(dtype=float) * GAME_STEPS / g["steps"].to_numpy(dtype=float)
+        row = {
+            "robot": robot,
+            "layout": str(g["layout"].iloc[0]),
+            "games": len(g),
+            "soups_per_1200": float(per.mean()),
+            "soups_per_1200_ci": bootstrap_ci(per, seed=seed),
+            "identified_within_100": None,
+            "real_teams_soups_per_1200": float(real_teams),
+        }
+        if "steps_to_identify" in g and robot in ("landmarks", "wrong_landmarks"):
+            found = g["steps_to_identify"]
+            row["identified_within_100"] = float(
+                np.mean([s is not None and not pd.isna(s) and s <= within for s in found])
+            )
+        rows.append(row)
+    return pd.DataFrame(rows)
