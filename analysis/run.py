@@ -137,7 +137,7 @@ class Outcome:
     seconds: float
     output: Path
     error: str = ""
-    metrics: dict[str, Any] = field(default_factory=dict)
+    metrics: dict[str, Any] | list[Any] = field(default_factory=dict)
     cache: Any = None
     """The run's ``metrics["cache"]`` (e.g. ``{"dataset": "hit"}``), None when it wrote none."""
 
@@ -627,7 +627,9 @@ def settle(
     _install(staging, output_dir, run.name)
     metrics_path = output_dir / "metrics" / f"{run.name}.json"
     metrics = json.loads(metrics_path.read_text()) if metrics_path.is_file() else {}
-    return Outcome(run, True, seconds, final, metrics=metrics, cache=metrics.get("cache"))
+    # A run's metrics are a mapping, or a table (a list of rows) with no cache status.
+    cache = metrics.get("cache") if isinstance(metrics, dict) else None
+    return Outcome(run, True, seconds, final, metrics=metrics, cache=cache)
 
 
 def execute(

@@ -45,8 +45,8 @@ def flatten_metrics(metrics: Mapping[str, Any], max_items: int = 64) -> dict[str
 
     Parameters
     ----------
-    metrics : mapping
-        Metrics as a notebook writes them (JSON data).
+    metrics : mapping or list
+        Metrics as a notebook writes them (JSON data; a list of rows is keyed by row index).
     max_items : int
         Lists longer than this are left out (per-game series and the like).
 
@@ -56,8 +56,10 @@ def flatten_metrics(metrics: Mapping[str, Any], max_items: int = 64) -> dict[str
         Numbers, booleans, text and None, keyed ``a.b`` for ``{"a": {"b": ...}}`` and ``a.0``
         for the first item of ``{"a": [...]}``.
     """
+    if isinstance(metrics, list):  # metrics written as a table, one row per item
+        metrics = {str(i): row for i, row in enumerate(metrics)}
     if not isinstance(metrics, Mapping):
-        raise ValueError(f"metrics: got {type(metrics).__name__}; expected a mapping")
+        raise ValueError(f"metrics: got {type(metrics).__name__}; expected a mapping or a list")
     out: dict[str, Any] = {}
 
     def walk(value: Any, key: str) -> None:

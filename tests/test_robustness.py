@@ -35,8 +35,12 @@ def test_flatten_metrics():
         {"a": {"b": 1, "c": [True, None]}, "long": list(range(5)), "x": "t"}, max_items=3
     )
     assert flat == {"a.b": 1, "a.c.0": True, "a.c.1": None, "x": "t"}
-    with pytest.raises(ValueError, match="metrics: got list"):
-        rb.flatten_metrics([1])
+    # Metrics written as a table (a list of rows) are keyed by row.
+    assert rb.flatten_metrics([{"robot": "r", "ci": [1, 2]}]) == {
+        "0.robot": "r", "0.ci.0": 1, "0.ci.1": 2,
+    }  # fmt: skip
+    with pytest.raises(ValueError, match="metrics: got int"):
+        rb.flatten_metrics(1)
 
 
 def test_landmark_table_counts_landmarks_and_coverage_per_strategy():

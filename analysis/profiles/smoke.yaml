@@ -78,3 +78,14 @@ runs:
       freeze_seconds: 0.5
       video_workers: 1
       figure_formats: [png]
+  - name: overcooked_partner_cramped_room
+    notebook: overcooked_partner.ipynb
+    parameters:
+      layout: cramped_room
+      replay_trials: 2
+      hidden: [16]
+      max_iter: 3
+      k_max: 3
+      n_games: 2
+      game_steps: 60
+      figure_formats: [png]

@@ -30,14 +30,16 @@ def test_smoke_run_succeeds_and_writes_metrics(smoke, run_name):
     for name, value in run.parameters.items():
         assert injected[name] == value, name
     assert injected["run_name"] == run_name and injected["profile"] == "smoke"
-    if "seed" in metrics:
+    if isinstance(metrics, dict) and "seed" in metrics:
         assert metrics["seed"] == injected["seed"]
 
 
 def test_every_notebook_is_in_both_profiles():
     notebooks = {p.name for p in NOTEBOOKS.glob("*.ipynb")}
+    # A notebook beyond the paper's figures runs in the beyond profile instead.
     _, runs = load_profile("paper")
-    assert notebooks == {r.notebook.name for r in runs}, "paper"
+    _, beyond = load_profile("beyond")
+    assert notebooks == {r.notebook.name for r in [*runs, *beyond]}, "paper"
     # The summary of seed sweeps needs a sweep's table; tests/test_dask.py runs it on a sweep of
     # the smoke profile's maze run.
     _, runs = load_profile("smoke")

@@ -273,8 +273,11 @@ def replay_trial(layout: str, trial: int) -> pd.DataFrame:
     return rows
 
 
-def replay_rate(layouts: tuple[str, ...] = LAYOUTS, progress: bool = False) -> pd.DataFrame:
-    """:func:`replay_trial` over every trial of ``layouts``: one row per trial.
+def replay_rate(
+    layouts: tuple[str, ...] = LAYOUTS, limit: int | None = None, progress: bool = False
+) -> pd.DataFrame:
+    """:func:`replay_trial` over every trial of ``layouts`` (the first ``limit`` of each when
+    given): one row per trial.
 
     Returns
     -------
@@ -284,7 +287,9 @@ def replay_rate(layouts: tuple[str, ...] = LAYOUTS, progress: bool = False) -> p
     """
     from tqdm.auto import tqdm
 
-    keys = [(name, w) for name in layouts for _, w in trial_keys(name)]
+    if limit is not None:
+        limit = check_int("limit", limit, low=1)
+    keys = [(name, w) for name in layouts for _, w in trial_keys(name)[:limit]]
     out = []
     for name, worker in tqdm(keys, desc="replay", disable=not progress):
         rows = replay_trial(name, worker)

@@ -67,6 +67,8 @@ __all__ = [
     "partner_table",
     "play_game",
     "play_games",
+    "plot_partner_table",
+    "ROBOT_COLORS",
 ]
 
 GAME_STEPS = 1200
@@ -451,3 +453,47 @@ def partner_table(
             )
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+ROBOT_COLORS: dict[str, str] = {
+    "landmarks": "#4C72B0",
+    "wrong_landmarks": "#DD8452",
+    "no_landmarks": "#8C8C8C",
+    "greedy": "#55A868",
+    "human_model": "#8172B3",
+}
+"""One colour per robot, the same in every kitchen's figure."""
+
+
+def plot_partner_table(table: pd.DataFrame, ax: Any = None) -> Any:
+    """Soups per 1,200 steps per robot (bootstrap 95% intervals), the real teams as a line.
+
+    Parameters
+    ----------
+    table : DataFrame
+        :func:`partner_table` of one kitchen.
+    ax : matplotlib Axes, optional
+
+    Returns
+    -------
+    Axes
+    """
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5.0, 3.2))
+    x = np.arange(len(table))
+    means = table["soups_per_1200"].to_numpy(dtype=float)
+    ci = np.array(table["soups_per_1200_ci"].tolist(), dtype=float)
+    colors = [ROBOT_COLORS.get(r, "#4D4D4D") for r in table["robot"]]
+    ax.bar(x, means, color=colors, label="with the cloned human (mean)")
+    ax.errorbar(x, means, yerr=[means - ci[:, 0], ci[:, 1] - means], fmt="none",
+                ecolor="black", capsize=3, label="bootstrap 95% CI")  # fmt: skip
+    real = float(table["real_teams_soups_per_1200"].iloc[0])
+    ax.axhline(real, color="black", linestyle="--", label=f"real teams ({real:.1f})")
+    ax.set_xticks(x, [r.replace("_", " ") for r in table["robot"]], rotation=20)
+    ax.set_xlabel("robot partner")
+    ax.set_ylabel("soups per 1,200 steps")
+    ax.set_title(str(table["layout"].iloc[0]))
+    ax.legend(fontsize="small", loc="upper left")
+    return ax
