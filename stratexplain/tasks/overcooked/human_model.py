@@ -21,6 +21,7 @@ seed, the options and this module's source.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import inspect
 import os
@@ -67,10 +68,15 @@ _STATUS = ("empty", "filling", "cooking", "ready")
 _W = len(PLAYER_FIELDS)
 
 
+@functools.cache
+def _eye(n: int) -> np.ndarray:
+    return np.eye(n)
+
+
 def _one_hot(values: np.ndarray, n: int) -> np.ndarray:
-    out = np.zeros((len(values), n))
-    out[np.arange(len(values)), np.clip(values.astype(int), 0, n - 1)] = 1.0
-    return out
+    # Codes are in range by construction (squares, facings, items, counts); called per step in
+    # play, so no clipping: a code out of range raises an IndexError.
+    return _eye(n)[values.astype(np.intp)]
 
 
 def _player_block(v: np.ndarray, p: int, layout: Layout) -> list[np.ndarray]:
