@@ -101,3 +101,14 @@ def test_action_manager_is_cached_in_our_directory_only(tmp_path, monkeypatch):
     assert again is not manager
     assert again.joint_motion_planner.mdp is data_mdp("cramped_room")
     assert list(tmp_path.glob("mlam-cramped_room-*.pickle")) == files
+
+
+def test_replay_rate_rows_per_trial():
+    from stratexplain.tasks.overcooked.env import replay_rate
+
+    table = replay_rate(("random0",), limit=1)
+    assert len(table) == 1 and table["layout"].iloc[0] == "random0"
+    assert table["matched"].iloc[0] == table["steps"].iloc[0]
+    assert table["recorded_soups"].iloc[0] > 0
+    with pytest.raises(ValueError, match="limit"):
+        replay_rate(("random0",), limit=0)
