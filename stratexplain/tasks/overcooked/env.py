@@ -144,6 +144,10 @@ def data_mdp(layout: str) -> Any:
     kitchen = trial_layout_of(layout)
     mdp = kitchen.mdp.__class__.__new__(_gridworld_class())
     mdp.__dict__.update(kitchen.mdp.__dict__)
+    # The recordings' only order is a three-onion soup; a kitchen built from a grid (random0,
+    # random3) would otherwise start with every recipe ordered, which overcooked-ai's planning
+    # agents refuse.
+    mdp.start_all_orders = [{"ingredients": ["onion"] * 3}]
     return mdp
 
 

@@ -112,3 +112,9 @@ def test_replay_rate_rows_per_trial():
     assert table["recorded_soups"].iloc[0] > 0
     with pytest.raises(ValueError, match="limit"):
         replay_rate(("random0",), limit=0)
+
+
+@pytest.mark.parametrize("layout", LAYOUTS)
+def test_start_state_orders_the_three_onion_soup_only(layout):
+    state = data_mdp(layout).get_standard_start_state()
+    assert [r.ingredients for r in state.all_orders] == [("onion", "onion", "onion")]
