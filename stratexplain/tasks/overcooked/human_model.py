@@ -28,6 +28,7 @@ import os
 import pickle
 import sys
 import time
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -249,6 +250,7 @@ def fit_human_model(
     -------
     HumanModel
     """
+    from sklearn.exceptions import ConvergenceWarning
     from sklearn.neural_network import MLPClassifier
 
     name = check_choice("layout", layout, LAYOUTS)
@@ -281,7 +283,12 @@ def fit_human_model(
         n_iter_no_change=5,
         random_state=seed,
     )
-    clf.fit(x, y)
+    # Reaching max_iter is a setting, not a fault: it is recorded (info["converged"]) instead of
+    # warned about.
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", ConvergenceWarning)
+        clf.fit(x, y)
+    converged = not any(issubclass(w.category, ConvergenceWarning) for w in caught)
     seconds = time.perf_counter() - start
     majority = np.bincount(y, minlength=N_ACTIONS) / len(y)
     model = HumanModel(
@@ -290,7 +297,13 @@ def fit_human_model(
         majority=majority,
         seed=seed,
         fit_seconds=seconds,
-        info={"key": key, "train_steps": len(y), "epochs": int(clf.n_iter_), "waits": waits},
+        info={
+            "key": key,
+            "train_steps": len(y),
+            "epochs": int(clf.n_iter_),
+            "waits": waits,
+            "converged": converged,
+        },
     )
     if path is not None:
         with atomic_path(path) as tmp, tmp.open("wb") as f:

@@ -64,6 +64,7 @@ def test_fit_is_cached_and_seeded(model, tmp_path):
     read = fit_human_model(LAYOUT, seed=0, hidden=(16,), max_iter=4, waits=False,
                            cache_dir=tmp_path)  # fmt: skip
     assert read.info["key"] == again.info["key"] and read.fit_seconds == again.fit_seconds
+    assert read.info["converged"] is False  # 4 epochs: stopped by max_iter, recorded
     with pytest.raises(ValueError, match="hidden"):
         fit_human_model(LAYOUT, hidden=(0,))
     with pytest.raises(TypeError, match="waits"):
