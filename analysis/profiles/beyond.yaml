@@ -1,6 +1,7 @@
 description: >-
   What goes beyond the paper, run by `make beyond`; the robustness study over seeds 0-19 (the
-  sweeps and their summary) and the Overcooked-AI human-human trials' kitchens.
+  sweeps and their summary), the social-navigation k table, the Overcooked-AI human-human
+  trials' kitchens and the Overcooked robot partner.
 defaults:
   seed: 0
 runs:
@@ -120,3 +121,29 @@ runs:
       n_shuffles: 3
       fps: 4
       freeze_seconds: 3.0
+  # The Overcooked robot partner with cloned human models, one run per kitchen.
+  - name: overcooked_partner_cramped_room
+    notebook: overcooked_partner.ipynb
+    parameters:
+      layout: cramped_room
+      n_games: 4
+  - name: overcooked_partner_asymmetric_advantages
+    notebook: overcooked_partner.ipynb
+    parameters:
+      layout: asymmetric_advantages
+      n_games: 4
+  - name: overcooked_partner_coordination_ring
+    notebook: overcooked_partner.ipynb
+    parameters:
+      layout: coordination_ring
+      n_games: 4
+  - name: overcooked_partner_random3
+    notebook: overcooked_partner.ipynb
+    parameters:
+      layout: random3
+      n_games: 4
+  - name: overcooked_partner_random0
+    notebook: overcooked_partner.ipynb
+    parameters:
+      layout: random0
+      n_games: 4

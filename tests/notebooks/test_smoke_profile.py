@@ -30,7 +30,7 @@ def test_smoke_run_succeeds_and_writes_metrics(smoke, run_name):
     for name, value in run.parameters.items():
         assert injected[name] == value, name
     assert injected["run_name"] == run_name and injected["profile"] == "smoke"
-    if "seed" in metrics:
+    if isinstance(metrics, dict) and "seed" in metrics:
         assert metrics["seed"] == injected["seed"]
 
 

@@ -46,6 +46,7 @@ from stratexplain.tasks.overcooked.dataset import (
     trial_summary,
 )
 from stratexplain.tasks.overcooked.encoding import AGENTS, decode_state, state_columns
+from stratexplain.tasks.overcooked.env import replay_trial
 from stratexplain.tasks.overcooked.episodes import SoupEpisode, role_combination, soup_episodes
 from stratexplain.tasks.overcooked.events import EVENT_KINDS, trial_events
 from stratexplain.tasks.overcooked.layouts import LAYOUTS, PAPER_NAMES, Layout, layout_of
@@ -93,6 +94,7 @@ __all__ = [
     "layout_of",
     "load_trials",
     "parse_seconds",
+    "replay_trial",
     "role_combination",
     "role_crosstab",
     "role_table",
