@@ -65,3 +65,65 @@ def grouped(data: pd.DataFrame, dv: str, between: str) -> tuple[list[Any], list[
             f"data: got {n} observations in {len(names)} groups; expected more observations than groups"
         )
     return names, groups
+
+
+RELATIVE_TOLERANCE = 1e-9
+"""Spreads below this fraction of a measure's scale (its largest absolute value) count as none."""
+
+
+class DegenerateDataError(ValueError):
+    """Data on which a test statistic is undefined: no variance, or a condition without data.
+
+    A ``ValueError``, so callers that catch those keep working; :func:`analyse_measures` catches
+    this one alone and records NaN with the reason.
+    """
+
+
+def check_levels(
+    names: list[Any], groups: list[np.ndarray], expected: Any, dv: str, between: str
+) -> tuple[list[Any], list[np.ndarray]]:
+    """The groups of the ``expected`` levels, in their order; a level without data is an error.
+
+    ``expected`` None keeps the observed levels. Observed levels outside ``expected`` are a
+    ``ValueError`` too (a misspelt condition is not left out silently).
+    """
+    if expected is None:
+        return names, groups
+    if isinstance(expected, str) or not hasattr(expected, "__iter__"):
+        raise ValueError(f"levels: got {expected!r}; expected a list of the levels of {between!r}")
+    expected = list(expected)
+    extra = [n for n in names if n not in expected]
+    if extra:
+        raise ValueError(
+            f"{between}: got the level(s) {extra} in data; expected only the levels {expected}"
+        )
+    missing = [level for level in expected if level not in names]
+    if missing:
+        raise DegenerateDataError(
+            f"measure {dv!r}: no data in the level(s) {missing} of {between!r}; expected values "
+            f"in every one of {expected}"
+        )
+    by_name = dict(zip(names, groups, strict=True))
+    return expected, [by_name[level] for level in expected]
+
+
+def check_variance(groups: list[np.ndarray], dv: str, between: str) -> None:
+    """Raise :class:`DegenerateDataError` when the F test and the t tests have no error to use.
+
+    The measure has no spread at all, or none within any level of ``between``; "none" is a
+    spread (max - min) of at most :data:`RELATIVE_TOLERANCE` times the measure's scale, so a
+    constant 0.1 (whose sums of squares are rounding noise, not zero) counts as constant.
+    """
+    values = np.concatenate(groups)
+    scale = float(np.max(np.abs(values)))
+    tolerance = RELATIVE_TOLERANCE * scale
+    if float(np.ptp(values)) <= tolerance:
+        raise DegenerateDataError(
+            f"measure {dv!r}: every value is {values[0]:.6g}; expected a measure that varies "
+            "(an ANOVA on a constant has no F)"
+        )
+    if all(len(g) < 2 or float(np.ptp(g)) <= tolerance for g in groups):
+        raise DegenerateDataError(
+            f"measure {dv!r}: no variance within any level of {between!r} (each level's values "
+            "are equal); expected variation within levels to test against (F would be infinite)"
+        )

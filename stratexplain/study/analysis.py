@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from stratexplain.study._checks import check_column, check_data
+from stratexplain.study._checks import DegenerateDataError, check_column, check_data
 from stratexplain.study.outliers import outlier_table, remove_outliers_iqr
 from stratexplain.study.parametric import one_way_anova
 from stratexplain.study.posthoc import posthoc_bonferroni
@@ -193,8 +193,12 @@ def analyse_measures(
         One row per task and measure: ``task``, ``measure``, ``hypothesis``, ``conditions``
         (``all4`` or ``explained3``), ``n_outliers``, the columns of
         :func:`~stratexplain.study.one_way_anova` (``df1``, ``df2``, ``F``, ``p``, ``eta2``, ``N``,
-        ``n_<condition>``, ...), ``min_p_bonf`` and ``posthoc_significant`` (the pairs with
-        p_bonf < 0.05, worded like the paper's claims in ``reported_statistics.csv``).
+        ``n_<condition>``, ...), ``min_p_bonf``, ``posthoc_significant`` (the pairs with
+        p_bonf < 0.05, worded like the paper's claims in ``reported_statistics.csv``) and
+        ``note``: empty, or why the row's statistics are NaN. A measure without variance (or
+        none within any condition, relative to its scale) or a condition without data after the
+        outliers are dropped gives NaN statistics and the reason there; the other measures go
+        on. NaN is never significant.
 
     Raises
     ------
@@ -217,15 +221,53 @@ def analyse_measures(
     """
     rows = []
     for task, measure, cleaned, fences in _steps(data, measures, tasks, between, outliers, k):
+        conditions = list(measure_conditions(measure))
+        note = ""
         with _about(task, measure):
-            aov = one_way_anova(cleaned, dv=measure, between=between).iloc[0].to_dict()
-            post = posthoc_bonferroni(cleaned, dv=measure, between=between)
+            try:
+                aov = one_way_anova(cleaned, measure, between, levels=conditions).iloc[0].to_dict()
+                post = posthoc_bonferroni(cleaned, measure, between, levels=conditions)
+                min_p_bonf, claims = float(post["p_bonf"].min()), _claims(post)
+            except DegenerateDataError as err:
+                aov, note = _undefined(cleaned, between, conditions), str(err)
+                min_p_bonf, claims = np.nan, ""
         spec = MEASURES[measure]
         rows.append({
             "task": task, "measure": measure, "hypothesis": spec["hypothesis"],
             "conditions": spec["conditions"], "n_outliers": int(fences["n_outliers"].sum()),
             **{key: value for key, value in aov.items() if key != "Source"},
-            "min_p_bonf": float(post["p_bonf"].min()), "posthoc_significant": _claims(post),
+            "min_p_bonf": min_p_bonf, "posthoc_significant": claims, "note": note,
+        })  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+_STATISTICS = ("SS_between", "SS_within", "SS_total", "MS_between", "MS_within", "F", "p", "eta2")
+
+
+def _undefined(cleaned: pd.DataFrame, between: str, conditions: list[str]) -> dict[str, Any]:
+    """An ANOVA row of NaN statistics with the design's degrees of freedom and the counts."""
+    counts = cleaned[between].value_counts()
+    n, k = len(cleaned), len(conditions)
+    return {
+        **dict.fromkeys(_STATISTICS, np.nan), "df1": k - 1, "df2": n - k, "N": n, "k": k,
+        **{f"n_{c}": int(counts.get(c, 0)) for c in conditions},
+    }  # fmt: skip
+
+
+def _undefined_pairs(cleaned: pd.DataFrame, measure: str, between: str, conditions: list[str]):
+    """Post hoc rows of NaN statistics (counts and means kept) for a degenerate analysis."""
+    import itertools
+
+    rows = []
+    for a, b in itertools.combinations(conditions, 2):
+        va = cleaned.loc[cleaned[between] == a, measure].to_numpy(dtype=float)
+        vb = cleaned.loc[cleaned[between] == b, measure].to_numpy(dtype=float)
+        mean_a = float(va.mean()) if len(va) else np.nan
+        mean_b = float(vb.mean()) if len(vb) else np.nan
+        rows.append({
+            "A": a, "B": b, "n_A": len(va), "n_B": len(vb), "mean_A": mean_a, "mean_B": mean_b,
+            "diff": mean_a - mean_b, "se": np.nan, "t": np.nan, "df": len(cleaned) - len(conditions),
+            "p_unc": np.nan, "p_bonf": np.nan, "cohen_d": np.nan,
         })  # fmt: skip
     return pd.DataFrame(rows)
 
@@ -243,7 +285,9 @@ def posthoc_measures(
     Returns
     -------
     pandas.DataFrame
-        ``task``, ``measure``, then the columns of :func:`~stratexplain.study.posthoc_bonferroni`.
+        ``task``, ``measure``, then the columns of :func:`~stratexplain.study.posthoc_bonferroni`,
+        then ``note`` (empty, or why the analysis's t, p and d are NaN, as in
+        :func:`analyse_measures`).
 
     Examples
     --------
@@ -254,8 +298,14 @@ def posthoc_measures(
     """
     frames = []
     for task, measure, cleaned, _ in _steps(data, measures, tasks, between, outliers, k):
+        conditions = list(measure_conditions(measure))
         with _about(task, measure):
-            post = posthoc_bonferroni(cleaned, dv=measure, between=between)
+            try:
+                post = posthoc_bonferroni(cleaned, measure, between, levels=conditions)
+                post["note"] = ""
+            except DegenerateDataError as err:
+                post = _undefined_pairs(cleaned, measure, between, conditions)
+                post["note"] = str(err)
         post.insert(0, "measure", measure)
         post.insert(0, "task", task)
         frames.append(post)

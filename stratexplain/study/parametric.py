@@ -2,16 +2,21 @@
 
 from __future__ import annotations
 
+import warnings
+from collections.abc import Sequence
+from typing import Any
+
 import numpy as np
 import pandas as pd
-from scipy import stats
 
-from stratexplain.study._checks import grouped
+from stratexplain.study._checks import DegenerateDataError, check_levels, check_variance, grouped
 
-__all__ = ["eta2_from_f", "one_way_anova"]
+__all__ = ["DegenerateDataError", "eta2_from_f", "one_way_anova"]
 
 
-def one_way_anova(data: pd.DataFrame, dv: str, between: str) -> pd.DataFrame:
+def one_way_anova(
+    data: pd.DataFrame, dv: str, between: str, levels: Sequence[Any] | None = None
+) -> pd.DataFrame:
     """One-way ANOVA of ``dv`` across the levels of ``between``, with eta squared.
 
     Parameters
@@ -22,6 +27,9 @@ def one_way_anova(data: pd.DataFrame, dv: str, between: str) -> pd.DataFrame:
         The numeric dependent variable. Rows where it (or ``between``) is missing are left out.
     between : str
         The between-subjects factor, e.g. ``"condition"``.
+    levels : sequence, optional
+        The levels the design has, in order (e.g. the four conditions); each must hold data.
+        None: the levels observed in ``data``.
 
     Returns
     -------
@@ -42,7 +50,17 @@ def one_way_anova(data: pd.DataFrame, dv: str, between: str) -> pd.DataFrame:
         \\eta^2 = \\frac{SS_B}{SS_B + SS_W},
 
     and ``p`` is the upper tail of :math:`F(k - 1, N - k)`. In a one-way design eta squared equals
-    partial eta squared and :math:`F df_1 / (F df_1 + df_2)`.
+    partial eta squared and :math:`F df_1 / (F df_1 + df_2)`. The sums of squares, F and p come
+    from ``pingouin.anova``.
+
+    Raises
+    ------
+    ValueError
+        On bad arguments; :class:`~stratexplain.study.DegenerateDataError` (a ``ValueError``
+        naming the measure and the reason) when F is undefined: the measure is constant, or has
+        no variance within any level (relative to its scale), or a level of ``levels`` has no
+        data. Libraries report a significant F on a constant 0.1 (rounding noise over rounding
+        noise); this function refuses it.
 
     See Also
     --------
@@ -57,24 +75,30 @@ def one_way_anova(data: pd.DataFrame, dv: str, between: str) -> pd.DataFrame:
        df1  df2       F       p   eta2
     0    3   15  6.7914  0.0041  0.576
     """
+    import pingouin as pg
+
     names, groups = grouped(data, dv, between)
+    names, groups = check_levels(names, groups, levels, dv, between)
+    check_variance(groups, dv, between)
     sizes = np.array([len(g) for g in groups])
-    means = np.array([g.mean() for g in groups])
     n, k = int(sizes.sum()), len(groups)
-    grand = np.concatenate(groups).mean()
-    ss_between = float(np.sum(sizes * (means - grand) ** 2))
-    ss_within = float(sum(np.sum((g - g.mean()) ** 2) for g in groups))
-    ss_total = ss_between + ss_within
-    df1, df2 = k - 1, n - k
-    ms_between, ms_within = ss_between / df1, ss_within / df2
-    with np.errstate(divide="ignore", invalid="ignore"):
-        f = ms_between / ms_within if ms_within > 0 else (np.inf if ms_between > 0 else np.nan)
-        eta2 = ss_between / ss_total if ss_total > 0 else np.nan
-    p = float(stats.f.sf(f, df1, df2)) if np.isfinite(f) else (0.0 if f == np.inf else np.nan)
+    long = pd.DataFrame({
+        "y": np.concatenate(groups),
+        "g": np.repeat(np.arange(k), sizes),
+    })  # fmt: skip
+    with warnings.catch_warnings():  # pingouin's own use of a deprecated pandas keyword
+        warnings.filterwarnings("ignore", message=".*inplace keyword", category=Warning)
+        table = pg.anova(data=long, dv="y", between="g", detailed=True)
+    effect, error = table.iloc[0], table.iloc[1]
+    p_column = "p_unc" if "p_unc" in table.columns else "p-unc"
+    ss_between, ss_within = float(effect["SS"]), float(error["SS"])
+    df1, df2 = int(effect["DF"]), int(error["DF"])
     row = {
-        "Source": between, "SS_between": ss_between, "SS_within": ss_within, "SS_total": ss_total,
-        "df1": df1, "df2": df2, "MS_between": ms_between, "MS_within": ms_within,
-        "F": float(f), "p": p, "eta2": float(eta2), "N": n, "k": k,
+        "Source": between, "SS_between": ss_between, "SS_within": ss_within,
+        "SS_total": ss_between + ss_within, "df1": df1, "df2": df2,
+        "MS_between": float(effect["MS"]), "MS_within": float(error["MS"]),
+        "F": float(effect["F"]), "p": float(effect[p_column]), "eta2": float(effect["np2"]),
+        "N": n, "k": k,
     }  # fmt: skip
     row.update({f"n_{name}": int(size) for name, size in zip(names, sizes, strict=True)})
     return pd.DataFrame([row])

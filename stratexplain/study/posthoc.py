@@ -3,17 +3,20 @@
 from __future__ import annotations
 
 import itertools
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
-from stratexplain.study._checks import grouped
+from stratexplain.study._checks import check_levels, check_variance, grouped
 
 __all__ = ["posthoc_bonferroni", "significance_stars"]
 
 
-def posthoc_bonferroni(data: pd.DataFrame, dv: str, between: str) -> pd.DataFrame:
+def posthoc_bonferroni(
+    data: pd.DataFrame, dv: str, between: str, levels: Sequence[Any] | None = None
+) -> pd.DataFrame:
     """All pairwise contrasts between the levels of ``between``, on the pooled ANOVA error.
 
     Parameters
@@ -24,6 +27,9 @@ def posthoc_bonferroni(data: pd.DataFrame, dv: str, between: str) -> pd.DataFram
         The numeric dependent variable (missing rows are left out).
     between : str
         The between-subjects factor.
+    levels : sequence, optional
+        The design's levels in order, each of which must hold data (as in
+        :func:`~stratexplain.study.one_way_anova`); None: the observed levels.
 
     Returns
     -------
@@ -43,7 +49,15 @@ def posthoc_bonferroni(data: pd.DataFrame, dv: str, between: str) -> pd.DataFram
     with :math:`p_{unc}` from Student's t on :math:`N - k` degrees of freedom and
     :math:`m = k (k - 1) / 2` pairs. This is JASP's ANOVA post hoc (and R's
     ``pairwise.t.test(pool.sd = TRUE, p.adjust = "bonferroni")``); it is not
-    ``pingouin.pairwise_tests``, which runs a separate t-test per pair.
+    ``pingouin.pairwise_tests``, which runs a separate t-test per pair. The contrasts come from
+    statsmodels (``OLS(...).t_test_pairwise(..., method="bonferroni")``).
+
+    Raises
+    ------
+    ValueError
+        On bad arguments; :class:`~stratexplain.study.DegenerateDataError` on a constant measure,
+        one without variance within any level, or a level of ``levels`` without data (see
+        :func:`~stratexplain.study.one_way_anova`).
 
     Examples
     --------
@@ -55,25 +69,33 @@ def posthoc_bonferroni(data: pd.DataFrame, dv: str, between: str) -> pd.DataFram
     3  Dark Brunette     Light Blond -21.8  0.0045
     5    Light Blond  Light Brunette  16.7  0.0490
     """
+    import statsmodels.formula.api as smf
+
     names, groups = grouped(data, dv, between)
+    names, groups = check_levels(names, groups, levels, dv, between)
+    check_variance(groups, dv, between)
     sizes = np.array([len(g) for g in groups])
-    n, k = int(sizes.sum()), len(groups)
-    df = n - k
-    mse = float(sum(np.sum((g - g.mean()) ** 2) for g in groups)) / df
+    k = len(groups)
+    long = pd.DataFrame({
+        "y": np.concatenate(groups),
+        "g": pd.Categorical(np.repeat(np.arange(k), sizes), categories=range(k)),
+    })  # fmt: skip
+    fit = smf.ols("y ~ C(g)", data=long).fit()
+    # rows for (i, j), i < j, in level order; statsmodels' contrast is mean_j - mean_i
+    tests = fit.t_test_pairwise("C(g)", method="bonferroni").result_frame
+    mse = float(fit.mse_resid)
     pairs = list(itertools.combinations(range(k), 2))
+    if len(tests) != len(pairs):  # pragma: no cover - statsmodels' layout changed
+        raise RuntimeError(f"t_test_pairwise gave {len(tests)} contrasts for {len(pairs)} pairs")
     rows = []
-    for i, j in pairs:
-        diff = groups[i].mean() - groups[j].mean()
-        se = np.sqrt(mse * (1 / sizes[i] + 1 / sizes[j]))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = diff / se
-            d = diff / np.sqrt(mse)
-        p_unc = float(2 * stats.t.sf(abs(t), df))  # NaN when the pair and the error are both flat
+    for (i, j), (_, test) in zip(pairs, tests.iterrows(), strict=True):
+        diff = -float(test["coef"])
         rows.append({
             "A": names[i], "B": names[j], "n_A": int(sizes[i]), "n_B": int(sizes[j]),
             "mean_A": float(groups[i].mean()), "mean_B": float(groups[j].mean()),
-            "diff": float(diff), "se": float(se), "t": float(t), "df": df,
-            "p_unc": p_unc, "p_bonf": float(np.minimum(1.0, p_unc * len(pairs))), "cohen_d": float(d),
+            "diff": diff, "se": float(test["std err"]), "t": -float(test["t"]),
+            "df": int(fit.df_resid), "p_unc": float(test["P>|t|"]),
+            "p_bonf": float(test["pvalue-bonferroni"]), "cohen_d": diff / np.sqrt(mse),
         })  # fmt: skip
     return pd.DataFrame(rows)
 

@@ -8,7 +8,12 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from stratexplain.study._checks import check_column, check_data
+from stratexplain.study._checks import (
+    RELATIVE_TOLERANCE,
+    DegenerateDataError,
+    check_column,
+    check_data,
+)
 from stratexplain.study.schema import (
     FLUENCY_COLUMNS,
     FLUENCY_REVERSED,
@@ -55,7 +60,14 @@ def cronbach_alpha(
 
     The interval is Feldt's (1965), from :math:`(1 - \\alpha)/(1 - \\hat\\alpha) \\sim F(n - 1, (n - 1)(k - 1))`:
     :math:`1 - (1 - \\hat\\alpha) F_{1 - \\gamma/2}` to :math:`1 - (1 - \\hat\\alpha) F_{\\gamma/2}`
-    for :math:`\\gamma = 1 - ci`, the interval pingouin reports (pingouin rounds it to 3 digits).
+    for :math:`\\gamma = 1 - ci`, the interval pingouin reports (pingouin rounds it to 3 digits,
+    so it is computed here unrounded). Alpha itself comes from ``pingouin.cronbach_alpha``.
+
+    Raises
+    ------
+    ValueError
+        On bad arguments; :class:`~stratexplain.study.DegenerateDataError` when the sum score
+        does not vary (relative to its scale), e.g. every answer the same, where alpha is 0/0.
 
     Examples
     --------
@@ -64,6 +76,8 @@ def cronbach_alpha(
        n  k  alpha
     0  5  3  0.979
     """
+    import pingouin as pg
+
     check_data(items)
     if items.shape[1] < 2:
         raise ValueError(f"items: got {items.shape[1]} column(s); expected at least 2 items")
@@ -80,9 +94,13 @@ def cronbach_alpha(
     n, k = coded.shape
     if n < 2:
         raise ValueError(f"items: got {n} complete respondent(s); expected at least 2")
-    item_var = coded.var(axis=0, ddof=1).sum()
-    total_var = coded.sum(axis=1).var(ddof=1)
-    alpha = k / (k - 1) * (1 - item_var / total_var) if total_var > 0 else np.nan
+    total = coded.sum(axis=1).to_numpy()
+    if float(np.ptp(total)) <= RELATIVE_TOLERANCE * float(np.max(np.abs(total))):
+        raise DegenerateDataError(
+            f"items: the sum score of the {k} items is {total[0]:.6g} for all {n} respondents; "
+            "expected answers that vary (alpha is undefined without variance)"
+        )
+    alpha, _ = pg.cronbach_alpha(data=coded, ci=ci)
     df1, df2 = n - 1, (n - 1) * (k - 1)
     low = 1 - (1 - alpha) * stats.f.isf((1 - ci) / 2, df1, df2)
     high = 1 - (1 - alpha) * stats.f.isf(1 - (1 - ci) / 2, df1, df2)
@@ -114,7 +132,8 @@ def fluency_reliability(
     Returns
     -------
     pandas.DataFrame
-        One row per level of ``by``: ``by``, then the columns of :func:`cronbach_alpha`.
+        One row per level of ``by``: ``by``, then the columns of :func:`cronbach_alpha`, then
+        ``note``: empty, or why alpha is NaN in that row (e.g. answers without variance).
 
     Examples
     --------
@@ -131,7 +150,14 @@ def fluency_reliability(
     frames = []
     for level in order:
         part = data.loc[data[by] == level, list(items)]
-        frame = cronbach_alpha(part, reverse=reverse, likert_range=likert_range, ci=ci)
+        try:
+            frame = cronbach_alpha(part, reverse=reverse, likert_range=likert_range, ci=ci)
+            frame["note"] = ""
+        except DegenerateDataError as err:
+            complete = part.dropna()
+            frame = pd.DataFrame([{"n": len(complete), "k": len(items), "alpha": np.nan,
+                                   "ci_low": np.nan, "ci_high": np.nan, "ci_level": ci,
+                                   "note": str(err)}])  # fmt: skip
         frame.insert(0, by, level)
         frames.append(frame)
     return pd.concat(frames, ignore_index=True)

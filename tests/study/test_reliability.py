@@ -71,7 +71,8 @@ def test_listwise_deletion_and_errors():
 def test_fluency_reliability_per_task():
     rel = fluency_reliability(synthetic_study_data(seed=0))
     assert rel["task"].tolist() == ["maze", "socialnav"]
-    assert list(rel.columns) == ["task", "n", "k", "alpha", "ci_low", "ci_high", "ci_level"]
+    assert list(rel.columns) == ["task", "n", "k", "alpha", "ci_low", "ci_high", "ci_level", "note"]
+    assert (rel["note"] == "").all()
 
 
 def test_answers_outside_the_likert_range_are_refused():
