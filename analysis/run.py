@@ -72,74 +72,56 @@ from __future__ import annotations
 
 import argparse
 import ast
-import contextlib
-import glob
 import json
-import os
 import re
 import shutil
 import sys
-import time
-from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+import threading
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import yaml
 
-REPO = Path(__file__).resolve().parent.parent
+from analysis.folder_lock import holding
+from analysis.staging import (
+    ATTIC,
+    CACHE,
+    KERNEL,
+    REPO,
+    STAGING,
+    SWEEPS,
+    Outcome,
+    Run,
+    run_files,
+    settle,
+    short_error,
+    stage,
+)
+
+__all__ = [
+    "ATTIC", "CACHE", "KERNEL", "NOTEBOOKS", "OUTPUT", "PROFILES", "REPO", "STAGING", "SWEEPS",
+    "Outcome", "Run", "available_profiles", "check_override", "declared_parameters", "execute",
+    "expand_sweeps", "load_profile", "main", "notebook_parameters", "parse_overrides",
+    "parse_sweeps", "read_summary", "run_files", "run_parameters", "run_profile", "select",
+    "settle", "short_error", "stage", "write_summary", "write_sweep_table",
+]  # fmt: skip
+
 PROFILES = REPO / "analysis" / "profiles"
 NOTEBOOKS = REPO / "notebooks"
 OUTPUT = REPO / "analysis" / "output"
-KERNEL = "python3"
 RESERVED = ("output_dir", "run_name", "profile", "cache_dir", "sweeps_dir")
 CELL_TIMEOUT = 1800.0
 """Seconds one notebook cell may run before the run fails (a run's ``cell_timeout`` overrides it)."""
-STAGING = ".staging"
-ATTIC = "attic"
-CACHE = "cache"
-SWEEPS = "sweeps"
+JOBS = 1
+"""Notebooks run at once in-process by default (``--jobs``); see the module's docstring."""
+INTERRUPTED = 130
+"""The exit status after Ctrl-C (128 + SIGINT, as a shell reports it)."""
 SUMMARY = "run_summary.json"
 PROG = "python -m analysis.run"
 
 _RUN_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 _SCIENTIFIC = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+$")
-
-
-@dataclass(frozen=True)
-class Run:
-    """One notebook execution of a profile."""
-
-    name: str
-    notebook: Path
-    parameters: Mapping[str, Any]
-    cell_timeout: float = 1800.0
-    after: tuple[str, ...] = ()
-    """Runs that must be done before this one starts (names of profile entries)."""
-    sweep: Mapping[str, Any] = field(default_factory=dict)
-    """In a profile entry: its ``sweep:`` (key -> list of values). In a run of a sweep: the
-    values of this run (key -> value), applied over the parameters and the overrides."""
-    base: str = ""
-    """The profile entry a run of a sweep comes from; empty for a run that is not swept."""
-
-    @property
-    def entry(self) -> str:
-        """The name of the profile entry the run comes from."""
-        return self.base or self.name
-
-
-@dataclass
-class Outcome:
-    """What happened to one run."""
-
-    run: Run
-    ok: bool
-    seconds: float
-    output: Path
-    error: str = ""
-    metrics: dict[str, Any] = field(default_factory=dict)
-    cache: Any = None
-    """The run's ``metrics["cache"]`` (e.g. ``{"dataset": "hit"}``), None when it wrote none."""
 
 
 def available_profiles() -> list[str]:
@@ -244,6 +226,8 @@ def _profile_sweep(profile: str, index: int, spec: Any) -> dict[str, list[Any]]:
             raise ValueError(
                 f"{where}.{key}: got {values!r}; expected a non-empty list or 'start:stop'"
             )
+        if all(not isinstance(v, list | dict) for v in values):
+            _check_distinct(f"{where}.{key}", values, values)
         out[str(key)] = values
     return out
 
@@ -337,8 +321,23 @@ def parse_sweeps(pairs: Iterable[str]) -> dict[str, list[Any]]:
                     "true/false or text"
                 )
             values.append(parsed)
+        _check_distinct(where, text, values)
         sweeps[key] = values
     return sweeps
+
+
+def _check_distinct(where: str, text: Any, values: Sequence[Any]) -> None:
+    """Refuse a sweep that names one value twice (``1,01`` and ``1,1.0`` are both 1 twice)."""
+    seen: dict[tuple[bool, Any], Any] = {}
+    for value in values:
+        key = (isinstance(value, bool), value)
+        if key in seen:
+            raise ValueError(
+                f"{where}: got {text!r}, which gives the value {value!r} twice; expected "
+                "distinct values (each would run the same notebook again and write a duplicate "
+                "sweep row)"
+            )
+        seen[key] = value
 
 
 def _value_name(value: Any) -> str:
@@ -368,6 +367,7 @@ def expand_sweeps(runs: Sequence[Run], sweeps: Mapping[str, Sequence[Any]]) -> l
     if unknown:
         raise ValueError(f"--sweep: no selected notebook has the parameter(s) {unknown}")
     out: list[Run] = []
+    names: set[str] = set()
     for run in runs:
         params = declared[run.notebook]
         spec = {**run.sweep, **{k: list(v) for k, v in sweeps.items() if k in params}}
@@ -388,6 +388,12 @@ def expand_sweeps(runs: Sequence[Run], sweeps: Mapping[str, Sequence[Any]]) -> l
                     f"--sweep: the values {values} give the run name {name!r}; expected scalar "
                     "values of letters, digits, '_', '-', '.' (they name files)"
                 )
+            if name in names:
+                raise ValueError(
+                    f"--sweep: the values {values} give the run name {name!r} a second time; "
+                    "expected values that name distinct runs"
+                )
+            names.add(name)
             out.append(
                 Run(
                     name,
@@ -488,69 +494,6 @@ def select(runs: Sequence[Run], only: Sequence[str] | None) -> list[Run]:
     return chosen
 
 
-# ---------------------------------------------------------------- a run's files
-
-
-def run_files(output_dir: Path, run_name: str) -> list[Path]:
-    """The current outputs of a run: its notebook, metrics and ``<kind>/<run>__*`` files.
-
-    ``<run>.failed.ipynb``, the attic, the cache and the staging folder are not among them.
-    """
-    files = [output_dir / f"{run_name}.ipynb", output_dir / "metrics" / f"{run_name}.json"]
-    prefix = f"{run_name}__"
-    if output_dir.is_dir():
-        for folder in sorted(output_dir.iterdir()):
-            if folder.is_dir() and folder.name not in (ATTIC, CACHE, STAGING, SWEEPS, "metrics"):
-                files.extend(
-                    f
-                    for f in sorted(folder.glob(f"{glob.escape(prefix)}*"))
-                    # '<run>__seed=3__...' belongs to a run of a sweep (output names hold no '=')
-                    if "=" not in f.name[len(prefix) :].split("__")[0]
-                )
-    return [f for f in files if f.is_file()]
-
-
-def _move(src: Path, dst: Path) -> None:
-    dst.parent.mkdir(parents=True, exist_ok=True)
-    os.replace(src, dst)
-
-
-def _retire(output_dir: Path, run_name: str) -> Path | None:
-    """Move a run's current outputs to ``attic/<run>/`` (replacing an older attic); its path."""
-    current = run_files(output_dir, run_name)
-    if not current:
-        return None
-    attic = output_dir / ATTIC / run_name
-    shutil.rmtree(attic, ignore_errors=True)
-    for path in current:
-        _move(path, attic / path.relative_to(output_dir))
-    return attic
-
-
-def _install(staging: Path, output_dir: Path, run_name: str) -> None:
-    """Replace a run's outputs by the staged ones (every file under ``staging``)."""
-    for path in run_files(output_dir, run_name):
-        path.unlink()
-    (output_dir / f"{run_name}.failed.ipynb").unlink(missing_ok=True)
-    for path in sorted(p for p in staging.rglob("*") if p.is_file()):
-        _move(path, output_dir / path.relative_to(staging))
-
-
-def _point_at(notebook: Path, staging: Path, output_dir: Path) -> None:
-    """Make an executed notebook's recorded ``output_dir`` the final folder, not the staging one."""
-    import nbformat
-
-    nb = nbformat.read(str(notebook), as_version=4)
-    old, new = str(staging), str(output_dir)
-    for cell in nb.cells:
-        if "injected-parameters" in cell.get("metadata", {}).get("tags", []):
-            cell.source = cell.source.replace(old, new)
-    recorded = nb.metadata.get("papermill", {}).get("parameters", {})
-    if recorded.get("output_dir") == old:
-        recorded["output_dir"] = new
-    nbformat.write(nb, str(notebook))
-
-
 def run_parameters(
     run: Run,
     output_dir: Path,
@@ -570,64 +513,6 @@ def run_parameters(
     if "sweeps_dir" in declared:
         params["sweeps_dir"] = str(output_dir / SWEEPS)
     return params
-
-
-def stage(run: Run, staging: Path, params: Mapping[str, Any]) -> tuple[bool, float, str]:
-    """Execute a run with papermill into ``staging`` (emptied first); moves nothing else.
-
-    Returns
-    -------
-    ok, seconds, error
-        Whether the notebook ran through, how long it took, and the short error when it did not.
-    """
-    import papermill
-
-    shutil.rmtree(staging, ignore_errors=True)
-    staging.mkdir(parents=True)
-    start = time.perf_counter()
-    try:
-        papermill.execute_notebook(
-            str(run.notebook),
-            str(staging / f"{run.name}.ipynb"),
-            parameters=dict(params),
-            kernel_name=KERNEL,
-            cwd=str(REPO),
-            progress_bar=False,
-            log_output=False,
-            execution_timeout=run.cell_timeout,
-            # The kernel's start-up warnings (TCP without encryption) are not the run's news.
-            extra_arguments=["--IPKernelApp.log_level=ERROR"],
-        )
-    except Exception as err:  # papermill's execution error, or a kernel that died
-        return False, time.perf_counter() - start, _short_error(err)
-    return True, time.perf_counter() - start, ""
-
-
-def settle(
-    run: Run, output_dir: Path, staging: Path, ok: bool, seconds: float, error: str
-) -> Outcome:
-    """Move a staged run into place: its outputs on success, else retire the previous ones.
-
-    On success the staged outputs replace the run's previous ones; on failure the previous ones
-    move to ``attic/<run>/`` and the executed copy (when there is one) becomes
-    ``<run>.failed.ipynb``.
-    """
-    staged = staging / f"{run.name}.ipynb"
-    final = output_dir / f"{run.name}.ipynb"
-    failed = output_dir / f"{run.name}.failed.ipynb"
-    if not ok:
-        _retire(output_dir, run.name)
-        if staged.is_file():
-            _point_at(staged, staging, output_dir)
-            _move(staged, failed)
-        else:
-            failed.unlink(missing_ok=True)
-        return Outcome(run, False, seconds, failed, error=error)
-    _point_at(staged, staging, output_dir)
-    _install(staging, output_dir, run.name)
-    metrics_path = output_dir / "metrics" / f"{run.name}.json"
-    metrics = json.loads(metrics_path.read_text()) if metrics_path.is_file() else {}
-    return Outcome(run, True, seconds, final, metrics=metrics, cache=metrics.get("cache"))
 
 
 def execute(
@@ -650,12 +535,6 @@ def execute(
         return settle(run, output_dir, staging, ok, seconds, error)
     finally:
         shutil.rmtree(staging, ignore_errors=True)
-
-
-def _short_error(err: Exception) -> str:
-    ename = getattr(err, "ename", type(err).__name__)
-    evalue = getattr(err, "evalue", str(err))
-    return f"{ename}: {evalue}".strip().splitlines()[0][:500]
 
 
 # ---------------------------------------------------------------- the summary
@@ -742,6 +621,8 @@ def run_profile(
     progress: bool = True,
     sweeps: Mapping[str, Sequence[Any]] | None = None,
     scheduler: str | None = None,
+    jobs: int = JOBS,
+    wait: bool = False,
 ) -> list[Outcome]:
     """Execute a profile's runs (or those named by ``only``) and return their outcomes.
 
@@ -754,16 +635,19 @@ def run_profile(
         becomes one run per value (see the module's docstring).
     scheduler : str, optional
         ``local:N`` or a dask scheduler's address: run the notebooks there. None: in-process.
+    jobs : int
+        In-process, how many notebooks run at once (each in its own kernel), ``after`` respected.
+    wait : bool
+        When another driver holds the output folder, wait for it instead of refusing.
 
     Raises
     ------
     ValueError
         Before anything runs: on a bad profile or selection, an override of a parameter the
         driver sets, that no selected notebook declares, or whose value is not of the type of the
-        notebook's parameter; on a bad sweep or scheduler.
+        notebook's parameter; on a bad sweep or scheduler; on an output folder that cannot be
+        made or written, or that another driver holds (:class:`~analysis.folder_lock.FolderBusy`).
     """
-    from tqdm.auto import tqdm
-
     _, runs = load_profile(profile)
     chosen = select(runs, only)
     overrides = dict(overrides or {})
@@ -789,9 +673,60 @@ def run_profile(
         from analysis.cluster import parse_scheduler
 
         parse_scheduler(scheduler)
-    output_dir = (output_dir or OUTPUT / profile).resolve()
-    output_dir.mkdir(parents=True, exist_ok=True)
-    ordered = runs + [r for r in expanded if r.base]
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise ValueError(f"--jobs: got {jobs!r}; expected an integer >= 1")
+    output_dir = prepare_output_dir(output_dir or OUTPUT / profile)
+    try:
+        with holding(output_dir, wait=wait):
+            return _run_all(profile, runs, expanded, parameters, overrides, output_dir,
+                            progress, scheduler, jobs)  # fmt: skip
+    except OSError as err:  # the lock file: a folder we may not write
+        raise ValueError(_unwritable(output_dir, err)) from None
+
+
+def _unwritable(output_dir: Path, err: OSError) -> str:
+    return (
+        f"--output-dir: got {str(output_dir)!r}, which cannot be written "
+        f"({type(err).__name__}: {err.strerror or err}); expected a folder this user can write"
+    )
+
+
+def prepare_output_dir(output_dir: Path) -> Path:
+    """``output_dir`` resolved and made (with its parents).
+
+    Raises
+    ------
+    ValueError
+        One line when it names a file, or cannot be made or written.
+    """
+    output_dir = Path(output_dir).expanduser().resolve()
+    if output_dir.exists() and not output_dir.is_dir():
+        raise ValueError(
+            f"--output-dir: got {str(output_dir)!r}, which is a file; expected a folder "
+            "(existing or to be made)"
+        )
+    try:
+        output_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise ValueError(_unwritable(output_dir, err)) from None
+    return output_dir
+
+
+def _run_all(
+    profile: str,
+    runs: Sequence[Run],
+    expanded: Sequence[Run],
+    parameters: Mapping[Path, Mapping[str, Any]],
+    overrides: Mapping[str, Any],
+    output_dir: Path,
+    progress: bool,
+    scheduler: str | None,
+    jobs: int,
+) -> list[Outcome]:
+    """Run ``expanded`` (the lock held), writing the summary and sweep tables as runs finish."""
+    from tqdm.auto import tqdm
+
+    ordered = list(runs) + [r for r in expanded if r.base]
     size = {r.entry: sum(x.entry == r.entry for x in expanded) for r in expanded}
     by_entry: dict[str, list[Outcome]] = {}
     outcomes: list[Outcome] = []
@@ -810,12 +745,16 @@ def run_profile(
             group.sort(key=lambda o: order.index(o.run.name))
             write_sweep_table(output_dir, outcome.run.entry, group)
 
+    def one(run: Run) -> Outcome:
+        return execute(run, output_dir, profile, overrides, set(parameters[run.notebook]))
+
     try:
-        if scheduler is None:
+        if scheduler is None and jobs == 1:
             for run in expanded:
                 bar.set_postfix_str(run.name)
-                declared = set(parameters[run.notebook])
-                done(execute(run, output_dir, profile, overrides, declared))
+                done(one(run))
+        elif scheduler is None:
+            run_in_threads(expanded, jobs, one, done)
         else:
             from analysis.cluster import connect, run_on_cluster
 
@@ -827,10 +766,52 @@ def run_profile(
                 run_on_cluster(client, expanded, output_dir, params, done)
     finally:
         bar.close()
-    with contextlib.suppress(OSError):  # other runs' staging folders (interrupted) stay
-        (output_dir / STAGING).rmdir()
+        # the lock is held: whatever is staged here is this driver's (or a dead one's)
+        shutil.rmtree(output_dir / STAGING, ignore_errors=True)
     order = [r.name for r in expanded]
     return sorted(outcomes, key=lambda o: order.index(o.run.name))
+
+
+def run_in_threads(
+    runs: Sequence[Run],
+    jobs: int,
+    one: Callable[[Run], Outcome],
+    done: Callable[[Outcome], None],
+) -> None:
+    """Run ``one(run)`` for every run, ``jobs`` at a time, each once its ``after`` runs are done.
+
+    ``done`` is called in this thread, as each finishes. The threads are daemons: on Ctrl-C this
+    function raises at once and the notebooks' kernels end with this process.
+    """
+    import queue
+
+    from analysis.staging import Ordering
+
+    order = Ordering(runs)
+    results: queue.Queue[tuple[Run, Outcome | None, BaseException | None]] = queue.Queue()
+    running = 0
+
+    def work(run: Run) -> None:
+        try:
+            results.put((run, one(run), None))
+        except BaseException as err:  # handed to the main thread
+            results.put((run, None, err))
+
+    def start_ready() -> None:
+        nonlocal running
+        for run in order.ready(limit=jobs - running):
+            threading.Thread(target=work, args=(run,), name=f"run {run.name}", daemon=True).start()
+            running += 1
+
+    start_ready()
+    while running:
+        run, outcome, err = results.get()
+        running -= 1
+        if err is not None:
+            raise err
+        done(outcome)
+        order.finished(run)
+        start_ready()
 
 
 def _cache_words(cache: Any) -> str:
@@ -864,7 +845,8 @@ def _print_summary(outcomes: Sequence[Outcome], output_dir: Path) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """The command line; returns the exit status (0 ok, 1 a run failed, 2 a bad request)."""
+    """The command line; returns the exit status (0 ok, 1 a run failed, 2 a bad request, 130
+    interrupted)."""
     parser = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
     parser.add_argument("--profile", default="paper", help=f"one of {available_profiles()}")
     parser.add_argument(
@@ -894,6 +876,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         help="run the notebooks on a dask.distributed scheduler; local:N starts N workers here",
     )
     parser.add_argument("--output-dir", type=Path, help="default: analysis/output/<profile>")
+    parser.add_argument(
+        "--jobs",
+        type=int,
+        default=JOBS,
+        metavar="N",
+        help=f"in-process, run up to N independent notebooks at once (default {JOBS})",
+    )
+    parser.add_argument(
+        "--wait",
+        action="store_true",
+        help="when another driver uses the output folder, wait for it instead of exiting",
+    )
     parser.add_argument("--list", action="store_true", help="list the profile's runs and exit")
     args = parser.parse_args(argv)
     try:
@@ -912,13 +906,21 @@ def main(argv: Sequence[str] | None = None) -> int:
             from analysis.cluster import parse_scheduler
 
             parse_scheduler(args.scheduler)
-        output_dir = (args.output_dir or OUTPUT / args.profile).resolve()
+        output_dir = (args.output_dir or OUTPUT / args.profile).expanduser().resolve()
         outcomes = run_profile(
-            args.profile, args.only, overrides, output_dir, sweeps=sweeps, scheduler=args.scheduler
-        )
+            args.profile, args.only, overrides, output_dir, sweeps=sweeps,
+            scheduler=args.scheduler, jobs=args.jobs, wait=args.wait,
+        )  # fmt: skip
     except ValueError as err:
         print(f"{PROG}: error: {' '.join(str(err).split())}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(
+            f"{PROG}: interrupted; the runs that finished before are installed and in "
+            f"{SUMMARY}, the one(s) running were not (their earlier outputs stand)",
+            file=sys.stderr,
+        )
+        return INTERRUPTED
     _print_summary(outcomes, output_dir)
     failures = [o.run.name for o in outcomes if not o.ok]
     if failures:

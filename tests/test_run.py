@@ -229,7 +229,7 @@ def test_a_run_writes_into_staging_and_replaces_only_its_own_outputs(sandbox):
     injected = [c for c in executed.cells if "injected-parameters" in c.metadata.get("tags", [])]
     assert ".staging" not in injected[0].source and str(out.resolve()) in injected[0].source
     assert sorted(p.name for p in out.iterdir()) == [
-        "first.ipynb", "metrics", "run_summary.json", "tables", "third.ipynb",
+        ".lock", "first.ipynb", "metrics", "run_summary.json", "tables", "third.ipynb",
     ]  # fmt: skip
 
 
