@@ -1,9 +1,13 @@
 """Running a profile's notebooks on a ``dask.distributed`` cluster (``run.py --scheduler``).
 
-A worker executes a run into a staging folder of its own and returns what happened; the driver
-(this process) moves the files (:func:`analysis.run.settle`), so only the attempt that succeeded
-is ever installed. The driver and the workers must share the output folder's file system under
-the same path.
+A worker executes a run into a staging folder of its own and returns; the driver (this process)
+moves the files (:func:`analysis.staging.settle`), so only the attempt that succeeded is ever
+installed. The driver and the workers must share the output folder's file system under the same
+path.
+
+The task a worker gets is ``papermill.execute_notebook`` with plain arguments (text, numbers, a
+dict), so any scheduler and worker started from the project's environment (``dask scheduler``,
+``dask worker`` in any folder) can unpickle and run it: neither needs to import this package.
 """
 
 from __future__ import annotations
@@ -13,16 +17,24 @@ import re
 import shutil
 import time
 import uuid
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
+
+from analysis.staging import (
+    STAGING,
+    Ordering,
+    Outcome,
+    Run,
+    notebook_arguments,
+    settle,
+    short_error,
+)
 
 if TYPE_CHECKING:
     from distributed import Client
 
-    from analysis.run import Outcome, Run
-
-__all__ = ["connect", "parse_scheduler", "run_on_cluster", "stage_attempt"]
+__all__ = ["connect", "parse_scheduler", "run_on_cluster"]
 
 ALLOWED_FAILURES = 1
 """Worker deaths a run survives on a ``LocalCluster`` this module starts: one retry."""
@@ -99,23 +111,14 @@ def connect(scheduler: str, timeout: float = 10.0) -> Iterator[Client]:
             f"--scheduler: got {scheduler!r}, which did not answer within {timeout:g} s "
             f"({type(err).__name__}); expected a running dask scheduler"
         ) from None
+    except Exception as err:  # a service that is not dask (e.g. an SSH banner read as a frame)
+        raise ValueError(
+            f"--scheduler: got {scheduler!r}, which answered but not as a dask scheduler "
+            f"({type(err).__name__}: {str(err).splitlines()[0][:200] if str(err) else ''}); "
+            "expected the address of a running dask scheduler"
+        ) from None
     with client:
         yield client
-
-
-def stage_attempt(run: Run, staging_root: str, params: Mapping[str, Any]) -> dict[str, Any]:
-    """On a worker: execute ``run`` into a fresh folder under ``staging_root``; move nothing."""
-    from analysis.run import stage
-
-    attempt = Path(staging_root) / f"attempt-{uuid.uuid4().hex[:12]}"
-    ok, seconds, error = stage(run, attempt, {**params, "output_dir": str(attempt)})
-    return {"ok": ok, "seconds": seconds, "error": error, "staging": str(attempt)}
-
-
-def _latest_attempt(staging_root: Path) -> Path:
-    """The attempt folder written last (a dead worker's partial notebook), or a missing path."""
-    attempts = sorted(staging_root.glob("attempt-*"), key=lambda p: p.stat().st_mtime)
-    return attempts[-1] if attempts else staging_root / "attempt-none"
 
 
 def _death_message(err: BaseException) -> str:
@@ -127,7 +130,7 @@ def _death_message(err: BaseException) -> str:
             "attempts on a LocalCluster; the scheduler's allowed-failures elsewhere); "
             "the other runs went on"
         )
-    return f"{type(err).__name__}: {err}".splitlines()[0][:500]
+    return short_error(err)
 
 
 def run_on_cluster(
@@ -157,51 +160,58 @@ def run_on_cluster(
     list of Outcome
         In the order of ``runs``.
     """
+    import papermill
     from distributed import as_completed
 
-    from analysis.run import STAGING, settle
-
-    remaining: dict[str, int] = {}
-    for run in runs:
-        remaining[run.entry] = remaining.get(run.entry, 0) + 1
-    pending = list(runs)
-    in_flight: dict[str, tuple[Run, float]] = {}
+    order = Ordering(runs)
+    in_flight: dict[str, tuple[Run, Path, float]] = {}
     finished: dict[str, Outcome] = {}
     queue = as_completed()
 
     def submit_ready() -> None:
-        for run in [r for r in pending if all(remaining.get(d, 0) == 0 for d in r.after)]:
-            pending.remove(run)
+        for run in order.ready():
             staging_root = output_dir / STAGING / run.name
+            attempt = staging_root / f"attempt-{uuid.uuid4().hex[:12]}"
+            attempt.mkdir(parents=True)
+            params = {**parameters(run, staging_root), "output_dir": str(attempt)}
             future = client.submit(
-                stage_attempt,
-                run,
-                str(staging_root),
-                parameters(run, staging_root),
+                papermill.execute_notebook,
+                **notebook_arguments(run, attempt / f"{run.name}.ipynb", params),
                 key=f"notebook-{run.name}-{uuid.uuid4().hex[:8]}",
                 pure=False,
                 retries=1,
             )
-            in_flight[future.key] = (run, time.perf_counter())
+            in_flight[future.key] = (run, attempt, time.perf_counter())
             queue.add(future)
 
     submit_ready()
     for future in queue:
-        run, start = in_flight.pop(future.key)
+        run, attempt, start = in_flight.pop(future.key)
         staging_root = output_dir / STAGING / run.name
         try:
-            result = future.result()
-            staging = Path(result["staging"])
-            args = (result["ok"], result["seconds"], result["error"])
-        except Exception as err:  # the worker died (KilledWorker) or the task itself raised
-            staging = _latest_attempt(staging_root)
+            future.result()
+            args = (True, _duration(attempt / f"{run.name}.ipynb", start), "")
+        except Exception as err:  # the notebook failed, or the worker died (KilledWorker)
             args = (False, time.perf_counter() - start, _death_message(err))
+        finally:
+            future.release()
         try:
-            outcome = settle(run, output_dir, staging, *args)
+            outcome = settle(run, output_dir, attempt, *args)
         finally:
             shutil.rmtree(staging_root, ignore_errors=True)
         finished[run.name] = outcome
         done(outcome)
-        remaining[run.entry] -= 1
+        order.finished(run)
         submit_ready()
     return [finished[r.name] for r in runs]
+
+
+def _duration(notebook: Path, start: float) -> float:
+    """The executed notebook's run time as papermill recorded it (else the time since submission)."""
+    import nbformat
+
+    try:
+        seconds = nbformat.read(str(notebook), as_version=4).metadata["papermill"]["duration"]
+        return float(seconds)
+    except (OSError, KeyError, TypeError, ValueError):
+        return time.perf_counter() - start

@@ -72,6 +72,7 @@ from __future__ import annotations
 
 import argparse
 import ast
+import contextlib
 import json
 import re
 import shutil
@@ -730,8 +731,6 @@ def _run_all(
     size = {r.entry: sum(x.entry == r.entry for x in expanded) for r in expanded}
     by_entry: dict[str, list[Outcome]] = {}
     outcomes: list[Outcome] = []
-    bar = tqdm(total=len(expanded), desc=f"profile {profile}", unit="notebook",
-               disable=not progress)  # fmt: skip
 
     def done(outcome: Outcome) -> None:
         outcomes.append(outcome)
@@ -748,26 +747,31 @@ def _run_all(
     def one(run: Run) -> Outcome:
         return execute(run, output_dir, profile, overrides, set(parameters[run.notebook]))
 
-    try:
-        if scheduler is None and jobs == 1:
-            for run in expanded:
-                bar.set_postfix_str(run.name)
-                done(one(run))
-        elif scheduler is None:
-            run_in_threads(expanded, jobs, one, done)
-        else:
+    def params(run: Run, staging: Path) -> dict[str, Any]:
+        declared = set(parameters[run.notebook])
+        return run_parameters(run, output_dir, profile, overrides, declared, staging)
+
+    with contextlib.ExitStack() as stack:
+        client = None
+        if scheduler is not None:  # connected before the progress bar: a refusal is one line
             from analysis.cluster import connect, run_on_cluster
 
-            def params(run: Run, staging: Path) -> dict[str, Any]:
-                declared = set(parameters[run.notebook])
-                return run_parameters(run, output_dir, profile, overrides, declared, staging)
-
-            with connect(scheduler) as client:
+            client = stack.enter_context(connect(scheduler))
+        bar = tqdm(total=len(expanded), desc=f"profile {profile}", unit="notebook",
+                   disable=not progress)  # fmt: skip
+        try:
+            if client is not None:
                 run_on_cluster(client, expanded, output_dir, params, done)
-    finally:
-        bar.close()
-        # the lock is held: whatever is staged here is this driver's (or a dead one's)
-        shutil.rmtree(output_dir / STAGING, ignore_errors=True)
+            elif jobs == 1:
+                for run in expanded:
+                    bar.set_postfix_str(run.name)
+                    done(one(run))
+            else:
+                run_in_threads(expanded, jobs, one, done)
+        finally:
+            bar.close()
+            # the lock is held: whatever is staged here is this driver's (or a dead one's)
+            shutil.rmtree(output_dir / STAGING, ignore_errors=True)
     order = [r.name for r in expanded]
     return sorted(outcomes, key=lambda o: order.index(o.run.name))
 

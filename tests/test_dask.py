@@ -2,8 +2,16 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import logging
+import os
+import signal
+import socket
+import subprocess
+import sys
+import threading
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -139,3 +147,124 @@ def test_solve_dataset_on_the_cluster_equals_the_local_solve(scheduler):
     for key in ("xs", "us", "P", "alpha", "iterations", "status", "converged", "player_costs"):
         np.testing.assert_array_equal(spread.extras[key], local.extras[key], err_msg=key)
     assert [t.tolist() for t in spread.trajectories] == [t.tolist() for t in local.trajectories]
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def stop(process: subprocess.Popen) -> None:
+    """End a process this test started, by its pid (its session, should it leave children)."""
+    if process.poll() is None:
+        process.terminate()
+        try:
+            process.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait(timeout=30)
+
+
+@pytest.fixture(scope="module")
+def cli_scheduler(tmp_path_factory):
+    """``dask scheduler`` and ``dask worker`` started from the venv's CLI, as anyone deploys Dask:
+    in a folder of their own, without this repository on the path."""
+    dask = Path(sys.executable).with_name("dask")
+    elsewhere = tmp_path_factory.mktemp("elsewhere")
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    port = free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    log = open(elsewhere / "dask.log", "w")  # noqa: SIM115 - closed below
+    common = {"cwd": elsewhere, "env": env, "stdout": log, "stderr": subprocess.STDOUT,
+              "start_new_session": True}  # fmt: skip
+    scheduler = subprocess.Popen(
+        [dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"], **common
+    )
+    worker = subprocess.Popen(
+        [dask, "worker", address, "--nworkers", "1", "--nthreads", "1", "--host", "127.0.0.1",
+         "--no-dashboard", "--local-directory", str(elsewhere)], **common,
+    )  # fmt: skip
+    try:
+        from distributed import Client
+
+        with Client(address, timeout=120) as client:
+            client.wait_for_workers(1, timeout=120)
+            # the worker indeed cannot import this repository's driver
+            assert client.run(importlib.util.find_spec, "analysis") == {
+                w: None for w in client.scheduler_info()["workers"]
+            }
+        yield address
+    finally:
+        stop(worker)
+        stop(scheduler)
+        log.close()
+
+
+def test_runs_work_on_a_cluster_started_with_the_dask_cli(cli_scheduler, tmp_path, monkeypatch):
+    profile = (
+        "runs:\n"
+        "  - {name: first, notebook: good.ipynb, parameters: {value: 4}}\n"
+        "  - {name: broken, notebook: good.ipynb, parameters: {fail: true}}\n"
+        "  - {name: later, notebook: good.ipynb, parameters: {value: 6}, after: [first]}\n"
+    )
+    make_sandbox(tmp_path, monkeypatch, {"good.ipynb": BODY}, {"cli": profile})
+    out = tmp_path / "out"
+    first, broken, later = driver.run_profile(
+        "cli", output_dir=out, progress=False, scheduler=cli_scheduler
+    )
+    assert first.ok and first.metrics["value"] == 4, first.error
+    assert later.ok and later.metrics["value"] == 6, later.error
+    assert not broken.ok and broken.error == "RuntimeError: asked to fail"
+    assert (out / "broken.failed.ipynb").is_file()
+    assert json.loads((out / "metrics" / "first.json").read_text())["value"] == 4
+    assert first.seconds > 0 and not (out / ".staging").exists()
+
+
+def test_a_smoke_run_works_on_a_cluster_started_with_the_dask_cli(cli_scheduler, tmp_path):
+    (outcome,) = driver.run_profile(
+        "smoke", only=["study_analysis"], output_dir=tmp_path, progress=False,
+        scheduler=cli_scheduler,
+    )  # fmt: skip
+    assert outcome.ok, outcome.error
+    assert (tmp_path / "metrics" / "study_analysis.json").is_file()
+
+
+@pytest.fixture
+def banner_port():
+    """A TCP service on 127.0.0.1 that speaks first, as SSH does."""
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen()
+    stopping = threading.Event()
+
+    def serve():
+        server.settimeout(0.2)
+        held = []
+        while not stopping.is_set():
+            try:
+                conn, _ = server.accept()
+            except TimeoutError:
+                continue
+            conn.sendall(b"SSH-2.0-OpenSSH_9.6p1 Ubuntu-3ubuntu13.5\r\n")
+            held.append(conn)
+        for conn in held:
+            conn.close()
+
+    thread = threading.Thread(target=serve, daemon=True)
+    thread.start()
+    yield server.getsockname()[1]
+    stopping.set()
+    thread.join(timeout=5)
+    server.close()
+
+
+def test_a_scheduler_address_that_is_not_dask_is_one_line(banner_port, tmp_path, capsys):
+    code = driver.main(
+        ["--profile", "smoke", "--only", "study_analysis", "--output-dir", str(tmp_path),
+         "--scheduler", f"tcp://127.0.0.1:{banner_port}"]
+    )  # fmt: skip
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.count("\n") == 1 and err.startswith("python -m analysis.run: error: --scheduler:")
+    assert "expected" in err and "Traceback" not in err
