@@ -11,6 +11,10 @@ Writes, under the profile's output folder (``analysis/output/<profile>`` or ``--
 
 Pages link the run's files by relative paths and carry their own style, so the report opens from
 disk (``file://.../index.html``) with no server and no network. Every page is written atomically.
+A run whose files cannot be read (a truncated metrics file, say) gets a page that names the file
+and is marked broken in the index; the other pages are written as usual, and the command exits 1
+naming each such file. Summary entries whose run is not a file-name-safe run name are left out
+(and named), so no page is written outside the folder.
 """
 
 from __future__ import annotations
@@ -63,6 +67,23 @@ class RunPage:
     metrics: list[tuple[str, str]] = field(default_factory=list)
     notebook_html: str = ""
     ipynb: str = ""
+    broken: str = ""
+    """Why the page could not show the run's files (the file and its error); empty when it could."""
+
+
+class UnreadableOutput(ValueError):
+    """A run's output file that the report cannot read; the message names it."""
+
+
+def _read(path: Path, output_dir: Path, reader: Any) -> Any:
+    """``reader(path)``, or :class:`UnreadableOutput` naming ``path`` relative to ``output_dir``."""
+    try:
+        return reader(path)
+    except Exception as err:  # JSON, CSV, notebook and file errors alike
+        message = " ".join(str(err).split())[:300]
+        raise UnreadableOutput(
+            f"{path.relative_to(output_dir).as_posix()}: {type(err).__name__}: {message}"
+        ) from None
 
 
 def _href(path: Path, root: Path, up: int) -> str:
@@ -134,12 +155,20 @@ def _run_page(entry: Mapping[str, Any], output_dir: Path) -> RunPage:
     )
     files = run_files(output_dir, name)
     metrics_path = output_dir / "metrics" / f"{name}.json"
-    metrics = json.loads(metrics_path.read_text(encoding="utf-8")) if metrics_path.is_file() else {}
+    metrics = (
+        _read(metrics_path, output_dir, lambda p: json.loads(p.read_text(encoding="utf-8")))
+        if metrics_path.is_file()
+        else {}
+    )
+    if not isinstance(metrics, dict):
+        raise UnreadableOutput(
+            f"metrics/{name}.json: holds a {type(metrics).__name__}; expected a JSON object"
+        )
     page.metrics = [(k, _format(v)) for k, v in flatten_metrics(metrics).items()]
     explanations = None
     for path in files:
         if path.parent.name == "tables" and path.name.endswith("__explanations.csv"):
-            explanations = pd.read_csv(path)
+            explanations = _read(path, output_dir, pd.read_csv)
     captions = metrics.get("captions") if isinstance(metrics.get("captions"), dict) else {}
     if isinstance(metrics.get("captions"), list):
         captions = {str(i): c for i, c in enumerate(metrics["captions"])}
@@ -161,7 +190,7 @@ def _run_page(entry: Mapping[str, Any], output_dir: Path) -> RunPage:
         elif suffix in VIDEOS:
             page.videos.append({"name": label, "src": _href(path, output_dir, 1)})
         elif kind == "tables" and suffix == ".csv":
-            frame = pd.read_csv(path)
+            frame = _read(path, output_dir, pd.read_csv)
             page.tables.append(
                 {
                     "name": label,
@@ -174,18 +203,51 @@ def _run_page(entry: Mapping[str, Any], output_dir: Path) -> RunPage:
             )
     executed = output_dir / (f"{name}.ipynb" if page.ok else f"{name}.failed.ipynb")
     if executed.is_file():
-        recorded = nbformat.read(str(executed), as_version=4).metadata.get("papermill", {})
+        nb = _read(executed, output_dir, lambda p: nbformat.read(str(p), as_version=4))
+        recorded = nb.metadata.get("papermill", {})
         parameters = recorded.get("parameters", {})
         page.parameters = [(k, _format(v)) for k, v in parameters.items()]
         target = output_dir / PAGES / "notebooks" / f"{name}.html"
-        _notebook_html(executed, target, output_dir)
+        _read(executed, output_dir, lambda p: _notebook_html(p, target, output_dir))
         page.notebook_html = f"notebooks/{quote(name)}.html"
         page.ipynb = _href(executed, output_dir, 1)
     return page
 
 
-def build_report(output_dir: Path, profile: str, progress: bool = True) -> Path:
+def _broken_page(entry: Mapping[str, Any], problem: str) -> RunPage:
+    """The page of a run whose files could not be read: its summary entry and the problem."""
+    name = entry["run"]
+    return RunPage(
+        name=name,
+        notebook=str(entry.get("notebook", "")),
+        ok=False,
+        seconds=float(entry.get("seconds") or 0.0) if _is_number(entry.get("seconds")) else 0.0,
+        error=f"the report could not read {problem}",
+        page=f"{PAGES}/{quote(name)}.html",
+        paper=figure_map.rows_for(name),
+        broken=problem,
+    )
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def build_report(
+    output_dir: Path,
+    profile: str,
+    progress: bool = True,
+    problems: list[str] | None = None,
+) -> Path:
     """Write the report of the runs in ``output_dir``'s ``run_summary.json``; returns the index.
+
+    Parameters
+    ----------
+    output_dir, profile, progress
+        The profile's output folder, its name (for the pages), a tqdm bar.
+    problems : list, optional
+        Appended with one line per run whose files could not be read (its page says so and is
+        marked broken) and per summary entry left out for a run name unfit to name files.
 
     Raises
     ------
@@ -194,8 +256,14 @@ def build_report(output_dir: Path, profile: str, progress: bool = True) -> Path:
     """
     from tqdm.auto import tqdm
 
+    problems = [] if problems is None else problems
     output_dir = Path(output_dir).resolve()
-    entries = read_summary(output_dir)
+    refused: list[Any] = []
+    entries = read_summary(output_dir, refused=refused)
+    problems.extend(
+        f"run_summary.json: left out the entry of run {name!r}, which is not a file-name-safe "
+        "run name" for name in refused
+    )
     if not entries:
         raise ValueError(
             f"--output-dir: got {str(output_dir)!r}, which holds no run_summary.json; expected "
@@ -205,7 +273,11 @@ def build_report(output_dir: Path, profile: str, progress: bool = True) -> Path:
     template = env.get_template("run.html")
     pages = []
     for entry in tqdm(entries, desc="report", unit="run", disable=not progress):
-        page = _run_page(entry, output_dir)
+        try:
+            page = _run_page(entry, output_dir)
+        except UnreadableOutput as err:
+            page = _broken_page(entry, str(err))
+            problems.append(f"run {page.name}: could not read {err}")
         html = template.render(run=page, profile=profile)
         atomic_write_text(output_dir / PAGES / f"{page.name}.html", html)
         pages.append(page)
@@ -238,7 +310,8 @@ def build_report(output_dir: Path, profile: str, progress: bool = True) -> Path:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """The command line; returns the exit status (0 written, 2 a bad request)."""
+    """The command line; returns the exit status (0 written, 1 written with broken runs, 2 a bad
+    request)."""
     parser = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
     parser.add_argument("--profile", default="paper", help=f"one of {available_profiles()}")
     parser.add_argument("--output-dir", type=Path, help="default: analysis/output/<profile>")
@@ -249,13 +322,20 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 2
+    problems: list[str] = []
     try:
-        index = build_report(args.output_dir or OUTPUT / args.profile, args.profile)
+        index = build_report(args.output_dir or OUTPUT / args.profile, args.profile,
+                             problems=problems)  # fmt: skip
     except ValueError as err:
         print(f"{PROG}: error: {' '.join(str(err).split())}", file=sys.stderr)
         return 2
+    except OSError as err:
+        print(f"{PROG}: error: could not write the report ({err})", file=sys.stderr)
+        return 2
     print(f"Report: file://{index}")
-    return 0
+    for problem in problems:
+        print(f"{PROG}: {problem}", file=sys.stderr)
+    return 1 if problems else 0
 
 
 if __name__ == "__main__":

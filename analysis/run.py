@@ -103,7 +103,7 @@ from analysis.staging import (
 __all__ = [
     "ATTIC", "CACHE", "KERNEL", "NOTEBOOKS", "OUTPUT", "PROFILES", "REPO", "STAGING", "SWEEPS",
     "Outcome", "Run", "available_profiles", "check_override", "declared_parameters", "execute",
-    "expand_sweeps", "load_profile", "main", "notebook_parameters", "parse_overrides",
+    "expand_sweeps", "is_run_name", "load_profile", "main", "notebook_parameters", "parse_overrides",
     "parse_sweeps", "read_summary", "run_files", "run_parameters", "run_profile", "select",
     "settle", "short_error", "stage", "write_summary", "write_sweep_table",
 ]  # fmt: skip
@@ -555,8 +555,23 @@ def _entry(outcome: Outcome) -> dict[str, Any]:
     return entry
 
 
-def read_summary(output_dir: Path) -> list[dict[str, Any]]:
-    """The entries of ``run_summary.json`` (none when it is missing or unreadable)."""
+def is_run_name(name: Any) -> bool:
+    """Whether ``name`` can be a run's name (a profile's, or one of a sweep): a plain file name.
+
+    Examples
+    --------
+    >>> is_run_name("maze_strategies__seed=3"), is_run_name("../../evil"), is_run_name("a/b")
+    (True, False, False)
+    """
+    return isinstance(name, str) and bool(_SWEPT_NAME.match(name)) and len(name) <= 200
+
+
+def read_summary(output_dir: Path, refused: list[Any] | None = None) -> list[dict[str, Any]]:
+    """The entries of ``run_summary.json`` (none when it is missing or unreadable).
+
+    An entry whose ``run`` is not a run name (:func:`is_run_name`: e.g. ``../../evil``, which
+    would name files outside the folder) is left out, and its ``run`` appended to ``refused``.
+    """
     path = output_dir / SUMMARY
     try:
         entries = json.loads(path.read_text(encoding="utf-8"))
@@ -564,7 +579,13 @@ def read_summary(output_dir: Path) -> list[dict[str, Any]]:
         return []
     if not isinstance(entries, list):
         return []
-    return [e for e in entries if isinstance(e, dict) and isinstance(e.get("run"), str)]
+    kept = []
+    for entry in entries:
+        if isinstance(entry, dict) and is_run_name(entry.get("run")):
+            kept.append(entry)
+        elif refused is not None:
+            refused.append(entry.get("run") if isinstance(entry, dict) else entry)
+    return kept
 
 
 def write_summary(output_dir: Path, runs: Sequence[Run], outcomes: Sequence[Outcome]) -> Path:

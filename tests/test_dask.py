@@ -221,6 +221,7 @@ def test_runs_work_on_a_cluster_started_with_the_dask_cli(cli_scheduler, tmp_pat
     assert first.seconds > 0 and not (out / ".staging").exists()
 
 
+@pytest.mark.notebook
 def test_a_smoke_run_works_on_a_cluster_started_with_the_dask_cli(cli_scheduler, tmp_path):
     (outcome,) = driver.run_profile(
         "smoke", only=["study_analysis"], output_dir=tmp_path, progress=False,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import re
 import shutil
 import time
@@ -127,3 +128,32 @@ def test_the_report_opens_from_disk_in_a_browser(smoke_report):
     assert seen["index"]["links"] >= len(RUNS)
     assert seen["landmarks_maze"]["videos"] >= 2 and seen["landmarks_maze"]["images"] >= 4
     assert (out / "screenshots" / "index.png").stat().st_size > 10_000
+
+
+def test_an_unreadable_file_is_named_and_the_other_pages_are_written(tmp_path, capsys):
+    """One truncated metrics file once killed the report without naming it, leaving yesterday's
+    index.html looking current; a summary run named ../../evil wrote evil.html outside."""
+    out = tmp_path / "profile" / "out"
+    (out / "metrics").mkdir(parents=True)
+    (out / "tables").mkdir()
+    (out / "metrics" / "good.json").write_text('{"value": 3}\n')
+    (out / "tables" / "good__values.csv").write_text("value\n3\n")
+    (out / "metrics" / "cut.json").write_text('{"value": [1, 2')
+    entries = [
+        {"run": name, "notebook": "x.ipynb", "ok": True, "seconds": 1.0, "output": f"{name}.ipynb",
+         "error": ""} for name in ("good", "cut", "../../evil")
+    ]  # fmt: skip
+    (out / "run_summary.json").write_text(json.dumps(entries))
+    (out / "index.html").write_text("yesterday's index")
+    assert report.main(["--profile", "smoke", "--output-dir", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert "run cut: could not read metrics/cut.json: JSONDecodeError" in err
+    assert "'../../evil', which is not a file-name-safe run name" in err
+    index = (out / "index.html").read_text()
+    assert "yesterday" not in index and "broken: metrics/cut.json" in index
+    assert "good.html" in index and "evil" not in index
+    assert "3" in (out / "report" / "good.html").read_text()
+    assert "metrics/cut.json: JSONDecodeError" in (out / "report" / "cut.html").read_text()
+    written = {p.name for p in tmp_path.rglob("*.html")}
+    assert written == {"index.html", "good.html", "cut.html"}
+    assert not list(out.glob("*.tmp*")) and not list((out / "report").glob("*.tmp*"))
