@@ -674,9 +674,15 @@ def _from_long(
     required = ["trajectory", "t", "agent"]
     missing = [c for c in required if c not in frame.columns]
     if missing:
-        raise _fail(
-            "columns", f"a table without {missing}", f"the columns {required} and state features"
-        )
+        header = [str(c)[:60] for c in frame.columns[:12]]
+        more = f" and {len(frame.columns) - 12} more" if len(frame.columns) > 12 else ""
+        expected = f"the columns {required} and state features, comma-separated"
+        seps = [
+            s for s in (";", "\t", "|") if len(frame.columns) == 1 and s in str(frame.columns[0])
+        ]
+        if seps:
+            expected += f" (this header is separated by {seps[0]!r}; write the file with ',')"
+        raise _fail("columns", f"a table without {missing} (its header: {header}{more})", expected)
     if len(frame) == 0:
         raise _fail("frame", "an empty table", "at least one row")
     names = [str(c) for c in frame.columns]

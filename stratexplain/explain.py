@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 import matplotlib.pyplot as plt
+import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
@@ -35,7 +36,7 @@ from stratexplain._validation import check_choice, check_int, check_number
 from stratexplain.clustering import StrategyClusters, cluster_strategies
 from stratexplain.critical import DEFAULT_THRESHOLD, CriticalStates
 from stratexplain.data import TrajectoryDataset
-from stratexplain.landmarks import StrategyLandmarks
+from stratexplain.landmarks import StrategyLandmarks, as_discretization
 from stratexplain.media import StrategyVideo, landmark_figure, strategy_video, write_video
 from stratexplain.narration import Backend, Explanation, explain, landmark_captions, make_backend
 from stratexplain.narration.prompts import has_words
@@ -209,6 +210,38 @@ class StrategyExplanations:
         return written
 
 
+MAX_SEED = 2**32 - 1
+"""The largest seed: the random generators behind k-means take seeds in [0, 2**32 - 1]."""
+MAX_LATENT = 1e100
+"""The largest latent magnitude: squared distances between larger ones overflow float64."""
+
+
+def _check_latents(dataset: TrajectoryDataset) -> None:
+    latents = np.asarray(dataset.latents, dtype=float)
+    if not np.all(np.isfinite(latents)):
+        raise ValueError("dataset.latents: got NaN or infinite values; expected finite numbers")
+    largest = float(np.max(np.abs(latents))) if latents.size else 0.0
+    if largest > MAX_LATENT:
+        raise ValueError(
+            f"dataset.latents: got values up to {largest:.3g}; expected magnitudes of at most "
+            f"{MAX_LATENT:.0e} (their squared distances overflow): rescale the latents"
+        )
+
+
+def _check_discretize(task: Any, dataset: TrajectoryDataset) -> None:
+    """Every trajectory's discretised states are finite (landmarks cluster them)."""
+    discretize = as_discretization(task)
+    for j, trajectory in enumerate(dataset.trajectories):
+        features = np.asarray(discretize(trajectory), dtype=float)
+        bad = ~np.isfinite(features)
+        if bad.any():
+            step = int(np.argwhere(bad)[0][0]) if features.ndim else 0
+            raise ValueError(
+                f"task.discretize: returned NaN or infinite features for trajectory {j} (step "
+                f"{step}); expected finite numbers for every state"
+            )
+
+
 def explain_strategies(
     task: Any,
     dataset: TrajectoryDataset,
@@ -256,13 +289,29 @@ def explain_strategies(
     Returns
     -------
     StrategyExplanations
+
+    Raises
+    ------
+    TypeError
+        When ``task`` is None.
+    ValueError
+        On a dataset that is not a ``TrajectoryDataset``, a seed outside [0, 2**32 - 1], latents
+        that are not finite or above :data:`MAX_LATENT` in magnitude, a ``task.discretize`` that
+        returns NaN or infinite features, and on bad options of the stages.
     """
+    if task is None:
+        raise TypeError(
+            "task: got None; expected a task (e.g. stratexplain.tasks.get_task('maze')), an "
+            "object with the interface of stratexplain.tasks.base.Task"
+        )
     if not isinstance(dataset, TrajectoryDataset):
         raise ValueError(
             f"dataset: got {type(dataset).__name__}; expected a TrajectoryDataset "
             "(e.g. task.dataset(n, seed))"
         )
-    seed = check_int("seed", seed, low=0)
+    seed = check_int("seed", seed, low=0, high=MAX_SEED)
+    _check_latents(dataset)
+    _check_discretize(task, dataset)
     clusters = cluster_strategies(
         dataset,
         k=k,
