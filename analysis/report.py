@@ -262,7 +262,8 @@ def build_report(
     entries = read_summary(output_dir, refused=refused)
     problems.extend(
         f"run_summary.json: left out the entry of run {name!r}, which is not a file-name-safe "
-        "run name" for name in refused
+        "run name"
+        for name in refused
     )
     if not entries:
         raise ValueError(

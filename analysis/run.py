@@ -26,13 +26,22 @@ Outputs of a profile's output folder (``analysis/output/<profile>`` by default):
     attic/<run>/...         the outputs a run had before it failed (kept, not current)
     cache/                  what notebooks cache between runs (``cache_dir``)
     run_summary.json        one entry per run of the profile, the last outcome of each
+    .lock                   held by the driver running here (see below)
 
 A run writes into a staging folder (``.staging/<run>/``); only when it succeeds do its outputs
-replace the run's previous ones. When it fails, the run's previous outputs move to
+replace the run's previous ones: the previous files move aside, then the new ones in, and on any
+failure (a folder this user may not write, a full disk) the new ones go back and the previous
+ones stand, and the run counts as failed. When it fails, the run's previous outputs move to
 ``attic/<run>/`` and ``<run>.failed.ipynb`` and the summary's failed entry alone stand for it;
 the other runs go on, and the command exits 1 naming every failure. A bad request (an unknown
-profile, run or parameter, a ``-p`` value that is not YAML or of the wrong type) exits 2 with one
-line saying what was wrong.
+profile, run or parameter, a ``-p`` value that is not YAML or of the wrong type, a sweep naming a
+value twice, an ``--output-dir`` that is a file or cannot be written, a scheduler that does not
+answer as dask) exits 2 with one line saying what was wrong. Ctrl-C exits 130 with one line; the
+runs finished before it stay installed and nothing staged is left.
+
+One driver per output folder: the driver holds an ``fcntl`` lock on ``<output folder>/.lock``
+while it runs; a second driver on the same folder exits 2 naming the holder's pid and start
+time, or waits for it with ``--wait``.
 
 Sweeps
 ------
@@ -47,7 +56,8 @@ succeeded, and its metrics flattened to scalars (``a.b`` for nested keys), writt
 
 Ordering
 --------
-In-process, runs execute in the profile's order. ``after`` names runs that must be done (every
+In-process, runs execute in the profile's order, one at a time, or ``--jobs N`` at a time (each
+notebook has its own kernel process; a run starts when its ``after`` runs are done). ``after`` names runs that must be done (every
 run of a sweep, and its sweep table written) before this one starts; it may name only runs
 listed earlier, so the profile's order already respects it. Runs that are not selected are
 taken as done. Runs only read each other's results through the cache and the sweep tables.
@@ -63,9 +73,13 @@ worker see under the same path. A worker executes its run into a fresh staging f
 (``.staging/<run>/<attempt>/``) and returns; the driver alone moves files: it installs the
 staged outputs of the attempt that succeeded, or retires the previous ones as above, so an
 attempt on a worker that died or was given up never touches the outputs. A run whose worker
-dies is tried once more (the ``LocalCluster``'s scheduler allows one worker death per run; on an
-external cluster, its ``distributed.scheduler.allowed-failures`` decides); if that one fails
-too, the run fails with the worker's death as its error and the others go on.
+dies is tried once more, in the same attempt folder (the ``LocalCluster``'s scheduler allows one
+worker death per run; on an external cluster, its ``distributed.scheduler.allowed-failures``
+decides); if that one fails too, the run fails with the worker's death as its error and the
+others go on. A worker gets ``papermill.execute_notebook`` and plain arguments, so workers started
+with ``dask worker`` from this environment in any folder run the notebooks (they need not import
+``analysis``); the notebooks' kernels start in the repository's root, which must be at the same
+path on the workers.
 """
 
 from __future__ import annotations
