@@ -56,8 +56,9 @@ succeeded, and its metrics flattened to scalars (``a.b`` for nested keys), writt
 
 Ordering
 --------
-In-process, runs execute in the profile's order, one at a time, or ``--jobs N`` at a time (each
-notebook has its own kernel process; a run starts when its ``after`` runs are done). ``after`` names runs that must be done (every
+In-process, runs start in the profile's order, ``--jobs N`` at a time (two by default; each
+notebook has its own kernel process; a run starts when its ``after`` runs are done; ``--jobs 1``
+runs them one after the other). ``after`` names runs that must be done (every
 run of a sweep, and its sweep table written) before this one starts; it may name only runs
 listed earlier, so the profile's order already respects it. Runs that are not selected are
 taken as done. Runs only read each other's results through the cache and the sweep tables.
@@ -128,8 +129,10 @@ OUTPUT = REPO / "analysis" / "output"
 RESERVED = ("output_dir", "run_name", "profile", "cache_dir", "sweeps_dir")
 CELL_TIMEOUT = 1800.0
 """Seconds one notebook cell may run before the run fails (a run's ``cell_timeout`` overrides it)."""
-JOBS = 1
-"""Notebooks run at once in-process by default (``--jobs``); see the module's docstring."""
+JOBS = 2
+"""Notebooks run at once in-process by default (``--jobs``). Two at a time ran four independent
+smoke runs 1.76x faster than one at a time on a loaded 2-core machine
+(``python -m analysis.benchmarks.driver_jobs``)."""
 INTERRUPTED = 130
 """The exit status after Ctrl-C (128 + SIGINT, as a shell reports it)."""
 SUMMARY = "run_summary.json"
