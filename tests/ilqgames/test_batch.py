@@ -44,7 +44,7 @@ def test_solution_accessors():
         feedback_policy(sol)
 
 
-def testdefault_slots_are_sixteen_per_cpu_worker():
+def test_default_slots_are_sixteen_per_cpu_worker():
     if jax.default_backend() != "cpu" or jax.device_count() > 1:
         pytest.skip("the CPU default; accelerators and several devices get 1024")
     assert [default_slots(w) for w in (1, 2)] == [16, 32]
