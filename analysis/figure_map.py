@@ -7,9 +7,12 @@ profile (``paper``: ``make reproduce``; ``beyond``: ``make beyond``); the report
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
-__all__ = ["FIGURE_MAP", "FigureMapRow", "markdown", "rows_for", "rows_of"]
+__all__ = ["FIGURE_MAP", "FigureMapRow", "markdown", "paper_text", "rows_for", "rows_of"]
+
+_OVER_SEEDS = re.compile(r"over seeds 0-(\d+)")
 
 
 @dataclass(frozen=True)
@@ -27,6 +30,22 @@ class FigureMapRow:
     profile: str = "paper"
     """The profile whose runs these are: ``paper`` (``make reproduce``), or ``beyond``
     (``make beyond``) for what goes beyond the paper."""
+
+    @property
+    def seeds(self) -> int:
+        """How many seeds the row's words name ("over seeds 0-19": 20); 0 when none."""
+        match = _OVER_SEEDS.search(self.paper)
+        return int(match[1]) + 1 if match else 0
+
+
+def paper_text(row: FigureMapRow, seeds: int | None = None) -> str:
+    """The row's words for a run over ``seeds`` seeds (``0 .. seeds - 1``): "over seeds 0-19"
+    becomes "over seeds 0-1" for a run of two seeds, "for seed 0" for one; unchanged when
+    ``seeds`` is None or the row names no seeds."""
+    if seeds is None or not row.seeds or seeds == row.seeds:
+        return row.paper
+    words = "for seed 0" if seeds == 1 else f"over seeds 0-{seeds - 1}"
+    return _OVER_SEEDS.sub(words, row.paper)
 
 
 FIGURE_MAP: tuple[FigureMapRow, ...] = (
@@ -142,7 +161,8 @@ FIGURE_MAP: tuple[FigureMapRow, ...] = (
     FigureMapRow(
         (
             "Sec. VI-B, the ablation: the robot with its landmarks, with the wrong landmarks, "
-            "with none"
+            "with shuffled landmarks, with eq. 3 over the first landmark l^1 only, and a "
+            "reactive robot without landmarks"
         ),
         "robot_partner.ipynb",
         ("robot_partner",),

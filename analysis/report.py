@@ -24,12 +24,13 @@ import json
 import re
 import sys
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 from urllib.parse import quote
 
 from analysis import figure_map
+from analysis.report_text import inline_code, markdown_math_to_html, readable_label
 from analysis.run import OUTPUT, available_profiles, read_summary, run_files
 from stratexplain._io import atomic_write_text
 
@@ -45,6 +46,9 @@ MAX_ROWS = 200
 
 _STRATEGY = re.compile(r"strategy_?(\d+)$")
 _EXTERNAL_SCRIPT = re.compile(r"<script[^>]*\bsrc=\"https?://[^\"]*\"[^>]*>\s*</script>", re.S)
+_MATHJAX_CONFIG = re.compile(
+    r"<!-- MathJax configuration -->.*?<!-- End of mathjax configuration -->", re.S
+)
 _RELATIVE = re.compile(r'\b(src|href)="(?![a-z][a-z0-9+.-]*:|#|/)([^"]+)"')
 
 
@@ -94,11 +98,13 @@ def _href(path: Path, root: Path, up: int) -> str:
 def _environment() -> Any:
     import jinja2
 
-    return jinja2.Environment(
+    env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(TEMPLATES)),
         autoescape=jinja2.select_autoescape(["html"]),
         undefined=jinja2.StrictUndefined,
     )
+    env.filters["inline_code"] = inline_code
+    return env
 
 
 def _format(value: Any) -> str:
@@ -120,6 +126,25 @@ def _texts(stem: str, explanations: Any, captions: Mapping[str, Any]) -> list[st
     return [str(c) for c in captions_of] if isinstance(captions_of, list) else []
 
 
+MATH_STYLE = (
+    ".math { font-family: 'Times New Roman', serif; font-style: italic; white-space: nowrap; }"
+    " .math .math-text { font-style: normal; } .math-block { text-align: center; margin: .5em 0; }"
+)
+"""How the notebook pages show the math of :func:`analysis.report_text.latex_to_html`."""
+
+
+def _math_as_html(nb: Any) -> None:
+    """Rewrite the LaTeX of ``nb``'s Markdown cells and Markdown outputs as HTML, in place (the
+    report is offline: no MathJax from the web)."""
+    for cell in nb.cells:
+        if cell.cell_type == "markdown":
+            cell.source = markdown_math_to_html(cell.source)
+        for output in cell.get("outputs", []):
+            data = output.get("data", {})
+            if "text/markdown" in data:
+                data["text/markdown"] = markdown_math_to_html(data["text/markdown"])
+
+
 def _notebook_html(notebook: Path, target: Path, output_dir: Path) -> None:
     """Render an executed notebook to HTML, without the scripts nbconvert loads from the web.
 
@@ -131,7 +156,11 @@ def _notebook_html(notebook: Path, target: Path, output_dir: Path) -> None:
     import nbformat
     from nbconvert import HTMLExporter
 
-    body, _ = HTMLExporter().from_notebook_node(nbformat.read(str(notebook), as_version=4))
+    nb = nbformat.read(str(notebook), as_version=4)
+    _math_as_html(nb)
+    body, _ = HTMLExporter().from_notebook_node(nb)
+    body = _MATHJAX_CONFIG.sub("", body)  # MathJax is not loaded: the math is HTML already
+    body = body.replace("</head>", f"<style>{MATH_STYLE}</style>\n</head>", 1)
     up = Path(os.path.relpath(notebook.parent, target.parent)).as_posix()
     body = _RELATIVE.sub(lambda m: f'{m[1]}="{up}/{m[2]}"', _EXTERNAL_SCRIPT.sub("", body))
     atomic_write_text(target, body)
@@ -193,7 +222,10 @@ def _run_page(entry: Mapping[str, Any], output_dir: Path) -> RunPage:
             else:
                 page.figures.append(figure)
         elif suffix in VIDEOS:
-            page.videos.append({"name": label, "src": _href(path, output_dir, 1)})
+            page.videos.append(
+                {"name": readable_label(label), "file": path.name,
+                 "src": _href(path, output_dir, 1)}
+            )  # fmt: skip
         elif kind == "tables" and suffix == ".csv":
             frame = _read(path, output_dir, pd.read_csv)
             page.tables.append(
@@ -212,11 +244,23 @@ def _run_page(entry: Mapping[str, Any], output_dir: Path) -> RunPage:
         recorded = nb.metadata.get("papermill", {})
         parameters = recorded.get("parameters", {})
         page.parameters = [(k, _format(v)) for k, v in parameters.items()]
+        page.paper = _seeded(page.paper, parameters)
         target = output_dir / PAGES / "notebooks" / f"{name}.html"
         _read(executed, output_dir, lambda p: _notebook_html(p, target, output_dir))
         page.notebook_html = f"notebooks/{quote(name)}.html"
         page.ipynb = _href(executed, output_dir, 1)
     return page
+
+
+def _seeded(
+    rows: list[figure_map.FigureMapRow], parameters: Mapping[str, Any]
+) -> list[figure_map.FigureMapRow]:
+    """The rows in the words of the run's own seeds: a run with ``k_seeds: 2`` regenerates the
+    k-over-seeds table "over seeds 0-1", not the map's "over seeds 0-19"."""
+    seeds = parameters.get("k_seeds")
+    if not _is_number(seeds) or int(seeds) != seeds or seeds < 1:
+        return rows
+    return [replace(row, paper=figure_map.paper_text(row, int(seeds))) for row in rows]
 
 
 def _broken_page(entry: Mapping[str, Any], problem: str) -> RunPage:
@@ -291,9 +335,17 @@ def build_report(
         for figure in page.figures:
             figure["src"] = figure["src"].removeprefix("../")
     by_name = {p.name: p.page for p in pages}
+    ran = {(p.name, r.notebook, r.outputs): r.paper for p in pages for r in p.paper}
     rows = [
         {
-            "paper": row.paper,
+            "paper": next(
+                (
+                    ran[(n, row.notebook, row.outputs)]
+                    for n in row.runs
+                    if (n, row.notebook, row.outputs) in ran
+                ),
+                row.paper,
+            ),
             "notebook": row.notebook,
             "links": [(r, by_name.get(r, "")) for r in row.runs],
         }

@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 from urllib.parse import unquote, urlparse
 
+import numpy as np
 import pytest
 
 from analysis import figure_map, report
@@ -39,6 +40,18 @@ def readme_rows() -> list[tuple[str, str, tuple[str, ...]]]:
     return rows
 
 
+def _seeds_of(profile: str, name: str) -> int:
+    """How many seeds a profile's run covers: its ``k_seeds``, its ``seed`` sweep's values, or
+    those of the runs it summarises (``after``); 1 for a run of one seed."""
+    runs = {r.name: r for r in driver.load_profile(profile)[1]}
+    run = runs[name]
+    if "seed" in run.sweep:
+        return len(run.sweep["seed"])
+    if run.after:
+        return min(_seeds_of(profile, before) for before in run.after)
+    return int(run.parameters.get("k_seeds", 1))
+
+
 def test_the_figure_map_agrees_with_the_readme_and_the_profiles():
     in_code = {(r.paper, r.notebook, r.runs) for r in figure_map.FIGURE_MAP}
     missing = [row for row in readme_rows() if row not in in_code]
@@ -51,6 +64,9 @@ def test_the_figure_map_agrees_with_the_readme_and_the_profiles():
         for run in row.runs:
             assert names[row.profile].get(run) == row.notebook, (row.paper, row.profile, run)
     assert figure_map.rows_for("maze_strategies__seed=3") == figure_map.rows_for("maze_strategies")
+    for row in figure_map.FIGURE_MAP:  # "over seeds 0-19" only of runs over 20 seeds
+        if row.seeds:
+            assert all(_seeds_of(row.profile, run) == row.seeds for run in row.runs), row.paper
     for profile in ("paper", "beyond"):
         rows = figure_map.rows_of(profile)
         assert rows and all(r.profile == profile for r in rows)
@@ -169,3 +185,85 @@ def test_an_unreadable_file_is_named_and_the_other_pages_are_written(tmp_path, c
     written = {p.name for p in tmp_path.rglob("*.html")}
     assert written == {"index.html", "good.html", "cut.html"}
     assert not list(out.glob("*.tmp*")) and not list((out / "report").glob("*.tmp*"))
+
+
+LATEX = (
+    r"The robot acts $a_R^t = \mathcal{P}(l_i^j, l_i^{j+1}, t)$ and updates "
+    r"$$b'(i) \propto b(i)$$"
+)
+FAKE_RUN = "maze_k_over_seeds"
+"""A run whose figure-map row names files in backticks and says "over seeds 0-19"."""
+
+
+@pytest.fixture(scope="module")
+def fake_report(tmp_path_factory):
+    """A report of one run's output folder written by hand (no notebook is executed): a notebook
+    with LaTeX in Markdown, a two-seed k_seeds, a landmark video."""
+    import nbformat
+
+    from stratexplain.media import write_video
+
+    out = tmp_path_factory.mktemp("fake") / "smoke"
+    (out / "metrics").mkdir(parents=True)
+    (out / "metrics" / f"{FAKE_RUN}.json").write_text('{"k": 3}\n')
+    frames = [np.full((32, 32, 3), shade, dtype=np.uint8) for shade in (0, 120, 240)]
+    write_video(frames, out / "media" / f"{FAKE_RUN}__landmark_video_strategy2.mp4", fps=2)
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [
+        nbformat.v4.new_markdown_cell(LATEX + "; run `echo $HOME` in a shell."),
+        nbformat.v4.new_code_cell("k_seeds = 2", execution_count=1),
+    ]
+    nb.metadata["papermill"] = {"parameters": {"k_seeds": 2, "profile": "smoke"}}
+    nbformat.write(nb, str(out / f"{FAKE_RUN}.ipynb"))
+    entry = {"run": FAKE_RUN, "notebook": "maze_strategies.ipynb", "ok": True, "seconds": 1.5,
+             "output": f"{FAKE_RUN}.ipynb", "error": ""}  # fmt: skip
+    (out / "run_summary.json").write_text(json.dumps([entry]))
+    index = report.build_report(out, "smoke", progress=False)
+    return out, index
+
+
+def test_the_report_shows_code_math_labels_and_the_run_s_seeds(fake_report):
+    out, index = fake_report
+    page = (out / "report" / f"{FAKE_RUN}.html").read_text(encoding="utf-8")
+    regenerates = page.split("What it regenerates", 1)[1].split("</table>", 1)[0]
+    assert "`" not in regenerates, "Markdown backticks in the table"
+    assert f"<code>tables/{FAKE_RUN}__k_over_seeds.md</code>" in regenerates
+    assert "over seeds 0-1," in regenerates and "0-19" not in regenerates  # k_seeds: 2
+    assert "<figcaption>Landmark video, strategy 2</figcaption>" in page
+    html = index.read_text(encoding="utf-8")
+    assert "`" not in html.split("The paper's figures and tables", 1)[1]
+    assert "over seeds 0-1," in html  # the row of the run that ran, in its words
+    assert "over seeds 0-19" in html  # the robustness row, not run here, as in the map
+    notebook = (out / "report" / "notebooks" / f"{FAKE_RUN}.html").read_text(encoding="utf-8")
+    assert "\\mathcal" not in notebook and "a_R^t" not in notebook and "$$" not in notebook
+    assert "MathJax" not in notebook  # no configuration of a script that is not loaded
+    assert "<sub>R</sub><sup>t</sup>" in notebook and "∝" in notebook
+    assert "$HOME" in notebook  # a code span keeps its dollar
+
+
+@pytest.mark.browser
+def test_the_fake_report_reads_as_words_in_a_browser(fake_report):
+    out, index = fake_report
+    page = out / "report" / f"{FAKE_RUN}.html"
+    with headless_chromium() as session:
+        _check_page(session, index)
+        seen = _check_page(session, page)
+        assert seen["videos"] == 1
+        cells = session.execute_script(
+            "const t = document.querySelector('h2 + table');"
+            "return Array.from(t.querySelectorAll('td')).map(c => [c.innerText, "
+            "c.querySelectorAll('code').length])"
+        )
+        assert cells and all("`" not in text for text, _ in cells), cells
+        assert any(codes >= 1 for _, codes in cells), cells
+        assert "over seeds 0-1," in cells[0][0] and "0-19" not in cells[0][0]
+        captions = session.execute_script(
+            "return Array.from(document.querySelectorAll('.videos figcaption'))"
+            ".map(c => c.innerText)"
+        )
+        assert captions == ["Landmark video, strategy 2"]
+        _check_page(session, out / "report" / "notebooks" / f"{FAKE_RUN}.html")
+        text = session.execute_script("return document.body.innerText")
+        assert "\\mathcal" not in text and "$" not in text.replace("$HOME", "")
+        assert "aRt=P(lij,lij+1,t)" in text.replace(" ", "")  # sub- and superscripts
+        save_screenshot(session, out / "screenshots" / "notebook.png")
