@@ -13,9 +13,36 @@ from matplotlib.lines import Line2D
 from stratexplain.clustering import StrategyClusters
 from stratexplain.style import strategy_color
 
-__all__ = ["plot_criticality", "plot_silhouette", "plot_strategy_scatter"]
+__all__ = [
+    "plot_criticality",
+    "plot_silhouette",
+    "plot_strategy_scatter",
+    "strategy_clusters_figure",
+]
+
+NOTEBOOK_WIDTH_PX = 900
+"""About how wide a figure is shown in a notebook (and the report), in pixels."""
 
 _TRUE_MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*")
+
+
+def strategy_clusters_figure(k: int) -> tuple[Any, Axes, list[Axes]]:
+    """Fig. 4's layout: the latent strategy space on the left, one axes per cluster's strategy
+    on the right in two rows; returns the figure, the left axes and the ``k`` right ones.
+
+    The strategies' axes take most of the width, so a task's pictures in them (the maze's
+    landmark names) stay legible when the figure is shown about :data:`NOTEBOOK_WIDTH_PX` wide.
+    """
+    if isinstance(k, bool) or not isinstance(k, int | np.integer) or k < 1:
+        raise ValueError(f"k: got {k!r}; expected a number of clusters >= 1")
+    n_right = int(np.ceil(k / 2))
+    fig = plt.figure(figsize=(3.0 + 3.0 * n_right, 6.4))
+    grid = fig.add_gridspec(
+        2, 2 + n_right, width_ratios=[0.7, 0.7] + [1.5] * n_right, wspace=0.12, hspace=0.22
+    )
+    left = fig.add_subplot(grid[:, :2])
+    right = [fig.add_subplot(grid[c // n_right, 2 + c % n_right]) for c in range(k)]
+    return fig, left, right
 
 
 def plot_silhouette(clusters: StrategyClusters, ax: Axes | None = None) -> Axes:

@@ -2,8 +2,9 @@
 
 Walls are dark, exits green, jewels gold diamonds, buttons grey discs (dark while pressed), doors
 brown bars (closed) or dashed outlines (open). H and R are discs in their colours from
-:func:`stratexplain.style.agent_color`; a carried jewel rides on its carrier's disc. Rows run top
-to bottom, so the picture matches the ASCII map.
+:func:`stratexplain.style.agent_color`; a carried jewel rides on its carrier's disc. The landmarks'
+names (E1, B1, D1, J1, ...) are written on the wall beside each, sized to the cell, so they cover
+no object or player. Rows run top to bottom, so the picture matches the ASCII map.
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ __all__ = [
     "draw_moving",
     "draw_state",
     "draw_trajectory",
+    "label_cells",
     "trajectory_events",
 ]
 
@@ -120,7 +122,6 @@ def _draw_fixtures(ax: Axes, layout: MazeLayout, labels: bool, coordinates: bool
     cells = np.where(layout.walls[..., None], to_rgb(WALL), to_rgb(FLOOR))
     ax.imshow(cells, extent=(-0.5, cols - 0.5, rows - 0.5, -0.5), interpolation="nearest", zorder=0)
     ax.add_collection(LineCollection(_floor_edges(layout), colors=GRID, linewidths=0.4, zorder=0.5))
-    corner = {"fontsize": 7, "ha": "left", "va": "top", "zorder": 10}
     for i in range(2):
         er, ec = layout.exits[i]
         ax.add_patch(
@@ -128,14 +129,8 @@ def _draw_fixtures(ax: Axes, layout: MazeLayout, labels: bool, coordinates: bool
                 (ec - 0.5, er - 0.5), 1, 1, facecolor=EXIT, edgecolor="#6fae72", lw=0.8, zorder=1
             )
         )
-        if labels:
-            for name, (r, c), color in (
-                (f"E{i + 1}", layout.exits[i], "#2f6b32"),
-                (f"B{i + 1}", layout.buttons[i], "#333333"),
-                (f"D{i + 1}", layout.doors[i], DOOR),
-                (f"J{i + 1}", layout.jewels[i], JEWEL_EDGE),
-            ):
-                ax.text(c - 0.47, r - 0.47, name, color=color, **corner)
+    if labels:
+        _draw_labels(ax, layout)
     if coordinates:
         ax.set_xticks(range(cols))
         ax.set_yticks(range(rows))
@@ -147,6 +142,54 @@ def _draw_fixtures(ax: Axes, layout: MazeLayout, labels: bool, coordinates: bool
         ax.set_yticks([])
     for spine in ax.spines.values():
         spine.set_visible(False)
+
+
+LABEL_COLORS = {"E": "#a6e0a8", "B": "#ececec", "D": "#e8b987", "J": JEWEL}
+"""The landmark names' colours, light on the dark wall they are written on."""
+LABEL_CELL_FRACTION = 0.6
+"""A landmark name's font size as a fraction of a cell's side."""
+MIN_LABEL_POINTS = 6.0
+
+
+def label_cells(layout: MazeLayout = LAYOUT) -> dict[str, tuple[int, int]]:
+    """Where each landmark's name is written: a wall cell beside it (above, below, left or right,
+    the first free of other names), so no name covers an exit, button, door, jewel or player; a
+    landmark with no wall beside it gets its own cell."""
+    cells: dict[str, tuple[int, int]] = {}
+    rows, cols = layout.shape
+    for i in range(2):
+        for name, (r, c) in (
+            (f"E{i + 1}", layout.exits[i]),
+            (f"B{i + 1}", layout.buttons[i]),
+            (f"D{i + 1}", layout.doors[i]),
+            (f"J{i + 1}", layout.jewels[i]),
+        ):
+            beside = [
+                (r + dr, c + dc)
+                for dr, dc in ((-1, 0), (1, 0), (0, -1), (0, 1))
+                if 0 <= r + dr < rows and 0 <= c + dc < cols and layout.walls[r + dr, c + dc]
+            ]
+            free = [cell for cell in beside if cell not in cells.values()]
+            cells[name] = free[0] if free else (r, c)
+    return cells
+
+
+def _cell_points(ax: Axes, layout: MazeLayout) -> float:
+    """A cell's side in points, as the axes is laid out in its figure."""
+    ax.apply_aspect()
+    width = ax.get_position().width * ax.figure.get_size_inches()[0] * 72.0
+    return width / layout.shape[1]
+
+
+def _draw_labels(ax: Axes, layout: MazeLayout) -> None:
+    """The landmarks' names, on the wall beside each (:func:`label_cells`), sized to the cell."""
+    size = max(LABEL_CELL_FRACTION * _cell_points(ax, layout), MIN_LABEL_POINTS)
+    for name, (r, c) in label_cells(layout).items():
+        on_wall = bool(layout.walls[r, c])
+        ax.text(
+            c, r, name, color=LABEL_COLORS[name[0]] if on_wall else "#333333",
+            fontsize=size, fontweight="bold", ha="center", va="center", zorder=10,
+        )  # fmt: skip
 
 
 def _draw_switches(
