@@ -352,7 +352,7 @@ def benjamini_hochberg(p_values: np.ndarray) -> np.ndarray:
     Examples
     --------
     >>> benjamini_hochberg(np.array([0.01, 0.04, 0.03, 0.5])).round(3).tolist()
-    [0.04, 0.04, 0.04, 0.5]
+    [0.04, 0.053, 0.053, 0.5]
     """
     p = np.asarray(p_values, dtype=float)
     if p.ndim != 1 or np.any(~np.isfinite(p)) or np.any((p < 0) | (p > 1)):

@@ -25,7 +25,9 @@ PROFILES = Path("analysis") / "profiles"
 
 def find_profiles(start: str | Path | None = None) -> Path:
     """The folder of the profiles: ``analysis/profiles`` in ``start`` (default: the working
-    directory) or the nearest folder above it that has one.
+    directory) or the nearest folder above it that has one; else the one of the checkout this
+    package is installed from (``make venv`` installs it editable), so that a notebook copied out
+    of the repository still finds its profiles.
 
     Raises
     ------
@@ -33,7 +35,8 @@ def find_profiles(start: str | Path | None = None) -> Path:
         When no such folder is found.
     """
     here = Path(start or Path.cwd()).resolve()
-    for folder in (here, *here.parents):
+    checkout = Path(__file__).resolve().parents[1]
+    for folder in (here, *here.parents, checkout):
         if (folder / PROFILES).is_dir():
             return folder / PROFILES
     raise ValueError(

@@ -77,9 +77,9 @@ def test_bad_requests_say_what_was_wrong(tmp_path):
         use_profile({"profile": "smoke"}, "robustness.ipynb")
     with pytest.raises(TypeError, match="profile: got int"):
         use_profile({"profile": 3}, "landmarks.ipynb")
-    with pytest.raises(ValueError, match="no analysis/profiles folder"):
-        find_profiles(tmp_path)
     assert find_profiles(REPO / "notebooks") == driver.PROFILES
+    # a notebook copied out of the repository finds the profiles of the checkout it runs from
+    assert find_profiles(tmp_path) == driver.PROFILES
 
 
 def test_every_notebook_loads_its_profile_in_the_cell_after_its_parameters():

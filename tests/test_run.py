@@ -168,7 +168,11 @@ def test_shipped_profiles_load():
     _, smoke = driver.load_profile("smoke")
     left_out = [r for r in paper + beyond if r.name not in set(names["smoke"]) | robustness]
     assert {r.notebook for r in left_out} <= {r.notebook for r in smoke}
-    assert len(left_out) <= 6, [r.name for r in left_out]
+    # what it leaves out: the other kitchens (strategies and partner), social navigation's
+    # explanation text, the maze's k over seeds and the 48-cell social-navigation k table
+    kitchens = {r.name for r in beyond if r.name.startswith("overcooked")}
+    expected = kitchens | {"explanation_text_socialnav", "maze_k_over_seeds", "socialnav_k_table"}
+    assert {r.name for r in left_out} <= expected, [r.name for r in left_out]
 
 
 def test_a_cell_past_its_timeout_fails_the_run(sandbox):

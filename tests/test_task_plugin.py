@@ -253,10 +253,16 @@ def _imports(path: Path) -> set[str]:
     return names
 
 
+# Command-line entry points pick a task by name, as a notebook does: the study app's.
+ENTRY_POINTS = {"study/app/cli.py"}
+
+
 def test_no_module_outside_tasks_imports_a_task():
     offenders = {}
     for path in PACKAGE.rglob("*.py"):
         if "tasks" in path.relative_to(PACKAGE).parts:
+            continue
+        if path.relative_to(PACKAGE).as_posix() in ENTRY_POINTS:
             continue
         bad = sorted(
             name
