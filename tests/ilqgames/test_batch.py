@@ -12,11 +12,13 @@ from tests.ilqgames.problems import WALKERS, X0_WALKERS
 
 
 def test_batch_equals_one_by_one():
+    # In float64: in float32 the batch's and a single game's dot kernels round differently on
+    # some CPUs, and this game amplifies rounding into another iteration count.
     dynamics, costs = WALKERS
-    batch = solve(dynamics, costs, X0_WALKERS, (2, 2), 20)
+    batch = solve(dynamics, costs, X0_WALKERS, (2, 2), 20, x64=True)
     assert batch.batch_size == 3 and batch.xs.shape == (3, 21, 8) and batch.P.shape == (3, 20, 4, 8)
     for b in range(3):
-        one = solve(dynamics, costs, X0_WALKERS[b], (2, 2), 20)
+        one = solve(dynamics, costs, X0_WALKERS[b], (2, 2), 20, x64=True)
         got = batch.game(b)
         assert bool(got.converged) == bool(one.converged)
         assert int(got.iterations) == int(one.iterations)
