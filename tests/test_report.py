@@ -267,3 +267,22 @@ def test_the_fake_report_reads_as_words_in_a_browser(fake_report):
         assert "\\mathcal" not in text and "$" not in text.replace("$HOME", "")
         assert "aRt=P(lij,lij+1,t)" in text.replace(" ", "")  # sub- and superscripts
         save_screenshot(session, out / "screenshots" / "notebook.png")
+
+
+def test_a_run_whose_metrics_are_a_table_gets_its_page(tmp_path):
+    """A run may write its metrics as a list of rows (one per robot, say); a list of numbers is
+    not a table and marks the run broken."""
+    out = tmp_path / "out"
+    (out / "metrics").mkdir(parents=True)
+    rows = [{"robot": "landmarks", "soups": 3.5}, {"robot": "greedy", "soups": 11.25}]
+    (out / "metrics" / "table.json").write_text(json.dumps(rows))
+    (out / "metrics" / "numbers.json").write_text("[1, 2]")
+    entries = [
+        {"run": name, "notebook": "x.ipynb", "ok": True, "seconds": 1.0, "output": f"{name}.ipynb",
+         "error": ""} for name in ("table", "numbers")
+    ]  # fmt: skip
+    (out / "run_summary.json").write_text(json.dumps(entries))
+    assert report.main(["--profile", "smoke", "--output-dir", str(out)]) == 1
+    page = (out / "report" / "table.html").read_text()
+    assert "greedy" in page and "11.25" in page
+    assert "expected a JSON object or a list of objects" in (out / "report" / "numbers.html").read_text()
