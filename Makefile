@@ -77,6 +77,7 @@ lab: venv
 
 # The user-study app on 127.0.0.1:$(PORT), recording into the SQLite file $(DB).
 study: venv
+	mkdir -p $(dir $(DB))
 	$(BIN)/python -m stratexplain.study.app --db $(DB) --port $(PORT)
 
 lint: venv
