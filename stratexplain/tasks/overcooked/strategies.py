@@ -107,6 +107,21 @@ def _name(row: pd.Series) -> str:
     return f"{onions}, {serves}"
 
 
+def distinct_names(names: Sequence[str]) -> list[str]:
+    """The names, each repeated one numbered (``"P1 serves #1"``, ``"P1 serves #2"``).
+
+    >>> distinct_names(["a", "b", "a"])
+    ['a #1', 'b', 'a #2']
+    """
+    names = list(names)
+    seen: dict[str, int] = {}
+    out = []
+    for name in names:
+        seen[name] = seen.get(name, 0) + 1
+        out.append(name if names.count(name) == 1 else f"{name} #{seen[name]}")
+    return out
+
+
 def _names(table: pd.DataFrame, pot_names: Sequence[str]) -> list[str]:
     base = [_name(row) for row in table.itertuples()]
     names = list(base)
@@ -116,12 +131,7 @@ def _names(table: pd.DataFrame, pot_names: Sequence[str]) -> list[str]:
                 names[i] += f" ({pot_names[1]})"
             elif base.count(base[i]) > 1 and row.second_pot <= 0.25:
                 names[i] += f" ({pot_names[0]})"
-    seen: dict[str, int] = {}
-    out = []
-    for name in names:
-        seen[name] = seen.get(name, 0) + 1
-        out.append(name if names.count(name) == 1 else f"{name} #{seen[name]}")
-    return out
+    return distinct_names(names)
 
 
 def cluster_names(

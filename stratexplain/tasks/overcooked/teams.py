@@ -32,6 +32,7 @@ from stratexplain._validation import check_int
 from stratexplain.clustering import StrategyClusters, cluster_strategies
 from stratexplain.data import TrajectoryDataset
 from stratexplain.tasks.overcooked.encoding import AGENTS
+from stratexplain.tasks.overcooked.strategies import distinct_names
 
 __all__ = [
     "TeamStrategies",
@@ -201,12 +202,7 @@ def team_names(
         else:
             name = "; ".join(_pot_phrase(pot_names[j], f, s) for j, (f, s) in parts.items())
         names.append(name)
-    seen: dict[str, int] = {}
-    out = []
-    for name in names:
-        seen[name] = seen.get(name, 0) + 1
-        out.append(name if names.count(name) == 1 else f"{name} #{seen[name]}")
-    return out
+    return distinct_names(names)
 
 
 def _roles_phrase(filler: str | None, server: str | None) -> str:
