@@ -58,9 +58,11 @@ __all__ = [
     "SOUP_REWARD",
     "action_manager",
     "data_mdp",
+    "mlam_params",
     "import_planning",
     "replay_rate",
     "replay_trial",
+    "shared_counters",
     "step",
     "trial_layout_of",
 ]
@@ -77,7 +79,56 @@ MLAM_PARAMS: dict[str, Any] = {
     "same_motion_goals": True,
 }
 """Parameters of the medium-level action manager: overcooked-ai's defaults for its planners
-(counters are left out of the planners' goals, as in its ``NO_COUNTERS_PARAMS``)."""
+(counters are left out of the planners' goals, as in its ``NO_COUNTERS_PARAMS``); a kitchen whose
+players are separated adds its :func:`shared_counters` (:func:`mlam_params`)."""
+
+
+@functools.cache
+def shared_counters(layout: str) -> tuple[tuple[int, int], ...]:
+    """The counters two separated parts of a kitchen's floor both touch (its hand-over squares).
+
+    A square of floor belongs to the part of the floor it is connected to by moves; a counter is
+    shared when it is next to squares of two parts. Empty for the kitchens whose players can
+    reach each other.
+
+    Examples
+    --------
+    >>> shared_counters("random0")
+    ((2, 1), (2, 2), (2, 3))
+    >>> shared_counters("cramped_room")
+    ()
+    """
+    mdp = data_mdp(check_choice("layout", layout, LAYOUTS))
+    floor = set(mdp.get_valid_player_positions())
+    part: dict[tuple[int, int], int] = {}
+    for square in sorted(floor):
+        if square in part:
+            continue
+        part[square], todo = len(set(part.values())), [square]
+        while todo:
+            x, y = todo.pop()
+            for n in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
+                if n in floor and n not in part:
+                    part[n] = part[square]
+                    todo.append(n)
+    shared = []
+    for x, y in sorted(mdp.terrain_pos_dict["X"]):
+        near = {part[n] for n in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)) if n in part}
+        if len(near) > 1:
+            shared.append((int(x), int(y)))
+    return tuple(shared)
+
+
+def mlam_params(layout: str) -> dict[str, Any]:
+    """:data:`MLAM_PARAMS` for a kitchen: its :func:`shared_counters` as the planners' counter
+    goals and the squares where items may be dropped and picked up (a hand-over)."""
+    shared = list(shared_counters(layout))
+    return {
+        **MLAM_PARAMS,
+        "counter_goals": shared,
+        "counter_drop": list(shared),
+        "counter_pickup": list(shared),
+    }
 
 
 def import_planning() -> None:
@@ -317,7 +368,7 @@ def _mlam_file(layout: str, cache_dir: Path) -> Path:
 
     version = getattr(overcooked_ai_py, "__version__", "1.1.0")
     kitchen = trial_layout_of(layout)
-    key = repr((kitchen.grid, sorted(MLAM_PARAMS.items()), version, "auto-cook")).encode()
+    key = repr((kitchen.grid, sorted(mlam_params(layout).items()), version, "auto-cook")).encode()
     return cache_dir / f"mlam-{layout}-{hashlib.sha256(key).hexdigest()[:16]}.pickle"
 
 
@@ -361,7 +412,7 @@ def _cached_manager(name: str, cache_dir: str | None, cls: type) -> Any:
                 return manager
             except (OSError, pickle.UnpicklingError, EOFError, AttributeError):
                 pass  # an unreadable entry is recomputed and replaced
-    manager = cls(mdp, dict(MLAM_PARAMS))
+    manager = cls(mdp, mlam_params(name))
     if cache_dir is not None:
         with atomic_path(path) as tmp, tmp.open("wb") as f:
             pickle.dump(manager, f, pickle.HIGHEST_PROTOCOL)

@@ -144,7 +144,62 @@ def player_features(vectors: Any, layout: Layout, player: int) -> np.ndarray:
     return np.concatenate(blocks, axis=1)
 
 
-def training_steps(layout: str, source: str, waits: bool = True) -> tuple[np.ndarray, np.ndarray]:
+def history_features(previous: Any, moved: Any) -> np.ndarray:
+    """A player's recent past as features: its last action other than stay, and whether it moved.
+
+    Parameters
+    ----------
+    previous : array of shape (T,)
+        The player's last action other than stay before each step (index into
+        ``Action.ALL_ACTIONS``; 4, stay, when it has not acted yet).
+    moved : array of shape (T,)
+        Whether that action changed the player's square.
+
+    Returns
+    -------
+    ndarray of shape (T, 7)
+        The action one-hot, then ``moved`` as 0 or 1.
+    """
+    previous = np.atleast_1d(np.asarray(previous))
+    moved = np.atleast_1d(np.asarray(moved, dtype=float))
+    if previous.shape != moved.shape or previous.ndim != 1:
+        raise ValueError(
+            f"previous, moved: got shapes {previous.shape} and {moved.shape}; expected two equal "
+            "1-d shapes"
+        )
+    return np.c_[_one_hot(previous, N_ACTIONS), moved]
+
+
+def recorded_history(states: Any, player: int) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`history_features`' inputs before each recorded step of a trial.
+
+    Parameters
+    ----------
+    states : array of shape (T + 1, n)
+        A trial's state vectors (the recorded action of each step in the player's ``action``
+        column; the last state's is -1).
+    player : int
+
+    Returns
+    -------
+    previous, moved : ndarrays of shape (T,)
+    """
+    v = np.asarray(states, dtype=float)
+    actions = v[:-1, player * _W + 4].astype(int)
+    squares = v[:, player * _W : player * _W + 2]
+    previous = np.full(len(actions), _STAY)
+    moved = np.zeros(len(actions), dtype=bool)
+    last, last_moved = _STAY, False
+    for t, a in enumerate(actions):
+        previous[t], moved[t] = last, last_moved
+        if a != _STAY:
+            last, last_moved = a, bool(np.any(squares[t + 1] != squares[t]))
+    return previous, moved
+
+
+def training_steps(
+    layout: str, source: str, waits: bool = True, history: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
     """Features and actions of every recorded step of a kitchen's trials of one file.
 
     Returns
@@ -154,7 +209,9 @@ def training_steps(layout: str, source: str, waits: bool = True) -> tuple[np.nda
     actions : ndarray of shape (N,)
         The action each player took (index into ``Action.ALL_ACTIONS``).
 
-    With ``waits=False`` the steps where a player stayed are left out.
+    With ``waits=False`` the steps where a player stayed are left out. With ``history=True``
+    each row ends with the player's :func:`history_features` (computed over every step, waits
+    included, before any is left out).
     """
     from stratexplain.tasks.overcooked.env import trial_layout_of
 
@@ -164,9 +221,13 @@ def training_steps(layout: str, source: str, waits: bool = True) -> tuple[np.nda
     for src, worker in trial_keys(name):
         if src != source:
             continue
-        states = load_trial(name, src, worker).states[:-1]
+        every = load_trial(name, src, worker).states
+        states = every[:-1]
         for p in range(len(AGENTS)):
-            xs.append(player_features(states, room, p))
+            x = player_features(states, room, p)
+            if history:
+                x = np.c_[x, history_features(*recorded_history(every, p))]
+            xs.append(x)
             ys.append(states[:, p * _W + 4].astype(int))
     if not xs:
         raise ValueError(f"source: got {source!r}; expected a file with trials of {name!r}")
@@ -228,6 +289,7 @@ def fit_human_model(
     max_iter: int = 40,
     waits: bool = True,
     cache_dir: str | os.PathLike | None = None,
+    history: bool = False,
 ) -> HumanModel:
     """Fit (or read from ``cache_dir``) the behaviour-cloned model of a kitchen.
 
@@ -245,6 +307,9 @@ def fit_human_model(
         interacted (False: in play the model then acts on every step).
     cache_dir : path-like, optional
         Where fitted models are kept (``human-<layout>-<hash>.pickle``, written atomically).
+    history : bool
+        Add the player's :func:`history_features` (its last action other than stay and whether
+        it moved) to the state features.
 
     Returns
     -------
@@ -252,15 +317,18 @@ def fit_human_model(
     """
     from sklearn.exceptions import ConvergenceWarning
     from sklearn.neural_network import MLPClassifier
+    from threadpoolctl import threadpool_limits
 
     name = check_choice("layout", layout, LAYOUTS)
     seed = check_int("seed", seed, low=0)
     max_iter = check_int("max_iter", max_iter, low=1)
     if not hidden or not all(isinstance(h, int | np.integer) and h > 0 for h in hidden):
         raise ValueError(f"hidden: got {hidden!r}; expected a tuple of positive ints")
-    if not isinstance(waits, bool):
-        raise TypeError(f"waits: got {waits!r}; expected True or False")
-    key = repr((name, seed, tuple(int(h) for h in hidden), max_iter, waits, _source_digest()))
+    for label, flag in (("waits", waits), ("history", history)):
+        if not isinstance(flag, bool):
+            raise TypeError(f"{label}: got {flag!r}; expected True or False")
+    hidden = tuple(int(h) for h in hidden)
+    key = repr((name, seed, hidden, max_iter, waits, history, _source_digest()))
     path = None
     if cache_dir is not None:
         digest = hashlib.sha256(key.encode()).hexdigest()[:16]
@@ -273,10 +341,10 @@ def fit_human_model(
                     return model
             except (OSError, pickle.UnpicklingError, EOFError, AttributeError):
                 pass
-    x, y = training_steps(name, "train", waits=waits)
+    x, y = training_steps(name, "train", waits=waits, history=history)
     start = time.perf_counter()
     clf = MLPClassifier(
-        hidden_layer_sizes=tuple(int(h) for h in hidden),
+        hidden_layer_sizes=hidden,
         max_iter=max_iter,
         early_stopping=True,
         validation_fraction=0.1,
@@ -285,7 +353,9 @@ def fit_human_model(
     )
     # Reaching max_iter is a setting, not a fault: it is recorded (info["converged"]) instead of
     # warned about.
-    with warnings.catch_warnings(record=True) as caught:
+    # One BLAS thread: the matrices are small, and on a shared machine more threads than free
+    # cores made the fit several times slower.
+    with warnings.catch_warnings(record=True) as caught, threadpool_limits(1):
         warnings.simplefilter("always", ConvergenceWarning)
         clf.fit(x, y)
     converged = not any(issubclass(w.category, ConvergenceWarning) for w in caught)
@@ -302,6 +372,7 @@ def fit_human_model(
             "train_steps": len(y),
             "epochs": int(clf.n_iter_),
             "waits": waits,
+            "history": history,
             "converged": converged,
         },
     )
@@ -321,7 +392,12 @@ def evaluate_human_model(model: HumanModel) -> pd.DataFrame:
         ``accuracy`` and ``log_likelihood`` (mean natural log-probability of the recorded action;
         probabilities are floored at 1e-6).
     """
-    x, y = training_steps(model.layout, "test", waits=model.info.get("waits", True))
+    x, y = training_steps(
+        model.layout,
+        "test",
+        waits=model.info.get("waits", True),
+        history=model.info.get("history", False),
+    )
     rows = []
     for name, p in (
         ("cloned", model.probabilities(x)),
@@ -339,8 +415,16 @@ def evaluate_human_model(model: HumanModel) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+UNSTUCK_RULES: tuple[str, ...] = ("remove", "random")
+"""How a stuck cloned player gets out: ``"remove"`` samples from the model's distribution without
+the actions it took while stuck (Carroll et al.'s behaviour-cloned agents), ``"random"`` takes a
+uniformly random move."""
+CHOICES: tuple[str, ...] = ("sample", "argmax")
+"""How a cloned player picks its action from the model's distribution."""
+
+
 class ClonedHuman:
-    """A cloned player in play: samples from :class:`HumanModel`, unsticks after a few steps.
+    """A cloned player in play: acts from :class:`HumanModel`, unsticks after a few steps.
 
     Parameters
     ----------
@@ -348,23 +432,44 @@ class ClonedHuman:
     player : int
         The index it plays (0 or 1).
     rng : numpy.random.Generator
+    unstuck : str
+        One of :data:`UNSTUCK_RULES`, applied when the player's square and facing have been the
+        same for :data:`UNSTUCK_STEPS` steps.
+    choice : str
+        One of :data:`CHOICES`.
     """
 
-    def __init__(self, model: HumanModel, player: int, rng: np.random.Generator) -> None:
+    def __init__(
+        self,
+        model: HumanModel,
+        player: int,
+        rng: np.random.Generator,
+        unstuck: str = "remove",
+        choice: str = "sample",
+    ) -> None:
         from stratexplain.tasks.overcooked.env import trial_layout_of
 
         if player not in (0, 1):
             raise ValueError(f"player: got {player!r}; expected 0 or 1")
+        self.unstuck = check_choice("unstuck", unstuck, UNSTUCK_RULES)
+        self.choice = check_choice("choice", choice, CHOICES)
         self.model, self.player, self.rng = model, player, rng
         self.layout = trial_layout_of(model.layout)
+        self.history = bool(model.info.get("history", False))
         self._last: Any = None
         self._same = 0
+        self._recent: list[int] = []  # the last UNSTUCK_STEPS actions
+        self._previous, self._moved, self._from = _STAY, False, None
         self.unstuck_moves = 0
 
     def probabilities(self, state: Any) -> np.ndarray:
-        """The model's action probabilities in an ``OvercookedState``."""
+        """The model's action probabilities in an ``OvercookedState`` (given the player's past
+        actions in this game when the model uses :func:`history_features`)."""
         vector = np.array([encode_state(state, (None, None), self.layout, 0)])
-        return self.model.probabilities(player_features(vector, self.layout, self.player))[0]
+        x = player_features(vector, self.layout, self.player)
+        if self.history:
+            x = np.c_[x, history_features([self._previous], [self._moved])]
+        return self.model.probabilities(x)[0]
 
     def action(self, state: Any) -> Any:
         """An overcooked-ai action for ``state``."""
@@ -372,11 +477,32 @@ class ClonedHuman:
 
         me = state.players[self.player]
         now = (me.position, me.orientation)
+        if self._from is not None:  # what the last action (not a stay) did
+            self._moved = me.position != self._from
+            self._from = None
         self._same = self._same + 1 if now == self._last else 0
         self._last = now
-        if self._same >= UNSTUCK_STEPS:
+        stuck = self._same >= UNSTUCK_STEPS
+        if stuck and self.unstuck == "random":
             self._same = 0
             self.unstuck_moves += 1
-            return Action.MOTION_ACTIONS[int(self.rng.integers(4))]
-        p = self.probabilities(state)
-        return Action.ALL_ACTIONS[int(self.rng.choice(N_ACTIONS, p=p / p.sum()))]
+            index = int(self.rng.integers(4))
+        else:
+            p = self.probabilities(state)
+            if stuck:
+                # The actions of the last steps, all taken from this square and facing, left it
+                # unchanged: choose among the others.
+                self.unstuck_moves += 1
+                p = p.copy()
+                p[self._recent] = 0.0
+                if p.sum() <= 0:  # the model gives the other actions no weight
+                    p[[a for a in range(4) if a not in self._recent]] = 1.0
+            p = p / p.sum()
+            if self.choice == "argmax":
+                index = int(p.argmax())
+            else:
+                index = int(self.rng.choice(N_ACTIONS, p=p))
+        self._recent = [*self._recent, index][-UNSTUCK_STEPS:]
+        if index != _STAY:
+            self._previous, self._from = index, me.position
+        return Action.ALL_ACTIONS[index]

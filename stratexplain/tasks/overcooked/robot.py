@@ -5,8 +5,9 @@
 :func:`~stratexplain.clustering.cluster_strategies`), read through their division of labour
 (:func:`~stratexplain.tasks.overcooked.strategies.division_of_labour`): the share of the onions
 Player 1 put in and the share of the dishes Player 1 fetched. A player's **part** in a strategy
-is ``"onions"`` when it put in at least half of the onions and ``"dishes"`` (fetch a dish, plate,
-serve: one player nearly always does all three) when it fetched at least half of the dishes.
+is ``"onions"`` when it put in at least :data:`SHARE` of the onions and ``"dishes"`` (fetch a dish,
+plate, serve: one player nearly always does all three) when it fetched at least that share of the
+dishes, so a shared part is both players'.
 Clusters that give both players the same parts are one strategy for the robot (they differ only
 in pot or occupancy, which the robot does not act on). A soup's **landmarks** are its stages (the
 onions in, cooking, plated, served); the robot works towards its part of the next one and
@@ -28,7 +29,9 @@ to the nearest motion goal of the partner's part.
   its partner's part of it);
 - ``no_landmarks``: both parts, always (a planner partner that follows no strategy);
 - ``greedy``: overcooked-ai's ``GreedyHumanModel``;
-- ``human_model``: the cloned human model itself (a cloned pair).
+- ``human_model``: the cloned human model itself (a cloned pair);
+- ``human_model_argmax``: a cloned pair in which both players take the model's most likely
+  action (deterministic: every seed plays the same game).
 
 A game is 1,200 steps from the kitchen's start state; the robot plays Player 1 in even-seeded
 games and Player 2 in odd ones. ``GreedyHumanModel`` and the robots' unsticking draw from
@@ -72,8 +75,17 @@ __all__ = [
 ]
 
 GAME_STEPS = 1200
-ROBOTS: tuple[str, ...] = ("landmarks", "wrong_landmarks", "no_landmarks", "greedy", "human_model")
+ROBOTS: tuple[str, ...] = (
+    "landmarks",
+    "wrong_landmarks",
+    "no_landmarks",
+    "greedy",
+    "human_model",
+    "human_model_argmax",
+)
 PARTS = ("onions", "dishes")
+SHARE = 1 / 3
+"""A player's share of a part (onions put in, dishes fetched) from which the part is its own."""
 
 
 @dataclass(frozen=True)
@@ -103,8 +115,9 @@ class PartnerStrategy:
 
 
 def _parts(onions_p1: float, dish_p1: float) -> tuple[frozenset, frozenset]:
-    p1 = {p for p, share in zip(PARTS, (onions_p1, dish_p1), strict=True) if share >= 0.5}
-    p2 = {p for p, share in zip(PARTS, (onions_p1, dish_p1), strict=True) if share < 0.5}
+    shares = (onions_p1, dish_p1)
+    p1 = {p for p, share in zip(PARTS, shares, strict=True) if share >= SHARE}
+    p2 = {p for p, share in zip(PARTS, shares, strict=True) if 1 - share >= SHARE}
     return frozenset(p1), frozenset(p2)
 
 
@@ -167,33 +180,61 @@ def kitchen_strategies(
     return strategies, labour
 
 
+def _reachable(mlam: Any, start: Any, positions: list) -> list:
+    """The motion goals at ``positions`` a player at ``start`` can reach."""
+    goals = mlam._get_ml_actions_for_positions(list(positions))
+    return [g for g in goals if mlam.motion_planner.is_valid_motion_start_goal_pair(start, g)]
+
+
 def _motion_goals(mlam: Any, state: Any, player: int, parts: frozenset) -> list | None:
-    """The motion goals of ``player``'s part in ``state`` (None: nothing of its part to do)."""
+    """The motion goals of ``player``'s part in ``state`` (None: nothing of its part to do).
+
+    Where the kitchen separates the players (its counter goals, ``mlam.counter_drop``, are the
+    shared counters), a player holding an item whose next use it cannot reach puts it on an
+    empty shared counter, and it takes from the counters only the items whose next use it can
+    reach (a hand-over).
+    """
     me, other = state.players[player], state.players[1 - player]
     mdp = mlam.mdp
     counters = mdp.get_counter_objects_dict(state, list(mdp.terrain_pos_dict["X"]))
     pots = mdp.get_pot_states(state)
+    start = me.pos_and_or
+    handover = bool(mlam.counter_drop)
+    reach_pots = handover and bool(_reachable(mlam, start, mdp.get_pot_locations()))
     if me.has_object():
         held = me.get_object().name
         if held == "onion":
             goals = mlam.put_onion_in_pot_actions(pots)
+            use = mdp.get_pot_locations()
         elif held == "dish":
             goals = mlam.pickup_soup_with_dish_actions(pots, only_nearly_ready=True)
+            use = mdp.get_pot_locations()
         else:
             goals = mlam.deliver_soup_actions()
+            use = mdp.get_serving_locations()
+        if handover and not _reachable(mlam, start, use):
+            goals = mlam.place_obj_on_counter_actions(state)
     else:
         goals = []
         soon = len(pots["ready"]) + len(pots["cooking"]) > 0
         other_dish = other.has_object() and other.get_object().name == "dish"
-        if "dishes" in parts and soon and not other_dish:
+        shared = set(mlam.counter_drop)
+        dish_waiting = any(c in shared for c in counters["dish"])
+        if handover and not reach_pots:
+            # This side cannot use what it fetches: take from the dispensers only, for the other.
+            if "dishes" in parts and soon and not other_dish and not dish_waiting:
+                goals = mlam.pickup_dish_actions(counters, only_use_dispensers=True)
+            elif "onions" in parts and sum(c in shared for c in counters["onion"]) < len(shared) - 1:
+                goals = mlam.pickup_onion_actions(counters, only_use_dispensers=True)
+        elif "dishes" in parts and soon and not other_dish:
             goals = mlam.pickup_dish_actions(counters)
         elif "onions" in parts and (pots["empty"] or pots["1_items"] or pots["2_items"]):
             goals = mlam.pickup_onion_actions(counters)
+        if handover and not goals and "dishes" in parts:
+            goals = mlam.pickup_counter_soup_actions(counters)
         if not goals:
             return None
-    valid = [
-        g for g in goals if mlam.motion_planner.is_valid_motion_start_goal_pair(me.pos_and_or, g)
-    ]
+    valid = [g for g in goals if mlam.motion_planner.is_valid_motion_start_goal_pair(start, g)]
     return valid or None
 
 
@@ -244,7 +285,7 @@ def _likelihoods(
     from overcooked_ai_py.mdp.actions import Action
 
     me = state.players[player]
-    planner = mlam.motion_planner
+    planner = _CostPlanner.of(mlam)
     out = np.empty(len(strategies))
     memo: dict[frozenset, float] = {}
     for i, strategy in enumerate(strategies):
@@ -269,13 +310,35 @@ def _likelihoods(
     return out
 
 
-def _cost(planner: Any, start: Any, goals: list) -> float:
-    costs = [
-        planner.get_plan(start, g)[2]
-        for g in goals
-        if planner.is_valid_motion_start_goal_pair(start, g)
-    ]
-    return float(min(costs)) if costs else 50.0
+class _CostPlanner:
+    """A motion planner's lowest plan cost from a start to any of some goals, memoised (the
+    likelihood asks for the same few costs at every step)."""
+
+    _of: dict[int, _CostPlanner] = {}
+
+    def __init__(self, planner: Any) -> None:
+        self.planner = planner
+        self.memo: dict[tuple, float] = {}
+
+    @classmethod
+    def of(cls, mlam: Any) -> _CostPlanner:
+        found = cls._of.get(id(mlam))
+        if found is None or found.planner is not mlam.motion_planner:
+            found = cls._of[id(mlam)] = cls(mlam.motion_planner)
+        return found
+
+
+def _cost(planner: _CostPlanner, start: Any, goals: list) -> float:
+    key = (start, tuple(goals))
+    found = planner.memo.get(key)
+    if found is None:
+        costs = [
+            planner.planner.get_plan(start, g)[2]
+            for g in goals
+            if planner.planner.is_valid_motion_start_goal_pair(start, g)
+        ]
+        found = planner.memo[key] = float(min(costs)) if costs else 50.0
+    return found
 
 
 def _team_parts(events: np.ndarray) -> tuple[float, float]:
@@ -328,10 +391,11 @@ def play_game(
     mlam = action_manager(name, cache_dir)
     r = seed % 2
     h = 1 - r
-    person = ClonedHuman(human, h, rng)
+    argmax = robot == "human_model_argmax"
+    person = ClonedHuman(human, h, rng, choice="argmax" if argmax else "sample")
     inferring = robot in ("landmarks", "wrong_landmarks")
-    if robot == "human_model":
-        agent: Any = ClonedHuman(human, r, rng)
+    if robot in ("human_model", "human_model_argmax"):
+        agent: Any = ClonedHuman(human, r, rng, choice="argmax" if argmax else "sample")
     elif robot == "greedy":
         agent = _greedy_class()(mlam, auto_unstuck=True)
         agent.set_agent_index(r)
@@ -461,6 +525,7 @@ ROBOT_COLORS: dict[str, str] = {
     "no_landmarks": "#8C8C8C",
     "greedy": "#55A868",
     "human_model": "#8172B3",
+    "human_model_argmax": "#B59FD9",
 }
 """One colour per robot, the same in every kitchen's figure."""
 

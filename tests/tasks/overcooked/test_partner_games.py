@@ -7,18 +7,28 @@ import pandas as pd
 import pytest
 from scipy import stats
 
-from stratexplain.tasks.overcooked.env import data_mdp, trial_layout_of
+from stratexplain.tasks.overcooked.env import (
+    action_manager,
+    data_mdp,
+    shared_counters,
+    step,
+    trial_layout_of,
+)
 from stratexplain.tasks.overcooked.human_model import (
     UNSTUCK_STEPS,
     ClonedHuman,
     evaluate_human_model,
     fit_human_model,
+    history_features,
     player_features,
+    recorded_history,
     training_steps,
 )
 from stratexplain.tasks.overcooked.robot import (
+    PARTS,
     ROBOTS,
     PartnerStrategy,
+    RoleAgent,
     _parts,
     bootstrap_ci,
     partner_table,
@@ -36,6 +46,60 @@ def model(tmp_path_factory):
         LAYOUT, seed=0, hidden=(16,), max_iter=4, waits=False,
         cache_dir=tmp_path_factory.mktemp("human"),
     )  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def history_model(tmp_path_factory):
+    return fit_human_model(
+        LAYOUT, seed=0, hidden=(16,), max_iter=4, waits=False, history=True,
+        cache_dir=tmp_path_factory.mktemp("human"),
+    )  # fmt: skip
+
+
+def test_recorded_history_is_the_last_action_other_than_stay_and_whether_it_moved():
+    # Player 1 moves east (2) from (1, 1), stays, interacts (5), then tries north (0) into a wall.
+    states = np.zeros((5, 10))
+    states[:, :2] = [[1, 1], [2, 1], [2, 1], [2, 1], [2, 1]]
+    states[:, 4] = [2, 4, 5, 0, -1]
+    previous, moved = recorded_history(states, 0)
+    np.testing.assert_array_equal(previous, [4, 2, 2, 5])
+    np.testing.assert_array_equal(moved, [False, True, True, False])
+    f = history_features(previous, moved)
+    assert f.shape == (4, 7) and f[1, 2] == 1 and f[1, 6] == 1 and f[0, 4] == 1
+    with pytest.raises(ValueError, match="previous"):
+        history_features([1, 2], [True])
+
+
+def test_history_features_add_seven_columns_and_fit_better_than_majority(history_model, model):
+    x, _ = training_steps(LAYOUT, "test", waits=False)
+    xh, yh = training_steps(LAYOUT, "test", waits=False, history=True)
+    assert xh.shape == (x.shape[0], x.shape[1] + 7)
+    np.testing.assert_array_equal(xh[:, : x.shape[1]], x)
+    assert history_model.info["history"] is True and model.info["history"] is False
+    assert history_model.info["key"] != model.info["key"]
+    table = evaluate_human_model(history_model).set_index("model")
+    assert table.loc["cloned", "log_likelihood"] > table.loc["majority", "log_likelihood"]
+    with pytest.raises(TypeError, match="history"):
+        fit_human_model(LAYOUT, history=1)
+
+
+def test_a_cloned_player_in_play_feeds_its_own_history(history_model):
+    mdp = data_mdp(LAYOUT)
+    state = mdp.get_standard_start_state()
+    person = ClonedHuman(history_model, 0, np.random.default_rng(0), choice="argmax")
+    other = ClonedHuman(history_model, 1, np.random.default_rng(1))
+    before = person.probabilities(state)
+    a = person.action(state)
+    start = state.players[0].position
+    state, _, _ = step(mdp, state, (a, other.action(state)))
+    person.action(state)  # reads what its first action did
+    assert person._moved == (state.players[0].position != start)
+    assert person._previous != 4  # never stays: the model was fitted without waits
+    np.testing.assert_allclose(before.sum(), 1.0)
+    with pytest.raises(ValueError, match="unstuck"):
+        ClonedHuman(history_model, 0, np.random.default_rng(0), unstuck="wait")
+    with pytest.raises(ValueError, match="choice"):
+        ClonedHuman(history_model, 0, np.random.default_rng(0), choice="best")
 
 
 def test_player_features_are_one_hot_and_seen_from_the_player():
@@ -88,7 +152,7 @@ def test_evaluation_beats_the_majority_baseline_on_held_out_steps(model):
 
 def test_a_stuck_cloned_player_takes_a_random_move(model):
     state = data_mdp(LAYOUT).get_standard_start_state()
-    person = ClonedHuman(model, 0, np.random.default_rng(0))
+    person = ClonedHuman(model, 0, np.random.default_rng(0), unstuck="random")
     for _ in range(UNSTUCK_STEPS):
         person.action(state)
     assert person.unstuck_moves == 0
@@ -96,9 +160,45 @@ def test_a_stuck_cloned_player_takes_a_random_move(model):
     assert person.unstuck_moves == 1 and move in [(0, -1), (0, 1), (1, 0), (-1, 0)]
 
 
+def test_a_stuck_cloned_player_leaves_out_the_actions_that_kept_it_stuck(model):
+    from overcooked_ai_py.mdp.actions import Action
+
+    state = data_mdp(LAYOUT).get_standard_start_state()  # the same state: the player is stuck
+    for seed in range(5):
+        person = ClonedHuman(model, 0, np.random.default_rng(seed), choice="argmax")
+        taken = [Action.ACTION_TO_INDEX[person.action(state)] for _ in range(UNSTUCK_STEPS)]
+        assert person.unstuck_moves == 0 and len(set(taken)) == 1  # argmax: the same action
+        free = Action.ACTION_TO_INDEX[person.action(state)]
+        assert person.unstuck_moves == 1 and free not in taken
+
+
 def test_parts_split_the_work():
     assert _parts(0.9, 0.0) == (frozenset({"onions"}), frozenset({"dishes"}))
     assert _parts(1.0, 1.0) == (frozenset({"onions", "dishes"}), frozenset())
+    # Shared onions are both players' part.
+    assert _parts(0.5, 1.0) == (frozenset({"onions", "dishes"}), frozenset({"onions"}))
+
+
+def test_shared_counters_only_where_the_players_are_separated():
+    assert shared_counters("random0") == ((2, 1), (2, 2), (2, 3))
+    for layout in ("cramped_room", "asymmetric_advantages", "coordination_ring", "random3"):
+        assert shared_counters(layout) == ()
+
+
+def test_planner_partners_hand_over_through_the_counter_in_random0(tmp_path):
+    # Forced Coordination: one side has the onions and dishes, the other the pots and the
+    # window. Two planner partners doing every part can only make soup by hand-overs.
+    mdp = data_mdp("random0")
+    mlam = action_manager("random0", tmp_path)
+    np.random.seed(0)  # noqa: NPY002 (GreedyHumanModel's unsticking)
+    agents = [RoleAgent(mlam, p, frozenset(PARTS)) for p in (0, 1)]
+    state, soups, handed = mdp.get_standard_start_state(), 0, set()
+    for _ in range(300):
+        state, delivered, _ = step(mdp, state, (agents[0].action(state), agents[1].action(state)))
+        soups += delivered
+        handed |= {state.objects[c].name for c in shared_counters("random0") if c in state.objects}
+    assert {"onion", "dish"} <= handed
+    assert soups >= 2
 
 
 def test_bootstrap_ci_agrees_with_scipy():
@@ -134,6 +234,7 @@ def test_every_robot_plays_a_short_seeded_game(model, tmp_path):
         PartnerStrategy("P1 onions, P2 serves", _parts(1.0, 0.0), 1.0, 0.0, 10, (0,)),
         PartnerStrategy("P2 onions, P1 serves", _parts(0.0, 1.0), 0.0, 1.0, 10, (1,)),
     ]
+    assert ROBOTS[-1] == "human_model_argmax"
     for robot in ROBOTS:
         a = play_game(LAYOUT, robot, model, strategies, seed=3, cache_dir=tmp_path, steps=40)
         b = play_game(LAYOUT, robot, model, strategies, seed=3, cache_dir=tmp_path, steps=40)
