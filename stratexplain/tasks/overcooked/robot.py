@@ -285,7 +285,7 @@ def _likelihoods(
     from overcooked_ai_py.mdp.actions import Action
 
     me = state.players[player]
-    planner = _CostPlanner.of(mlam)
+    planner = mlam.motion_planner
     out = np.empty(len(strategies))
     memo: dict[frozenset, float] = {}
     for i, strategy in enumerate(strategies):
@@ -310,35 +310,13 @@ def _likelihoods(
     return out
 
 
-class _CostPlanner:
-    """A motion planner's lowest plan cost from a start to any of some goals, memoised (the
-    likelihood asks for the same few costs at every step)."""
-
-    _of: dict[int, _CostPlanner] = {}
-
-    def __init__(self, planner: Any) -> None:
-        self.planner = planner
-        self.memo: dict[tuple, float] = {}
-
-    @classmethod
-    def of(cls, mlam: Any) -> _CostPlanner:
-        found = cls._of.get(id(mlam))
-        if found is None or found.planner is not mlam.motion_planner:
-            found = cls._of[id(mlam)] = cls(mlam.motion_planner)
-        return found
-
-
-def _cost(planner: _CostPlanner, start: Any, goals: list) -> float:
-    key = (start, tuple(goals))
-    found = planner.memo.get(key)
-    if found is None:
-        costs = [
-            planner.planner.get_plan(start, g)[2]
-            for g in goals
-            if planner.planner.is_valid_motion_start_goal_pair(start, g)
-        ]
-        found = planner.memo[key] = float(min(costs)) if costs else 50.0
-    return found
+def _cost(planner: Any, start: Any, goals: list) -> float:
+    costs = [
+        planner.get_plan(start, g)[2]
+        for g in goals
+        if planner.is_valid_motion_start_goal_pair(start, g)
+    ]
+    return float(min(costs)) if costs else 50.0
 
 
 def _team_parts(events: np.ndarray) -> tuple[float, float]:
