@@ -1,29 +1,14 @@
 """overcooked-ai 1.1.0's kitchens with the dynamics of the 2019 recordings, and a trial replay.
 
-Three things stand between overcooked-ai 1.1.0 and the recorded games, and this module handles
-each in one place:
+It holds the one NumPy-2 shim for overcooked-ai's environment, planners and agents
+(:func:`import_planning`), the kitchens as :class:`DataGridworld` (a pot starts cooking on its third
+onion, an empty-handed INTERACT on a pot does nothing), :func:`replay_trial` (a trial's recorded
+joint actions stepped from its first state and compared with the recorded states), the shared
+counters of a kitchen that separates its players, and the planners' ``MediumLevelActionManager``
+cached in our own cache directory (:func:`action_manager`).
 
-- **NumPy 2.** The package's environment, planners and agents (``overcooked_env.py``,
-  ``planners.py``, ``agent.py``) use ``np.Inf``, which NumPy 2 removed; :func:`import_planning`
-  provides it (as ``np.inf``) once before importing them. Nothing else in the package touches
-  NumPy's namespace.
-- **Auto-cook.** In the 2019 game a pot starts cooking by itself when its third onion goes in; in
-  1.1.0 a player must INTERACT on the full pot with an empty hand. :class:`DataGridworld` starts
-  every full, idle pot right after the interactions of a step, so the soup is at tick 1 after
-  the step that filled it, as in the recordings, and an empty-handed INTERACT on a pot does
-  nothing (1.1.0 would start cooking a partly filled one). Cooking takes 20 ticks in both games.
-- **Layouts.** The MDP of each kitchen is the one the trial reader builds from the recorded grid
-  (:func:`~stratexplain.tasks.overcooked.layouts.layout_of`), re-typed as a
-  :class:`DataGridworld`.
-
-:func:`replay_trial` steps a trial's recorded joint actions from its recorded first state and
-compares each state it reaches with the recorded one (players' squares, facings and held items,
-pots, counters). The recordings keep counting a soup's cooking ticks after it is done (to 140
-and more); 1.1.0 stops at the cook time, so ticks are compared capped at 20.
-
-:func:`action_manager` builds overcooked-ai's ``MediumLevelActionManager`` for a kitchen and keeps
-it as a pickle in a cache directory of ours (its own ``from_pickle_or_compute`` would write into
-the installed package).
+Paper: Sec. VI (the robot's environment); the data: Carroll et al. (2019).
+Guide: docs/overcooked-partner.md.
 """
 
 from __future__ import annotations

@@ -1,22 +1,13 @@
-"""A behaviour-cloned model of the real teams' players, one per kitchen.
+"""A behaviour-cloned model of the real teams' players, one per kitchen, and a cloned player in play.
 
-The model predicts a player's next action (overcooked-ai's six: four moves, stay, interact) from
-the state vectors of :mod:`~stratexplain.tasks.overcooked.encoding`, seen from that player
-(:func:`player_features`): its own square, facing and held item, the other player's, the pots,
-the counters, and the terrain and item in front of it, all one-hot, with the other player's
-offset. A multilayer perceptron (scikit-learn's ``MLPClassifier``) is fitted on every step of the
-kitchen's train-file trials, both players pooled, and scored on the test-file trials
-(:func:`evaluate_human_model`: held-out action accuracy and mean log-likelihood, beside a
-majority-action baseline that always predicts the train steps' most frequent action with their
-action frequencies as its probabilities).
+A scikit-learn ``MLPClassifier`` predicts a player's next action from the state features seen from
+that player (:func:`player_features`, optionally with its own last action and whether it moved,
+:func:`history_features`), fitted on the kitchen's train-file trials and scored on its test-file
+trials beside a majority-action baseline (:func:`evaluate_human_model`). :class:`ClonedHuman`
+plays it, with the unsticking rule of Carroll et al. (2019)'s cloned agents.
 
-In play (:class:`ClonedHuman`) the model samples its action from the predicted distribution. A
-cloned pair can get stuck (both waiting, or pushing into each other); as Carroll et al. (2019)
-did for their behaviour-cloned agents, a player whose square and facing have not changed for
-:data:`UNSTUCK_STEPS` steps takes a uniformly random move.
-
-Fitted models are kept in a cache directory (:func:`fit_human_model`), keyed by the kitchen, the
-seed, the options and this module's source.
+Paper: Sec. VI (the simulated human the robot partners with).
+Guide: docs/overcooked-partner.md.
 """
 
 from __future__ import annotations

@@ -1,41 +1,14 @@
 """The landmark robot for Overcooked, its baselines, and partner games with the cloned humans.
 
-**Strategies.** A kitchen's strategies are the per-soup clusters of its soup episodes
-(``get_task("overcooked", layout=...)``'s dataset clustered with
-:func:`~stratexplain.clustering.cluster_strategies`), read through their division of labour
-(:func:`~stratexplain.tasks.overcooked.strategies.division_of_labour`): the share of the onions
-Player 1 put in and the share of the dishes Player 1 fetched. A player's **part** in a strategy
-is ``"onions"`` when it put in at least :data:`SHARE` of the onions and ``"dishes"`` (fetch a dish,
-plate, serve: one player nearly always does all three) when it fetched at least that share of the
-dishes, so a shared part is both players'.
-Clusters that give both players the same parts are one strategy for the robot (they differ only
-in pot or occupancy, which the robot does not act on). A soup's **landmarks** are its stages (the
-onions in, cooking, plated, served); the robot works towards its part of the next one and
-leaves the rest to its partner.
+A kitchen's strategies are its per-soup clusters read as divisions of labour (who puts the
+onions in, who fetches the dishes: :func:`kitchen_strategies`); :class:`RoleAgent` plans its part
+of the next soup stage with overcooked-ai's planners, and the landmark robot infers its partner's
+strategy with eq. 3. :func:`play_games` plays every robot of :data:`ROBOTS` on the same seeded
+games with the cloned human; :func:`partner_table` gives soups per 1,200 steps with bootstrap
+intervals.
 
-**The robot** (:class:`RoleAgent`) plans with overcooked-ai's ``MediumLevelActionManager`` and
-``MotionPlanner`` (:func:`~stratexplain.tasks.overcooked.env.action_manager`): the motion goals
-of its part (onion dispensers and pots, the dish dispenser and ready or cooking pots, the
-serving window), the nearest by plan cost, its first action; with nothing of its part to do it
-stays. It infers its partner's strategy with eq. 3 (:func:`~stratexplain.partner.update_belief`):
-the likelihood of the partner's action under a strategy is Boltzmann-rational
-(:func:`~stratexplain.partner.boltzmann_probabilities`) in minus the plan cost, after that action,
-to the nearest motion goal of the partner's part.
-
-**Robots** compared on the same seeded games (:data:`ROBOTS`):
-
-- ``landmarks``: follows the part of the strategy its belief ranks first;
-- ``wrong_landmarks``: the part of the strategy its belief ranks last (with one strategy only:
-  its partner's part of it);
-- ``no_landmarks``: both parts, always (a planner partner that follows no strategy);
-- ``greedy``: overcooked-ai's ``GreedyHumanModel``;
-- ``human_model``: the cloned human model itself (a cloned pair);
-- ``human_model_argmax``: a cloned pair in which both players take the model's most likely
-  action (deterministic: every seed plays the same game).
-
-A game is 1,200 steps from the kitchen's start state; the robot plays Player 1 in even-seeded
-games and Player 2 in odd ones. ``GreedyHumanModel`` and the robots' unsticking draw from
-NumPy's global generator, which each game seeds.
+Paper: Sec. VI (eq. 3, the robot partner).
+Guide: docs/overcooked-partner.md.
 """
 
 from __future__ import annotations
