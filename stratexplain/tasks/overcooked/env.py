@@ -13,11 +13,13 @@ Guide: docs/overcooked-partner.md.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import os
 import pickle
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -382,6 +384,33 @@ def action_manager(layout: str, cache_dir: str | os.PathLike | None) -> Any:
     )
 
 
+@contextlib.contextmanager
+def _motion_planners_in_memory() -> Iterator[None]:
+    """While building a manager, compute overcooked-ai's motion planners in memory.
+
+    Its joint planner rolls plans out in an ``OvercookedEnv``, whose motion planner comes from
+    ``MotionPlanner.from_pickle_or_compute``: that writes ``<layout>_mp.pkl`` into the installed
+    package's ``data/planners`` folder. Here it is computed in memory instead, once per kitchen
+    and counter goals of the build.
+    """
+    from overcooked_ai_py.planning.planners import MotionPlanner
+
+    original = MotionPlanner.__dict__["from_pickle_or_compute"]
+    built: dict[tuple, Any] = {}
+
+    def in_memory(mdp: Any, counter_goals: Any, *args: Any, **kwargs: Any) -> Any:
+        key = (id(mdp), tuple(map(tuple, counter_goals)))
+        if key not in built:
+            built[key] = MotionPlanner(mdp, counter_goals)
+        return built[key]
+
+    MotionPlanner.from_pickle_or_compute = staticmethod(in_memory)
+    try:
+        yield
+    finally:
+        MotionPlanner.from_pickle_or_compute = original
+
+
 @functools.cache
 def _cached_manager(name: str, cache_dir: str | None, cls: type) -> Any:
     mdp = data_mdp(name)
@@ -397,7 +426,8 @@ def _cached_manager(name: str, cache_dir: str | None, cls: type) -> Any:
                 return manager
             except (OSError, pickle.UnpicklingError, EOFError, AttributeError):
                 pass  # an unreadable entry is recomputed and replaced
-    manager = cls(mdp, mlam_params(name))
+    with _motion_planners_in_memory():
+        manager = cls(mdp, mlam_params(name))
     if cache_dir is not None:
         with atomic_path(path) as tmp, tmp.open("wb") as f:
             pickle.dump(manager, f, pickle.HIGHEST_PROTOCOL)

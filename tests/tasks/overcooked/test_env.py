@@ -88,6 +88,10 @@ def test_action_manager_is_cached_in_our_directory_only(tmp_path, monkeypatch):
     monkeypatch.setattr(planners.MediumLevelActionManager, "save_to_file", refuse)
     monkeypatch.setattr(planners.MediumLevelActionManager, "from_pickle_or_compute", refuse)
     monkeypatch.setattr(planners.MediumLevelActionManager, "from_file", refuse)
+    # Its joint planner's rollouts ask OvercookedEnv for a motion planner, which would come from
+    # (and be written to) the package's folder.
+    monkeypatch.setattr(planners.MotionPlanner, "from_pickle_or_compute", staticmethod(refuse))
+    monkeypatch.setattr(planners.MotionPlanner, "compute_mp", staticmethod(refuse))
     from stratexplain.tasks.overcooked import env
 
     env._cached_manager.cache_clear()
