@@ -507,9 +507,10 @@ def plot_partner_table(table: pd.DataFrame, ax: Any = None) -> Any:
                 ecolor="black", capsize=3, label="bootstrap 95% CI")  # fmt: skip
     real = float(table["real_teams_soups_per_1200"].iloc[0])
     ax.axhline(real, color="black", linestyle="--", label=f"real teams ({real:.1f})")
-    ax.set_xticks(x, [r.replace("_", " ") for r in table["robot"]], rotation=20)
+    ax.set_xticks(x, [r.replace("_", " ") for r in table["robot"]], rotation=30, ha="right")
     ax.set_xlabel("robot partner")
     ax.set_ylabel("soups per 1,200 steps")
     ax.set_title(str(table["layout"].iloc[0]))
-    ax.legend(fontsize="small", loc="upper left")
+    # Outside the axes: the bars reach the top on the kitchens where the planners do well.
+    ax.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
     return ax
