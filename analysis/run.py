@@ -12,6 +12,7 @@ A profile is a YAML file under ``analysis/profiles/``::
         cell_timeout: 600                    # optional, seconds per cell (default 1800)
         after: [maze_strategies]             # optional, runs (earlier in the list) it waits for
         sweep: {seed: "0:20"}                # optional, one run per value (see Sweeps)
+    expected_seconds: {strategy_clustering: 11}  # optional, orders the runs (see Ordering)
 
 Each run gets ``output_dir``, ``run_name`` and ``profile`` on top of its parameters, and
 ``cache_dir`` (``<output folder>/cache``, shared by the runs and kept between them) and
@@ -56,9 +57,13 @@ succeeded, and its metrics flattened to scalars (``a.b`` for nested keys), writt
 
 Ordering
 --------
-In-process, runs start in the profile's order, ``--jobs N`` at a time (two by default; each
-notebook has its own kernel process; a run starts when its ``after`` runs are done; ``--jobs 1``
-runs them one after the other). ``after`` names runs that must be done (every
+In-process, runs start ``--jobs N`` at a time (two by default; each notebook has its own kernel
+process; a run starts when its ``after`` runs are done; ``--jobs 1`` runs them one after the
+other, in the profile's order). A free slot takes the ready run at the head of the longest chain
+of work: its expected seconds plus those of the longest chain of runs waiting for it, the seconds
+being the last ones recorded in the output folder's ``run_summary.json``, else the profile's
+optional ``expected_seconds: {run: seconds}``; ties keep the profile's order
+(:mod:`analysis.scheduling`). ``after`` names runs that must be done (every
 run of a sweep, and its sweep table written) before this one starts; it may name only runs
 listed earlier, so the profile's order already respects it. Runs that are not selected are
 taken as done. Runs only read each other's results through the cache and the sweep tables.
@@ -100,6 +105,7 @@ from typing import Any
 import yaml
 
 from analysis.folder_lock import holding
+from analysis.scheduling import check_expected_seconds, expected_seconds, start_order
 from analysis.staging import (
     ATTIC,
     CACHE,
@@ -172,7 +178,8 @@ def load_profile(name: str) -> tuple[dict[str, Any], list[Run]]:
         On an unknown profile, a file that is not YAML, no runs, a run without a notebook or with
         a notebook not under ``notebooks/``, a name used twice or unfit to name files, a parameter
         the driver sets itself, a ``cell_timeout`` that is not a positive number of seconds, an
-        ``after`` that names no earlier run, or a ``sweep`` that is not a mapping of lists.
+        ``after`` that names no earlier run, a ``sweep`` that is not a mapping of lists, or an
+        ``expected_seconds`` that is not a mapping of its runs to seconds >= 0.
     """
     path = PROFILES / f"{name}.yaml"
     if not path.is_file():
@@ -226,6 +233,7 @@ def load_profile(name: str) -> tuple[dict[str, Any], list[Run]]:
             )
         sweep = _profile_sweep(name, i, entry.get("sweep"))
         runs.append(Run(run_name, notebook, params, float(timeout), tuple(after), sweep))
+    check_expected_seconds(name, raw.get("expected_seconds"), [r.name for r in runs])
     return raw, runs
 
 
@@ -687,7 +695,8 @@ def run_profile(
         notebook's parameter; on a bad sweep or scheduler; on an output folder that cannot be
         made or written, or that another driver holds (:class:`~analysis.folder_lock.FolderBusy`).
     """
-    _, runs = load_profile(profile)
+    raw, runs = load_profile(profile)
+    declared = check_expected_seconds(profile, raw.get("expected_seconds"), [r.name for r in runs])
     chosen = select(runs, only)
     overrides = dict(overrides or {})
     clash = [k for k in RESERVED if k in overrides]
@@ -718,7 +727,7 @@ def run_profile(
     try:
         with holding(output_dir, wait=wait):
             return _run_all(profile, runs, expanded, parameters, overrides, output_dir,
-                            progress, scheduler, jobs)  # fmt: skip
+                            progress, scheduler, jobs, declared)  # fmt: skip
     except OSError as err:  # the lock file: a folder we may not write
         raise ValueError(_unwritable(output_dir, err)) from None
 
@@ -761,14 +770,20 @@ def _run_all(
     progress: bool,
     scheduler: str | None,
     jobs: int,
+    declared: Mapping[str, float] | None = None,
 ) -> list[Outcome]:
-    """Run ``expanded`` (the lock held), writing the summary and sweep tables as runs finish."""
+    """Run ``expanded`` (the lock held), writing the summary and sweep tables as runs finish.
+
+    Runs start longest chain first (:mod:`analysis.scheduling`): by the durations of the run log
+    already in ``output_dir``, else ``declared`` (the profile's ``expected_seconds``).
+    """
     from tqdm.auto import tqdm
 
     ordered = list(runs) + [r for r in expanded if r.base]
     size = {r.entry: sum(x.entry == r.entry for x in expanded) for r in expanded}
     by_entry: dict[str, list[Outcome]] = {}
     outcomes: list[Outcome] = []
+    first = start_order(expanded, expected_seconds(expanded, read_summary(output_dir), declared))
 
     def done(outcome: Outcome) -> None:
         outcomes.append(outcome)
@@ -799,13 +814,13 @@ def _run_all(
                    disable=not progress)  # fmt: skip
         try:
             if client is not None:
-                run_on_cluster(client, expanded, output_dir, params, done)
+                run_on_cluster(client, first, output_dir, params, done)
             elif jobs == 1:
                 for run in expanded:
                     bar.set_postfix_str(run.name)
                     done(one(run))
             else:
-                run_in_threads(expanded, jobs, one, done)
+                run_in_threads(first, jobs, one, done)
         finally:
             bar.close()
             # the lock is held: whatever is staged here is this driver's (or a dead one's)
@@ -822,7 +837,9 @@ def run_in_threads(
 ) -> None:
     """Run ``one(run)`` for every run, ``jobs`` at a time, each once its ``after`` runs are done.
 
-    ``done`` is called in this thread, as each finishes. The threads are daemons: on Ctrl-C this
+    A free slot takes the first ready run in the order of ``runs`` (the driver passes them longest
+    chain first, :func:`analysis.scheduling.start_order`); a run's dependants are ready as soon as
+    it finishes. ``done`` is called in this thread, as each finishes. The threads are daemons: on Ctrl-C this
     function raises at once and the notebooks' kernels end with this process.
     """
     import queue
