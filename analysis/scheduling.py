@@ -33,9 +33,7 @@ def check_expected_seconds(profile: str, value: Any, names: Sequence[str]) -> di
         return {}
     where = f"profile {profile!r}: expected_seconds"
     if not isinstance(value, Mapping):
-        raise ValueError(
-            f"{where}: got {value!r}; expected a mapping of run names to seconds >= 0"
-        )
+        raise ValueError(f"{where}: got {value!r}; expected a mapping of run names to seconds >= 0")
     out = {}
     for name, seconds in value.items():
         if name not in names:
