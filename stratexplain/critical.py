@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -239,6 +239,8 @@ class CriticalStates:
     min_clusters: int = 2
     n_permutations: int = 0
     fdr: float = DEFAULT_FDR
+    scoring: Any = field(default=None, repr=False)
+    """What the scoring did before the threshold (reused by :func:`critical_state_ablation`)."""
 
     def visit_correlation(self, column: str = "criticality") -> float:
         """Spearman's correlation of ``column`` of :attr:`states` with ``visits`` (NaN if undefined)."""
@@ -558,6 +560,31 @@ class _Scored:
     test: PermutationTest | None
     q_values: np.ndarray
     fdr: float
+    signature: tuple = ()
+    """What the scoring was of: the data, labels, task and settings (see :func:`_signature`)."""
+
+
+def _signature(
+    dataset: TrajectoryDataset,
+    clusters: StrategyClusters,
+    policies: Any,
+    discretize: Any,
+    smoothing: float,
+    min_clusters: int,
+    n_permutations: int | None,
+    fdr: float,
+    seed: int,
+) -> tuple:
+    """What a task's scoring depends on; empty for policies given as such (never reused)."""
+    if isinstance(policies, StatePolicies | Sequence) or discretize is not None:
+        return ()
+    from stratexplain.artifacts import dataset_fingerprint
+
+    labels = np.asarray(clusters.labels, dtype=np.int64)
+    return (
+        dataset_fingerprint(dataset), labels.tobytes(), int(clusters.k), repr(policies),
+        float(smoothing), int(min_clusters), n_permutations, float(fdr), int(seed),
+    )  # fmt: skip
 
 
 def _score(
@@ -597,7 +624,10 @@ def _score(
     q = np.full(n_keys, np.nan)
     if test is not None:
         q[rows] = benjamini_hochberg(test.p_values)
-    return _Scored(model, scored, n_with, criticality, visits, test, q, fdr)
+    signature = _signature(
+        dataset, clusters, policies, discretize, smoothing, min_clusters, n_permutations, fdr, seed
+    )
+    return _Scored(model, scored, n_with, criticality, visits, test, q, fdr, signature)
 
 
 def find_critical_states(
@@ -803,6 +833,7 @@ def _assemble(
         min_clusters=min_clusters,
         n_permutations=0 if s.test is None else s.test.n_permutations,
         fdr=s.fdr,
+        scoring=s,
     )
 
 
@@ -817,6 +848,7 @@ def critical_state_ablation(
     n_permutations: int | None = None,
     fdr: float = DEFAULT_FDR,
     progress: bool = False,
+    found: CriticalStates | None = None,
 ) -> pd.DataFrame:
     """Critical states with the clusters' own labels and with shuffled labels, over settings.
 
@@ -841,6 +873,11 @@ def critical_state_ablation(
         Seed of the shuffles and of the permutation tests.
     n_permutations, fdr, progress
         See :func:`find_critical_states`.
+    found : CriticalStates, optional
+        Critical states already found with the clusters' own labels (``find_critical_states``
+        with this task, e.g. ``explain_strategies(...).critical``): a row of the same data,
+        labels and settings reuses their scoring and permutation test instead of running them
+        again (the same seed gives the same test); other rows are computed.
 
     Returns
     -------
@@ -865,12 +902,23 @@ def critical_state_ablation(
         raise _fail(
             "task", type(task).__name__, "a task with strategy policies (see task_policies)"
         )
+    if found is not None and not isinstance(found, CriticalStates):
+        raise _fail("found", type(found).__name__, "CriticalStates (find_critical_states) or None")
+    known = getattr(found, "scoring", None)
     rows = []
     for name, labelled in labellings:
         for alpha in smoothings:
-            scored = _score(
-                dataset, labelled, task, None, alpha, 2, n_permutations, fdr, seed, progress
-            )
+            if (
+                known is not None
+                and known.signature
+                and known.signature
+                == _signature(dataset, labelled, task, None, alpha, 2, n_permutations, fdr, seed)
+            ):
+                scored = known
+            else:
+                scored = _score(
+                    dataset, labelled, task, None, alpha, 2, n_permutations, fdr, seed, progress
+                )
             for t in ts:
                 result = _assemble(dataset, labelled, scored, t, 2)
                 table = result.per_strategy

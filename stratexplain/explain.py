@@ -44,7 +44,7 @@ from stratexplain.outputs import Outputs
 from stratexplain.pipeline import strategy_names, task_landmarks
 from stratexplain.policies import DEFAULT_SMOOTHING
 
-__all__ = ["StrategyExplanations", "explain_strategies"]
+__all__ = ["StrategyExplanations", "explain_strategies", "landmarks_key"]
 
 VIDEO_FORMATS = ("mp4", "gif")
 
@@ -242,6 +242,32 @@ def _check_discretize(task: Any, dataset: TrajectoryDataset) -> None:
             )
 
 
+def landmarks_key(task: Any, dataset: TrajectoryDataset, options: dict[str, Any]) -> dict[str, Any]:
+    """What identifies the clusters and landmarks :func:`explain_strategies` finds: the task,
+    the dataset's content, the options of the stages and the code (an :class:`ArtifactCache` key).
+    """
+    from stratexplain.artifacts import code_digest, dataset_fingerprint
+
+    return {
+        "task": str(getattr(task, "name", type(task).__name__)),
+        "task_repr": repr(task),
+        "dataset": dataset_fingerprint(dataset),
+        "options": options,
+        "code": code_digest(task),
+    }
+
+
+def _cached(artifacts: Any) -> Any:
+    from stratexplain.artifacts import ArtifactCache
+
+    if not isinstance(artifacts, ArtifactCache):
+        raise TypeError(
+            f"artifacts: got {type(artifacts).__name__}; expected a "
+            "stratexplain.artifacts.ArtifactCache or None"
+        )
+    return artifacts
+
+
 def explain_strategies(
     task: Any,
     dataset: TrajectoryDataset,
@@ -260,6 +286,7 @@ def explain_strategies(
     critical_permutations: int | None = None,
     backend: str | Backend = "template",
     start_state: Any | None = None,
+    artifacts: Any | None = None,
     **backend_options: Any,
 ) -> StrategyExplanations:
     """Cluster a task's strategies, find their landmarks and put them into words (Sec. IV).
@@ -286,6 +313,10 @@ def explain_strategies(
         Who writes the text: ``"template"`` (the task's ``narrate``, offline) or ``"openai"``.
     start_state : state vector, optional
         A state put before each strategy's first landmark in the text (e.g. the start state).
+    artifacts : ArtifactCache, optional
+        Keep the strategy clusters and landmarks (the slow part: the critical states' permutation
+        test) in this cache, keyed by :func:`landmarks_key`: another run on the same data and
+        options reads them instead of computing them again (``artifacts.status["landmarks"]``).
     **backend_options
         Options of the backend (``model``, ``base_url``, ``cache``, ...).
 
@@ -315,27 +346,36 @@ def explain_strategies(
     seed = check_int("seed", seed, low=0, high=MAX_SEED)
     _check_latents(dataset)
     _check_discretize(task, dataset)
-    clusters = cluster_strategies(
-        dataset,
-        k=k,
-        k_range=k_range,
-        seed=seed,
-        standardize=standardize,
-        pca=pca,
-        min_cluster_size=min_cluster_size,
-        min_cluster_fraction=min_cluster_fraction,
-    )
-    found = task_landmarks(
-        task,
-        dataset,
-        clusters,
-        n_state_clusters=n_state_clusters,
-        min_coverage=min_coverage,
-        critical_threshold=critical_threshold,
-        smoothing=smoothing,
-        seed=seed,
-        critical_permutations=critical_permutations,
-    )
+    cluster_options = {
+        "k": k,
+        "k_range": None if k_range is None else list(k_range),
+        "seed": seed,
+        "standardize": standardize,
+        "pca": pca,
+        "min_cluster_size": min_cluster_size,
+        "min_cluster_fraction": min_cluster_fraction,
+    }
+    landmark_options = {
+        "n_state_clusters": n_state_clusters,
+        "min_coverage": min_coverage,
+        "critical_threshold": critical_threshold,
+        "smoothing": smoothing,
+        "seed": seed,
+        "critical_permutations": critical_permutations,
+    }
+
+    def strategies_and_landmarks() -> tuple[StrategyClusters, Any]:
+        clusters = cluster_strategies(dataset, **cluster_options)
+        return clusters, task_landmarks(task, dataset, clusters, **landmark_options)
+
+    if artifacts is None:
+        clusters, found = strategies_and_landmarks()
+    else:
+        clusters, found = _cached(artifacts).value(
+            "landmarks",
+            landmarks_key(task, dataset, {**cluster_options, **landmark_options}),
+            strategies_and_landmarks,
+        )
     names = strategy_names(task, dataset, clusters)
     engine = make_backend(backend, **backend_options)
     speaks = has_words(task) and (

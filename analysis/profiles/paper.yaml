@@ -2,6 +2,19 @@ description: The paper's settings; `make reproduce` executes every run of this p
   beyond the paper, the robustness study and the Overcooked kitchens, is in the `beyond` profile).
 defaults:
   seed: 0
+# What each run took on a quiet 2-core machine: the driver starts the longest first (robot_partner
+# before the runs that wait for socialnav_strategies' games) until the output folder's
+# run_summary.json has durations of its own.
+expected_seconds:
+  socialnav_strategies: 200
+  robot_partner: 72
+  landmarks_socialnav: 60
+  explanation_text_socialnav: 30
+  landmarks_maze: 30
+  maze_strategies: 25
+  explanation_text: 15
+  strategy_clustering: 11
+  study_analysis: 9
 runs:
   - name: strategy_clustering
     notebook: strategy_clustering.ipynb
@@ -66,8 +79,8 @@ runs:
       k_table_k_max: 12
   - name: explanation_text_socialnav
     notebook: explanation_text.ipynb
-    after: [socialnav_strategies]  # reads its 500 games from the cache
     parameters:
+      wait_for_dataset: 120.0  # until socialnav_strategies starts solving the games (then: its lock)
       task: socialnav
       backend: template
       n_trajectories: 500
@@ -91,8 +104,8 @@ runs:
       figure_formats: [png, pdf]
   - name: landmarks_socialnav
     notebook: landmarks.ipynb
-    after: [socialnav_strategies]  # reads its 500 games from the cache
     parameters:
+      wait_for_dataset: 120.0  # until socialnav_strategies starts solving the games (then: its lock)
       task: socialnav
       n_trajectories: 500
       fps: 10
