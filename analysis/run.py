@@ -696,7 +696,7 @@ def run_profile(
         made or written, or that another driver holds (:class:`~analysis.folder_lock.FolderBusy`).
     """
     raw, runs = load_profile(profile)
-    declared = check_expected_seconds(profile, raw.get("expected_seconds"), [r.name for r in runs])
+    expected = check_expected_seconds(profile, raw.get("expected_seconds"), [r.name for r in runs])
     chosen = select(runs, only)
     overrides = dict(overrides or {})
     clash = [k for k in RESERVED if k in overrides]
@@ -727,7 +727,7 @@ def run_profile(
     try:
         with holding(output_dir, wait=wait):
             return _run_all(profile, runs, expanded, parameters, overrides, output_dir,
-                            progress, scheduler, jobs, declared)  # fmt: skip
+                            progress, scheduler, jobs, expected)  # fmt: skip
     except OSError as err:  # the lock file: a folder we may not write
         raise ValueError(_unwritable(output_dir, err)) from None
 
@@ -770,12 +770,12 @@ def _run_all(
     progress: bool,
     scheduler: str | None,
     jobs: int,
-    declared: Mapping[str, float] | None = None,
+    expected: Mapping[str, float] | None = None,
 ) -> list[Outcome]:
     """Run ``expanded`` (the lock held), writing the summary and sweep tables as runs finish.
 
     Runs start longest chain first (:mod:`analysis.scheduling`): by the durations of the run log
-    already in ``output_dir``, else ``declared`` (the profile's ``expected_seconds``).
+    already in ``output_dir``, else ``expected`` (the profile's ``expected_seconds``).
     """
     from tqdm.auto import tqdm
 
@@ -783,7 +783,7 @@ def _run_all(
     size = {r.entry: sum(x.entry == r.entry for x in expanded) for r in expanded}
     by_entry: dict[str, list[Outcome]] = {}
     outcomes: list[Outcome] = []
-    first = start_order(expanded, expected_seconds(expanded, read_summary(output_dir), declared))
+    first = start_order(expanded, expected_seconds(expanded, read_summary(output_dir), expected))
 
     def done(outcome: Outcome) -> None:
         outcomes.append(outcome)

@@ -173,8 +173,10 @@ def test_the_driver_starts_by_the_run_log_s_durations(tmp_path, monkeypatch):
         return real(runs, jobs, one, done)
 
     monkeypatch.setattr(driver, "run_in_threads", spy)
-    outcomes = driver.run_profile("mini", output_dir=output, progress=False, jobs=2)
-    assert all(o.ok for o in outcomes)
+    outcomes = driver.run_profile(
+        "mini", output_dir=output, progress=False, jobs=2, overrides={"value": 3}
+    )
+    assert all(o.ok for o in outcomes) and all(o.metrics == {"value": 3} for o in outcomes)
     assert order == ["quick", "slow", "after_quick"]  # quick's chain (7 s) over slow's 5 s
     # the run log now holds this run's own durations, in the profile's order
     assert [e["run"] for e in driver.read_summary(output)] == ["slow", "quick", "after_quick"]
