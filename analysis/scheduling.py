@@ -16,9 +16,11 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from analysis.staging import Run
+from analysis.staging import Ordering, Run
 
-__all__ = ["chain_seconds", "check_expected_seconds", "expected_seconds", "start_order"]
+__all__ = [
+    "chain_seconds", "check_expected_seconds", "expected_seconds", "simulate", "start_order",
+]  # fmt: skip
 
 
 def check_expected_seconds(profile: str, value: Any, names: Sequence[str]) -> dict[str, float]:
@@ -119,3 +121,32 @@ def start_order(runs: Sequence[Run], seconds: Mapping[str, float]) -> list[Run]:
     chain = chain_seconds(runs, seconds)
     rank = {run.name: i for i, run in enumerate(runs)}
     return sorted(runs, key=lambda r: (-chain[r.name], rank[r.name]))
+
+
+def simulate(
+    runs: Sequence[Run], seconds: Mapping[str, float], jobs: int = 2
+) -> dict[str, tuple[float, float]]:
+    """When each run would start and end with ``jobs`` slots, handed out as the driver does.
+
+    The runs take ``seconds`` each; a free slot takes the first ready run in the order of
+    ``runs`` (:class:`~analysis.staging.Ordering`, as :func:`analysis.run.run_in_threads`).
+    Returns run name -> (start, end); the largest end is the wall time.
+
+    Examples
+    --------
+    >>> a, b, c = Run("a", None, {}), Run("b", None, {}, after=("a",)), Run("c", None, {})
+    >>> simulate([a, b, c], {"a": 1, "b": 5, "c": 3}, jobs=2)
+    {'a': (0.0, 1.0), 'c': (0.0, 3.0), 'b': (1.0, 6.0)}
+    """
+    order = Ordering(runs)
+    clock, running, out = 0.0, {}, {}
+    while True:
+        for run in order.ready(limit=jobs - len(running)):
+            end = clock + float(seconds.get(run.name, 0.0))
+            running[run.name] = (run, end)
+            out[run.name] = (clock, end)
+        if not running:
+            return out
+        name = min(running, key=lambda n: (running[n][1], list(running).index(n)))
+        run, clock = running.pop(name)
+        order.finished(run)

@@ -23,6 +23,7 @@ from stratexplain.data import TrajectoryDataset
 __all__ = [
     "StrategyClusters",
     "cluster_strategies",
+    "default_k_range",
     "embed_tsne",
     "k_over_seeds",
     "prepare_latents",
@@ -178,6 +179,11 @@ def _canonical_order(labels: np.ndarray, k: int) -> np.ndarray:
     return rank
 
 
+def default_k_range(n: int) -> list[int]:
+    """The k :func:`cluster_strategies` tries for ``n`` trajectories when not told: 2..min(8, n-1)."""
+    return list(range(2, min(8, n - 1) + 1))
+
+
 def cluster_strategies(
     latents: np.ndarray | TrajectoryDataset,
     k: int | None = None,
@@ -265,7 +271,7 @@ def cluster_strategies(
             f"min_cluster_fraction: got {min_cluster_fraction!r}; expected a fraction in [0, 0.5]"
         )
     smallest = max(int(min_cluster_size), int(np.ceil(min_cluster_fraction * n - 1e-9)))
-    ks = list(range(2, min(8, n - 1) + 1)) if k_range is None else list(k_range)
+    ks = default_k_range(n) if k_range is None else list(k_range)
     if k is not None:
         k = _check_k(k, n, "k")
         ks = sorted(set(ks) | {k})

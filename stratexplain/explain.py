@@ -33,7 +33,7 @@ from matplotlib.figure import Figure
 
 from stratexplain._io import atomic_write_text
 from stratexplain._validation import check_choice, check_int, check_number
-from stratexplain.clustering import StrategyClusters, cluster_strategies
+from stratexplain.clustering import StrategyClusters, cluster_strategies, default_k_range
 from stratexplain.critical import DEFAULT_THRESHOLD, CriticalStates
 from stratexplain.data import TrajectoryDataset
 from stratexplain.landmarks import StrategyLandmarks, as_discretization
@@ -287,6 +287,7 @@ def explain_strategies(
     backend: str | Backend = "template",
     start_state: Any | None = None,
     artifacts: Any | None = None,
+    progress: bool = False,
     **backend_options: Any,
 ) -> StrategyExplanations:
     """Cluster a task's strategies, find their landmarks and put them into words (Sec. IV).
@@ -317,6 +318,8 @@ def explain_strategies(
         Keep the strategy clusters and landmarks (the slow part: the critical states' permutation
         test) in this cache, keyed by :func:`landmarks_key`: another run on the same data and
         options reads them instead of computing them again (``artifacts.status["landmarks"]``).
+    progress : bool
+        Show a progress bar over the critical states' permutations (the slowest stage).
     **backend_options
         Options of the backend (``model``, ``base_url``, ``cache``, ...).
 
@@ -348,7 +351,7 @@ def explain_strategies(
     _check_discretize(task, dataset)
     cluster_options = {
         "k": k,
-        "k_range": None if k_range is None else list(k_range),
+        "k_range": default_k_range(len(dataset)) if k_range is None else list(k_range),
         "seed": seed,
         "standardize": standardize,
         "pca": pca,
@@ -366,7 +369,9 @@ def explain_strategies(
 
     def strategies_and_landmarks() -> tuple[StrategyClusters, Any]:
         clusters = cluster_strategies(dataset, **cluster_options)
-        return clusters, task_landmarks(task, dataset, clusters, **landmark_options)
+        return clusters, task_landmarks(
+            task, dataset, clusters, progress=progress, **landmark_options
+        )
 
     if artifacts is None:
         clusters, found = strategies_and_landmarks()

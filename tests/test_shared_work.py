@@ -117,6 +117,11 @@ def test_landmarks_read_from_the_cache_are_those_computed(tmp_path, maze_games):
         pd.testing.assert_frame_equal(result.critical.states, fresh.critical.states)
         assert np.array_equal(result.clusters.labels, fresh.clusters.labels)
         assert result.names == fresh.names
+    # the explanation run names the k range the landmark run leaves to the default
+    named = ArtifactCache(tmp_path)
+    explain_strategies(task, ds, seed=0, k_range=range(2, 9), min_cluster_fraction=0.05,
+                       artifacts=named)  # fmt: skip
+    assert named.status == {"landmarks": "hit"}
     other = ArtifactCache(tmp_path)
     explain_strategies(task, ds, seed=1, artifacts=other)
     assert other.status == {"landmarks": "miss"}  # another seed, another entry

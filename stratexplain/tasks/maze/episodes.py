@@ -51,13 +51,14 @@ from stratexplain.partner import (
     check_beta,
     steps_until_identified,
 )
+from stratexplain.progress import progress as progress_bar
 from stratexplain.tasks.maze.baselines import ReactiveRobot
 from stratexplain.tasks.maze.game import (
     LAYOUT,
     MazeLayout,
+    apply_step,
     initial_state,
     state_to_vector,
-    step,
 )
 from stratexplain.tasks.maze.people import (
     ADAPTIVE,
@@ -183,7 +184,7 @@ def _play(
         followed.append(robot.followed)
         a_r = robot.act(state)
         a_h = human.act(state)
-        result = step(state, (a_h, a_r), max_steps=max_steps, layout=layout)
+        result = apply_step(state, a_h, a_r, max_steps, layout)  # states and moves are valid
         robot.observe(state, a_h, result.state)
         human.observe(state, a_r, result.state)
         state = result.state
@@ -418,6 +419,7 @@ def ablation(
     beta: float = 2.0,
     max_steps: int = 150,
     shuffled: RobotLandmarks | None = None,
+    progress: bool = False,
     **options: Any,
 ) -> pd.DataFrame:
     """The same seeded games with each kind of robot: do the landmarks matter?
@@ -438,6 +440,8 @@ def ablation(
         See :func:`simulate`.
     shuffled : RobotLandmarks, optional
         The ``"shuffled_landmarks"`` robot's landmarks (needed when it is among ``robots``).
+    progress : bool
+        Show a progress bar over the games (:func:`stratexplain.progress.progress`).
 
     Returns
     -------
@@ -454,23 +458,22 @@ def ablation(
     if "shuffled_landmarks" in bots:
         _check_shuffled(shuffled)
     k = min(landmarks.k, 10)
+    games = [(bot, p, i) for bot in bots for p in kinds for i in range(n_games)]
     rows = []
-    for bot in bots:
-        for p in kinds:
-            for i in range(n_games):
-                c = i % k
-                ep = play_episode(
-                    landmarks,
-                    c,
-                    p,
-                    seed=_game_seed(seed, c, PARTNER_TYPES.index(p), i // k),
-                    robot=bot,
-                    beta=beta,
-                    max_steps=max_steps,
-                    shuffled=shuffled,
-                    **options,
-                )
-                rows.append({"robot": bot, **ep.to_record()})
+    for bot, p, i in progress_bar(games, "games", unit="game", disable=not progress):
+        c = i % k
+        ep = play_episode(
+            landmarks,
+            c,
+            p,
+            seed=_game_seed(seed, c, PARTNER_TYPES.index(p), i // k),
+            robot=bot,
+            beta=beta,
+            max_steps=max_steps,
+            shuffled=shuffled,
+            **options,
+        )
+        rows.append({"robot": bot, **ep.to_record()})
     return pd.DataFrame(rows)
 
 

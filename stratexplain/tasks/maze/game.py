@@ -58,6 +58,7 @@ __all__ = [
     "MazeLayout",
     "MazeState",
     "StepResult",
+    "apply_step",
     "check_action",
     "check_state",
     "check_state_vectors",
@@ -442,6 +443,14 @@ def step(
     a_h, a_r = _actions_pair(actions)
     check_int("max_steps", max_steps, low=1)
     check_state(state, layout)
+    return apply_step(state, a_h, a_r, max_steps, layout)
+
+
+def apply_step(
+    state: MazeState, a_h: int, a_r: int, max_steps: int, layout: MazeLayout = LAYOUT
+) -> StepResult:
+    """:func:`step` without checking its arguments, for a game loop whose states come from
+    :func:`step` and whose actions are the players' own (``0..4``)."""
     open_doors = doors_open(state, layout)
     h, r = state.h, state.r
     th = legal_move(h, a_h, open_doors, layout)
