@@ -1,33 +1,8 @@
-"""An on-disk cache of computed artefacts, so that notebooks of one batch share a task's dataset.
+"""An on-disk cache of computed artefacts (datasets, and values such as a task's landmarks), so
+that the notebooks of one batch compute each once: entries are keyed by what makes them (the
+task, the options, the code), written atomically, and computed by one process at a time.
 
-Solving the 500 social-navigation games takes seconds to minutes; several notebooks of a profile
-need the same games. :class:`ArtifactCache` keeps each dataset a notebook makes in a directory
-(``analysis/output/<profile>/cache/`` in a batch run), keyed by
-
-- the task (its ``name`` and its ``repr``, which for a dataclass task holds all its options),
-- ``n``, the seed and the dataset options (options equal to the defaults of ``task.dataset`` are
-  left out, so passing a default explicitly hits the same entry),
-- the source code of the task's package and of :mod:`stratexplain` (a change of the code that
-  makes the data invalidates every entry it could affect).
-
-Entries are written atomically (:meth:`~stratexplain.data.TrajectoryDataset.save`), and the
-process that computes an entry holds a lock on it (``<entry>.lock``, ``fcntl``): another process
-that asks for the same entry meanwhile waits and then reads it, so runs started side by side
-compute each entry once. Options that change how the data is computed but not what it is
-(``slots``, ``progress``) go in ``run_options`` and are not part of the key.
-:meth:`ArtifactCache.value` keeps any other computed value the same way (pickled, under a key
-the caller builds, e.g. :func:`dataset_fingerprint` of its input).
-
-Examples
---------
->>> import tempfile
->>> from stratexplain.tasks import get_task
->>> cache = ArtifactCache(tempfile.mkdtemp())
->>> toy = get_task("synthetic")
->>> first = cache.dataset(toy, 12, seed=0)
->>> again = cache.dataset(toy, 12, seed=0)
->>> cache.status, len(again) == len(first)
-({'dataset': 'hit'}, True)
+Paper: none (the batch's plumbing). Guide: docs/outputs.md.
 """
 
 from __future__ import annotations
@@ -190,6 +165,27 @@ class ArtifactCache:
     status : dict of str to str
         What each kind of artefact asked for did: ``"hit"`` (read from the cache), ``"miss"``
         (computed and stored) or ``"off"`` (no directory). A notebook records it in its metrics.
+
+    Notes
+    -----
+    A dataset's key holds the task (its ``name`` and ``repr``, which for a dataclass task holds
+    all its options), ``n``, the seed, the dataset options (those equal to the defaults of
+    ``task.dataset`` left out, so passing a default explicitly hits the same entry) and the
+    source code of the task's package and of :mod:`stratexplain`. Options that change how the
+    data is computed but not what it is (``slots``, ``progress``) go in ``run_options``. The
+    process that computes an entry holds ``<entry>.lock`` (``fcntl``); another process asking
+    for it meanwhile waits, then reads it.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from stratexplain.tasks import get_task
+    >>> cache = ArtifactCache(tempfile.mkdtemp())
+    >>> toy = get_task("synthetic")
+    >>> first = cache.dataset(toy, 12, seed=0)
+    >>> again = cache.dataset(toy, 12, seed=0)
+    >>> cache.status, len(again) == len(first)
+    ({'dataset': 'hit'}, True)
     """
 
     def __init__(self, directory: str | os.PathLike | None) -> None:
