@@ -242,6 +242,8 @@ class ArtifactCache:
         -------
         TrajectoryDataset
         """
+        if isinstance(wait, bool) or not isinstance(wait, int | float) or not wait >= 0:
+            raise ValueError(f"wait: got {wait!r}; expected seconds >= 0")
         run_options = dict(run_options or {})
         overlap = sorted(set(run_options) & set(options))
         if overlap:
@@ -251,8 +253,6 @@ class ArtifactCache:
         if self.directory is None:
             self.status["dataset"] = "off"
             return task.dataset(n, seed=seed, **options, **run_options)
-        if isinstance(wait, bool) or not isinstance(wait, int | float) or not wait >= 0:
-            raise ValueError(f"wait: got {wait!r}; expected seconds >= 0")
         key = dataset_key(task, n, seed, options)
         path = self.path(key)
         ds = self._read_dataset(path, key)
