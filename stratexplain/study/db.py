@@ -18,12 +18,22 @@ Tables (all times are UTC seconds since the epoch, as floats):
   ``ended_at``, ``status`` ``playing``/``done``, ``success``, ``steps``);
 - ``steps``: one row per game step (``game_id``, ``t``, ``state`` and ``next_state`` as JSON
   vectors, ``human_action``, ``robot_action``, ``belief`` as JSON, ``followed``, ``time`` on the
-  server, ``client_time`` as the page reported it);
+  server, ``client_time`` as the page reported it); a task with continuous controls (social
+  navigation) writes ``human_action`` and ``robot_action`` as -1 and its controls as JSON
+  vectors in ``human_control`` and ``robot_control``;
 - ``responses``: one row per questionnaire answer (``participant_id``, ``game_id``, ``item``,
   ``value``, ``answered_at``);
 - ``explanations``: one row per task, what its explanations showed (``k``, ``names``, the
   strategies' ``landmarks`` and their ``kinds`` as JSON, ``settings``): the landmarks the
-  recorded games are judged by.
+  recorded games are judged by;
+- ``strategy_data``: one row per task whose robots need more than the landmarks (social
+  navigation: the clusters' feedback strategies and centres), as JSON.
+
+A database made by an earlier version (``user_version`` 1, without the control columns) gets
+them added when it is opened.
+
+Paper: Sec. VIII.
+Guide: docs/study-app.md.
 
 One app process writes a database (it keeps each participant's live game in memory); any number
 of readers (the export, a notebook) may read it at the same time.
@@ -32,6 +42,7 @@ of readers (the export, a notebook) may read it at the same time.
 from __future__ import annotations
 
 import json
+import numbers
 import os
 import time
 from collections.abc import Iterator, Mapping, Sequence
@@ -51,7 +62,7 @@ __all__ = [
 ]
 
 metadata = sa.MetaData()
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 """The version of these tables (SQLite's ``user_version``)."""
 
 participants = sa.Table(
@@ -106,7 +117,12 @@ steps = sa.Table(
     sa.Column("followed", sa.Integer, nullable=False),
     sa.Column("time", sa.Float, nullable=False),
     sa.Column("client_time", sa.Float),
+    sa.Column("human_control", sa.Text),
+    sa.Column("robot_control", sa.Text),
 )  # fmt: skip
+
+#: Columns added after version 1, with their SQL types (added to an older database when opened).
+_ADDED_COLUMNS = {"steps": (("human_control", "TEXT"), ("robot_control", "TEXT"))}
 
 responses = sa.Table(
     "responses", metadata,
@@ -128,6 +144,14 @@ explanations = sa.Table(
     sa.Column("landmarks", sa.Text, nullable=False),
     sa.Column("kinds", sa.Text, nullable=False),
     sa.Column("settings", sa.Text, nullable=False),
+    sa.Column("recorded_at", sa.Float, nullable=False),
+)  # fmt: skip
+
+
+strategy_data_table = sa.Table(
+    "strategy_data", metadata,
+    sa.Column("task", sa.String(32), primary_key=True),
+    sa.Column("data", sa.Text, nullable=False),
     sa.Column("recorded_at", sa.Float, nullable=False),
 )  # fmt: skip
 
@@ -199,6 +223,11 @@ def _dumps(value: Any) -> str:
     return json.dumps(value, separators=(",", ":"))
 
 
+def _vector(values: Sequence[Any]) -> list[int | float]:
+    """A state or control vector for JSON: whole numbers stay whole (the maze), others floats."""
+    return [int(v) if isinstance(v, numbers.Integral) else float(v) for v in values]
+
+
 class StudyDatabase:
     """The study's database: create the tables, write each event as it happens, read them back.
 
@@ -265,12 +294,23 @@ class StudyDatabase:
         if create:
             try:
                 metadata.create_all(self.engine)
+                self._add_columns()
                 if self.is_sqlite:
                     # A write at opening: a read-only database is found before the first step.
                     with self.engine.begin() as conn:
                         conn.exec_driver_sql(f"PRAGMA user_version={SCHEMA_VERSION}")
             except sa.exc.OperationalError as error:
                 raise _explain(error, self.url) from None
+
+    def _add_columns(self) -> None:
+        inspector = sa.inspect(self.engine)
+        for table, columns in _ADDED_COLUMNS.items():
+            have = {c["name"] for c in inspector.get_columns(table)}
+            missing = [(name, kind) for name, kind in columns if name not in have]
+            if missing:
+                with self.engine.begin() as conn:
+                    for name, kind in missing:
+                        conn.exec_driver_sql(f"ALTER TABLE {table} ADD COLUMN {name} {kind}")
 
     # -- plumbing --------------------------------------------------------------------------
     @contextmanager
@@ -338,6 +378,33 @@ class StudyDatabase:
                     recorded_at=time.time(),
                 )
             )  # fmt: skip
+
+    def record_strategy_data(self, task: str, data: Mapping[str, Any]) -> None:
+        """Store what a task's robots and measures need beyond the landmarks (once per task).
+
+        Raises
+        ------
+        ValueError
+            When the database already holds other data for ``task``.
+        """
+        text = _dumps(data)
+        known = self._read(sa.select(strategy_data_table).where(strategy_data_table.c.task == task))
+        if known:
+            if json.loads(known[0]["data"]) != json.loads(text):
+                raise ValueError(
+                    f"strategy_data: the database holds other strategies for {task!r}; start "
+                    "with the same settings or a new database"
+                )
+            return
+        with self._write() as conn:
+            conn.execute(
+                strategy_data_table.insert().values(task=task, data=text, recorded_at=time.time())
+            )
+
+    def strategy_data(self, task: str) -> dict[str, Any] | None:
+        """A task's recorded strategy data, or None."""
+        rows = self._read(sa.select(strategy_data_table).where(strategy_data_table.c.task == task))
+        return json.loads(rows[0]["data"]) if rows else None
 
     def explanations(self, task: str) -> dict[str, Any] | None:
         """A task's recorded explanations (``k``, ``names``, ``landmarks``, ``kinds``,
@@ -472,23 +539,31 @@ class StudyDatabase:
         self,
         game_id: int,
         t: int,
-        state: Sequence[int],
-        human_action: int,
-        robot_action: int,
-        next_state: Sequence[int],
+        state: Sequence[float],
+        human_action: int | Sequence[float],
+        robot_action: int | Sequence[float],
+        next_state: Sequence[float],
         belief: Sequence[float],
         followed: int,
         client_time: float | None = None,
         end: Mapping[str, Any] | None = None,
     ) -> None:
-        """Write one step (and, with ``end``, the game's end: ``success``) in one transaction."""
+        """Write one step (and, with ``end``, the game's end: ``success``) in one transaction.
+
+        An action is a whole number (a discrete move) or a vector of controls; controls go to
+        ``human_control`` and ``robot_control``, with -1 in the action columns.
+        """
         now = time.time()
+        controls = not isinstance(human_action, numbers.Integral)
         row = {
-            "game_id": int(game_id), "t": int(t), "state": _dumps([int(v) for v in state]),
-            "human_action": int(human_action), "robot_action": int(robot_action),
-            "next_state": _dumps([int(v) for v in next_state]),
+            "game_id": int(game_id), "t": int(t), "state": _dumps(_vector(state)),
+            "human_action": -1 if controls else int(human_action),
+            "robot_action": -1 if controls else int(robot_action),
+            "next_state": _dumps(_vector(next_state)),
             "belief": _dumps([round(float(b), 6) for b in belief]), "followed": int(followed),
             "time": now, "client_time": client_time,
+            "human_control": _dumps(_vector(human_action)) if controls else None,
+            "robot_control": _dumps(_vector(robot_action)) if controls else None,
         }  # fmt: skip
         with self._write() as conn:
             # Statements built once and bound per step: building them costs more than the write.
@@ -502,13 +577,14 @@ class StudyDatabase:
                 )
 
     def steps(self, game_id: int) -> list[dict[str, Any]]:
-        """A game's steps in order (``state``, ``next_state`` and ``belief`` parsed)."""
+        """A game's steps in order (``state``, ``next_state``, ``belief`` and the controls parsed)."""
         rows = self._read(
             sa.select(steps).where(steps.c.game_id == int(game_id)).order_by(steps.c.t)
         )
         for row in rows:
-            for key in ("state", "next_state", "belief"):
-                row[key] = json.loads(row[key])
+            for key in ("state", "next_state", "belief", "human_control", "robot_control"):
+                if row[key] is not None:
+                    row[key] = json.loads(row[key])
         return rows
 
     # -- questionnaires --------------------------------------------------------------------
@@ -539,7 +615,7 @@ class StudyDatabase:
     def counts(self) -> dict[str, int]:
         """Rows per table."""
         out = {}
-        for table in (participants, sessions, games, steps, responses, explanations):
+        for table in (participants, sessions, games, steps, responses, explanations, strategy_data_table):
             rows = self._read(sa.select(sa.func.count()).select_from(table))
             out[table.name] = int(next(iter(rows[0].values())))
         return out

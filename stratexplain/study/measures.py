@@ -11,13 +11,22 @@ participant and task in the schema of :mod:`~stratexplain.study.schema`:
 - ``new_partner_duration``: as the first duration, for the part-3 game;
 - ``fluency_1`` ... ``fluency_7``: the answers after the part-1 game.
 
-Which strategy a game played is read from its states and the strategies' landmarks by the task
-(:func:`stratexplain.tasks.maze.study.played_cluster`): the cluster whose landmarks the game
-passed through most, or none. A measure whose games were not played yet is an empty cell.
+Which strategy a game played is read from its records by the task's study module: in the maze
+(:func:`stratexplain.tasks.maze.study.played_cluster`) the cluster whose landmarks the game
+passed through most, or none; in social navigation
+(:func:`stratexplain.tasks.socialnav.study.played_cluster`) the cluster whose centre is nearest
+to the participant's part of the game's latent, as the paper decides it. A task whose module has
+``game_duration(steps)`` measures a game by its own clock (social navigation: game time until the
+participant's agent reached its goal, at the fixed 10 Hz), others by the wall clock. A measure
+whose games were not played yet is an empty cell.
+
+Paper: Sec. VIII.
+Guide: docs/study-app.md.
 """
 
 from __future__ import annotations
 
+import inspect
 from typing import Any
 
 import numpy as np
@@ -72,26 +81,39 @@ def game_table(db: StudyDatabase, modules: dict[str, Any] | None = None) -> pd.D
     games["duration"] = game_durations(games) if len(games) else pd.Series(dtype=float)
     played: list[float] = []
     landmarks: dict[str, Any] = {}
-    for game in rows:
+    for i, game in enumerate(rows):
         task = game["task"]
         module = (modules or {}).get(task) or task_module(task)
         if task not in landmarks:
-            recorded = db.explanations(task)
-            if recorded is None:
-                raise ValueError(
-                    f"db: no explanations recorded for task {task!r}; expected the database of "
-                    "a study app run"
-                )
-            landmarks[task] = module.landmarks_from(recorded["landmarks"], recorded["kinds"])
+            landmarks[task] = _knowledge(db, task, module)
         if game["status"] != "done":
             played.append(np.nan)
             continue
         recorded_steps = db.steps(game["id"])
         states = [recorded_steps[0]["state"], *(s["next_state"] for s in recorded_steps)]
-        cluster = module.played_cluster(states, landmarks[task])
+        if "steps" in inspect.signature(module.played_cluster).parameters:
+            cluster = module.played_cluster(states, landmarks[task], steps=recorded_steps)
+        else:
+            cluster = module.played_cluster(states, landmarks[task])
         played.append(np.nan if cluster is None else float(cluster))
+        if hasattr(module, "game_duration"):
+            games.loc[games.index[i], "duration"] = float(module.game_duration(recorded_steps))
     games["played"] = pd.Series(played, index=games.index, dtype=float)
     return games
+
+
+def _knowledge(db: StudyDatabase, task: str, module: Any) -> Any:
+    """The task's landmarks (and strategy data) as the database recorded them."""
+    recorded = db.explanations(task)
+    if recorded is None:
+        raise ValueError(
+            f"db: no explanations recorded for task {task!r}; expected the database of a study "
+            "app run"
+        )
+    data = db.strategy_data(task)
+    if data is None:
+        return module.landmarks_from(recorded["landmarks"], recorded["kinds"])
+    return module.landmarks_from(recorded["landmarks"], recorded["kinds"], data=data)
 
 
 def _part(games: pd.DataFrame, part: int) -> pd.DataFrame:

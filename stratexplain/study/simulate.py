@@ -8,8 +8,15 @@ the questionnaire's answers. In the games it plays with the package's simulated 
 (:func:`stratexplain.tasks.maze.study.simulated_player`): after an explanation a ``follower`` of
 the explained strategy, without one (``no_explanation``) a person playing a strategy of its own
 choosing (``random``), in part 3 the ``adaptive`` person who infers the robot's strategy from its
-moves. The questionnaires are answered with seeded variation around a per-participant level
-(the negatively worded items mirrored), with no built-in effect of the condition.
+moves. In social navigation (:func:`stratexplain.tasks.socialnav.study.simulated_player`) the
+person is a seeded, noisy follower of a strategy's feedback law for its own unicycle: the explained
+strategy's after an explanation, a strategy drawn at random otherwise; it sends one control per
+tick, as the page does while keys are held. The questionnaires are answered with seeded variation
+around a per-participant level (the negatively worded items mirrored), with no built-in effect of
+the condition.
+
+Paper: Sec. VIII.
+Guide: docs/study-app.md.
 """
 
 from __future__ import annotations
@@ -150,7 +157,12 @@ def run_participant(
             if task not in knowledge:
                 info = client.get(f"/api/explanations/{task}").json()
                 module = task_module(task)
-                knowledge[task] = (module, module.landmarks_from(info["landmarks"]), info["names"])
+                if "strategy_data" in info:
+                    # Social navigation: the strategies' feedback laws, which its people follow.
+                    known = module.landmarks_from(info["landmarks"], data=info["strategy_data"])
+                else:
+                    known = module.landmarks_from(info["landmarks"])
+                knowledge[task] = (module, known, info["names"])
             return knowledge[task]
 
         screen = _post(client, "/api/start", {"participant": participant})

@@ -1,4 +1,8 @@
-"""The study app's command line: open the database, make (or read) the explanations, serve."""
+"""The study app's command line: open the database, make (or read) the explanations, serve.
+
+Paper: Sec. VIII.
+Guide: docs/study-app.md.
+"""
 
 from __future__ import annotations
 
@@ -35,8 +39,26 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--busy-timeout", type=float, default=5.0, help="seconds a locked DB is waited for"
     )
-    p.add_argument("--tasks", nargs="+", default=["maze"], help="tasks played, in order")
+    p.add_argument(
+        "--tasks", nargs="+", default=["maze", "socialnav"],
+        help="tasks played, in order (default: maze socialnav)",
+    )  # fmt: skip
+    p.add_argument(
+        "--k", action="append", default=[], metavar="TASK=K",
+        help="the number of strategy clusters of a task (e.g. socialnav=3); default: chosen by "
+        "silhouette analysis of the demonstrations",
+    )  # fmt: skip
     return p
+
+
+def _ks(values: Sequence[str]) -> dict[str, int]:
+    out = {}
+    for value in values:
+        task, _, k = value.partition("=")
+        if not task or not k.isdigit() or int(k) < 1:
+            raise ValueError(f"--k: got {value!r}; expected TASK=K with K a whole number >= 1")
+        out[task] = int(k)
+    return out
 
 
 def _media_dir(args: argparse.Namespace) -> Path:
@@ -53,12 +75,17 @@ def build_service(args: argparse.Namespace):  # noqa: ANN201
     from stratexplain.study.app.server import StudyService
     from stratexplain.tasks import get_task
 
+    ks = _ks(args.k)
+    unknown = sorted(set(ks) - set(args.tasks))
+    if unknown:
+        raise ValueError(f"--k: got tasks {unknown}; expected tasks among --tasks {args.tasks}")
     db = StudyDatabase(args.db, busy_timeout=args.busy_timeout)
     media = {}
     for task in args.tasks:
         media[task] = prepare_explanations(
             _media_dir(args) / task, get_task(task), n_demonstrations=args.demonstrations,
             seed=args.seed, frame_stride=args.frame_stride, freeze_seconds=args.freeze_seconds,
+            k=ks.get(task),
         )  # fmt: skip
     return StudyService(db, media, seed=args.seed)
 

@@ -5,8 +5,13 @@ demonstrations and writes, with :meth:`~stratexplain.explain.StrategyExplanation
 strategy's landmark figure (the ``landmark_images`` condition), landmark video
 (``landmark_videos``) and video of its representative rollout (``videos``), plus a
 ``manifest.json`` with the strategies' names, captions, texts and landmark states (what the robot
-partner is given). A later call with the same settings reads the manifest instead of running the
+partner is given). A task whose study module offers ``strategy_data(dataset, explanations)``
+(social navigation: the clusters' feedback strategies and centres) gets it written beside, in
+``strategies.json``. A later call with the same settings reads the manifest instead of running the
 pipeline again.
+
+Paper: Sec. IV-D/E and VIII.
+Guide: docs/study-app.md.
 """
 
 from __future__ import annotations
@@ -66,6 +71,7 @@ class ExplanationMedia:
     kinds: list[list[str]]
     files: dict[str, list[str]]
     settings: dict[str, Any]
+    strategy_data: dict[str, Any] | None = None
 
     def explanation(self, condition: str, strategy: int) -> dict[str, Any]:
         """What an explanation screen shows in ``condition`` for ``strategy``."""
@@ -93,11 +99,27 @@ def _load(directory: Path, settings: dict[str, Any]) -> ExplanationMedia | None:
         return None
     if not all((directory / f).is_file() for files in data["files"].values() for f in files):
         return None
+    strategies = None
+    if data.get("strategies"):
+        try:
+            strategies = json.loads((directory / data["strategies"]).read_text())
+        except (OSError, ValueError):
+            return None
     return ExplanationMedia(
         task=data["task"], directory=directory, k=int(data["k"]), names=data["names"],
         captions=data["captions"], texts=data["texts"], landmarks=data["landmarks"],
         kinds=data["kinds"], files=data["files"], settings=data["settings"],
+        strategy_data=strategies,
     )  # fmt: skip
+
+
+def _study_module(name: str) -> Any:
+    from stratexplain.study.protocol import task_module
+
+    try:
+        return task_module(name)
+    except ValueError:
+        return None
 
 
 def prepare_explanations(
@@ -108,6 +130,7 @@ def prepare_explanations(
     fps: float = 4.0,
     freeze_seconds: float = 4.0,
     frame_stride: int = 1,
+    k: int | None = None,
 ) -> ExplanationMedia:
     """The task's explanations, made by the pipeline once and then read from ``directory``.
 
@@ -121,6 +144,8 @@ def prepare_explanations(
         The demonstrations the strategies are found in (``task.dataset(n, seed)``).
     fps, freeze_seconds, frame_stride
         The videos' settings (:meth:`~stratexplain.explain.StrategyExplanations.save`).
+    k : int, optional
+        The number of strategy clusters; None (the default) chooses it by silhouette analysis.
 
     Returns
     -------
@@ -136,17 +161,27 @@ def prepare_explanations(
         "task": name, "n_demonstrations": n, "seed": seed, "fps": float(fps),
         "freeze_seconds": float(freeze_seconds), "frame_stride": int(frame_stride),
     }  # fmt: skip
+    if k is not None:
+        settings["k"] = check_int("k", k, low=1, what="a number of strategy clusters")
     cached = _load(directory, settings)
     if cached is not None:
         return cached
     matplotlib.use("Agg")
     directory.mkdir(parents=True, exist_ok=True)
-    result = explain_strategies(task, task.dataset(n, seed=seed), seed=seed)
+    dataset = task.dataset(n, seed=seed)
+    result = explain_strategies(task, dataset, k=settings.get("k"), seed=seed)
     written = result.save(
         directory, name=name, videos=True, fps=fps, freeze_seconds=freeze_seconds,
         frame_stride=frame_stride,
     )  # fmt: skip
     k = result.clusters.k
+    strategies_file = None
+    module = _study_module(name)
+    if module is not None and hasattr(module, "strategy_data"):
+        strategies_file = "strategies.json"
+        atomic_write_text(
+            directory / strategies_file, json.dumps(module.strategy_data(dataset, result)) + "\n"
+        )
 
     def rel(kind: str, label: str) -> list[str]:
         found = {p.name: p for p in written[kind]}
@@ -176,6 +211,7 @@ def prepare_explanations(
         "kinds": [[str(getattr(lm, "kind", "") or "") for lm in lms] for lms in chosen],
         "files": files,
         "settings": settings,
+        "strategies": strategies_file,
     }
     atomic_write_text(directory / MANIFEST, json.dumps(data, indent=1) + "\n")
     loaded = _load(directory, settings)

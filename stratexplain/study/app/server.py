@@ -10,6 +10,14 @@ a killed server loses at most the step in flight: the game is rebuilt from its r
 
 The handlers are ``async`` and do their (millisecond) work on the event loop without awaiting,
 so requests are handled one at a time and a participant's game never sees two steps at once.
+
+A task's games come from its study module (:func:`~stratexplain.study.protocol.task_module`):
+the maze's action is a move (0-4, one per key press), social navigation's a control
+``[acceleration, turn_rate]`` sent once per 100 ms tick while the page holds the arrow keys; a
+module's ``check_action`` says what it accepts.
+
+Paper: Sec. VIII.
+Guide: docs/study-app.md.
 """
 
 from __future__ import annotations
@@ -36,7 +44,7 @@ from stratexplain.study.protocol import (
 )
 from stratexplain.study.schema import FLUENCY_ITEMS, LIKERT_RANGE
 
-__all__ = ["CONSENT_TEXT", "StudyError", "StudyService", "create_app"]
+__all__ = ["CONSENT_TEXT", "StudyError", "StudyService", "consent_text", "create_app"]
 
 log = logging.getLogger("stratexplain.study.app")
 STATIC = Path(__file__).with_name("static")
@@ -50,6 +58,36 @@ CONSENT_TEXT = (
     "answer seven short questions. It takes about 20 minutes. Your moves and answers are stored "
     "under a participant id, without your name. You may stop at any time."
 )
+"""The consent text of a study of the maze alone."""
+
+TASK_TEXTS = {
+    "maze": (
+        "In the maze you steer the blue player (H) with the arrow keys, one move per key press; "
+        "the robot (R) moves at the same time. Together you must collect both jewels (one each: "
+        "a door opens only while someone stands on its button) and stand on the two exits."
+    ),
+    "socialnav": (
+        "In social navigation you drive the blue vehicle (1) from the left to its blue diamond "
+        "while two robot vehicles (2 and 3) cross to theirs: hold the up and down arrows to "
+        "speed up or slow down, left and right to turn; the game runs for 10 seconds. Reach "
+        "your goal without coming close to the robots."
+    ),
+}
+"""What each task's game asks of the participant, for the consent text."""
+
+
+def consent_text(tasks: tuple[str, ...]) -> str:
+    """The consent text of a study of ``tasks`` (the maze alone: :data:`CONSENT_TEXT`)."""
+    if tuple(tasks) == ("maze",):
+        return CONSENT_TEXT
+    games = " ".join(TASK_TEXTS[t] for t in tasks if t in TASK_TEXTS)
+    return (
+        "You are invited to take part in a study of how people work with robot partners. You "
+        f"will play short games with robots. {games} Before some games you will see how the "
+        "robots play; after each game you answer seven short questions. It takes about 30 "
+        "minutes. Your moves and answers are stored under a participant id, without your name. "
+        "You may stop at any time."
+    )
 
 
 class StudyError(Exception):
@@ -82,13 +120,13 @@ class StudyService:
         self.tasks = tuple(media)
         self.seed = int(seed)
         self.modules = {t: task_module(t) for t in self.tasks}
-        self.landmarks = {
-            t: self.modules[t].landmarks_from(m.landmarks, m.kinds) for t, m in media.items()
-        }
+        self.landmarks = {t: _knowledge(self.modules[t], m) for t, m in media.items()}
         self.live: dict[int, Any] = {}
         self.current: dict[str, tuple[dict[str, Any], dict[str, Any]]] = {}
         for task, m in media.items():
             db.record_explanations(task, m.k, m.names, m.landmarks, m.kinds, m.settings)
+            if m.strategy_data is not None:
+                db.record_strategy_data(task, m.strategy_data)
 
     # -- participants ----------------------------------------------------------------------
     def _assign(self, index: int) -> tuple[str, int, list[dict[str, Any]]]:
@@ -149,7 +187,7 @@ class StudyService:
         }  # fmt: skip
         kind = spec["kind"]
         if kind == "consent":
-            out["text"] = CONSENT_TEXT
+            out["text"] = consent_text(self.tasks)
         elif kind == "explanation":
             task, cluster = spec["task"], int(spec["cluster"])
             media = self.media[task]
@@ -238,7 +276,13 @@ class StudyService:
                 409, f"out of order: move for step t={t!r}, but the game is at step t={game.t}",
                 self.screen(participant),
             )  # fmt: skip
-        if not isinstance(action, int) or isinstance(action, bool) or not 0 <= action <= 4:
+        check = getattr(self.modules[game_row["task"]], "check_action", None)
+        if check is not None:
+            try:
+                check(action)
+            except (TypeError, ValueError) as error:
+                raise StudyError(400, str(error)) from None
+        elif not isinstance(action, int) or isinstance(action, bool) or not 0 <= action <= 4:
             raise StudyError(
                 400, f"action: got {action!r}; expected 0 stay, 1 up, 2 down, 3 left, 4 right"
             )
@@ -321,6 +365,13 @@ class StudyService:
         return self.screen(participant)
 
 
+def _knowledge(module: Any, media: ExplanationMedia) -> Any:
+    """What a task's robots know: its landmarks, and the strategy data when the task has some."""
+    if media.strategy_data is None:
+        return module.landmarks_from(media.landmarks, media.kinds)
+    return module.landmarks_from(media.landmarks, media.kinds, data=media.strategy_data)
+
+
 def _json_body(request_body: bytes) -> dict[str, Any]:
     import json
 
@@ -398,10 +449,13 @@ def _explanations(service: StudyService, task: str) -> dict[str, Any]:
     if task not in service.media:
         raise StudyError(404, f"task: got {task!r}; expected one of {list(service.media)}")
     m = service.media[task]
-    return {
+    out = {
         "task": task,
         "k": m.k,
         "names": m.names,
         "captions": m.captions,
         "landmarks": m.landmarks,
     }
+    if m.strategy_data is not None:
+        out["strategy_data"] = m.strategy_data
+    return out
