@@ -28,13 +28,25 @@ def study_media(media_dir: Path) -> ExplanationMedia:
     return prepare_explanations(media_dir / "maze", get_task("maze"), **SETTINGS)
 
 
-def app_args(media_dir: Path) -> list[str]:
-    """The app's options that reuse the fixtures' explanations."""
+def app_args(media_dir: Path, tasks: tuple[str, ...] = ("maze",)) -> list[str]:
+    """The app's options that reuse the fixtures' explanations (the maze alone by default)."""
     return [
         "--media-dir", str(media_dir), "--demonstrations", str(SETTINGS["n_demonstrations"]),
         "--seed", str(SETTINGS["seed"]), "--frame-stride", str(SETTINGS["frame_stride"]),
-        "--freeze-seconds", str(SETTINGS["freeze_seconds"]),
+        "--freeze-seconds", str(SETTINGS["freeze_seconds"]), "--tasks", *tasks,
+        *(["--k", f"socialnav={SOCIALNAV_K}"] if "socialnav" in tasks else []),
     ]  # fmt: skip
+
+
+#: Social navigation's explanations: the paper's 3 strategy clusters, so a plan stays short.
+SOCIALNAV_K = 3
+
+
+@pytest.fixture(scope="session")
+def socialnav_media(media_dir: Path) -> ExplanationMedia:
+    return prepare_explanations(
+        media_dir / "socialnav", get_task("socialnav"), k=SOCIALNAV_K, **SETTINGS
+    )
 
 
 @pytest.fixture
@@ -43,10 +55,12 @@ def service(tmp_path: Path, study_media: ExplanationMedia) -> StudyService:
 
 
 @contextmanager
-def running_app(db: Path, media_dir: Path, log: Path | None = None) -> Iterator[tuple[object, str]]:
+def running_app(
+    db: Path, media_dir: Path, log: Path | None = None, tasks: tuple[str, ...] = ("maze",)
+) -> Iterator[tuple[object, str]]:
     """The app as its own process on a free 127.0.0.1 port, stopped by its pid afterwards."""
     handle = open(log, "a") if log else None  # noqa: SIM115
-    proc, url = start_app(str(db), extra=app_args(media_dir), log=handle)
+    proc, url = start_app(str(db), extra=app_args(media_dir, tasks), log=handle)
     try:
         yield proc, url
     finally:

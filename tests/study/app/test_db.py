@@ -21,7 +21,7 @@ def test_sqlite_is_wal_and_every_table_exists(tmp_path: Path) -> None:
     db = StudyDatabase(tmp_path / "s.db")
     assert db.journal_mode() == "wal"
     assert set(db.counts()) == {
-        "participants", "sessions", "games", "steps", "responses", "explanations"
+        "participants", "sessions", "games", "steps", "responses", "explanations", "strategy_data"
     }  # fmt: skip
 
 

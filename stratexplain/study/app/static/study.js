@@ -1,8 +1,11 @@
-// The study page: asks the API for the participant's screen and answers it; draws the maze on a
-// canvas as the package's figures do (stratexplain.tasks.maze.draw). One move per key press.
+// The study page: asks the API for the participant's screen and answers it; draws the games on a
+// canvas as the package's figures do (stratexplain.tasks.maze.draw, tasks.socialnav.draw). The
+// maze: one move per key press. Social navigation: while the game runs, one control per 100 ms
+// tick from the arrow keys held at that moment.
 "use strict";
 const KEYS = { ArrowUp: 1, ArrowDown: 2, ArrowLeft: 3, ArrowRight: 4, " ": 0 };
-const app = { pid: null, screen: null, board: {}, pending: false, latencies: [], cell: 48 };
+const app = { pid: null, screen: null, board: {}, pending: false, latencies: [], cell: 48,
+  held: new Set(), ticker: null, drawTimes: [] };
 window.studyLatencies = app.latencies;
 window.studyApp = app;
 const $ = (id) => document.getElementById(id);
@@ -43,6 +46,7 @@ function el(tag, attrs = {}, text) {
 }
 
 async function show(screen) {
+  stopTicker();
   app.screen = screen;
   const main = $("screen");
   main.innerHTML = "";
@@ -73,13 +77,24 @@ async function show(screen) {
   } else if (screen.kind === "game") {
     if (!app.board[screen.task]) app.board[screen.task] = await api(`/api/board/${screen.task}`);
     const board = app.board[screen.task];
-    main.append(el("h2", {}, `Part ${screen.part}: game`),
-      el("p", {}, "You are H (blue). Arrow keys move one cell per press; space waits. Collect a jewel each and stand on the two exits."));
-    const canvas = el("canvas", { id: "game", width: board.cols * app.cell, height: board.rows * app.cell, tabindex: "0" });
-    main.append(canvas, el("p", { id: "status" }, ""));
-    app.view = screen.view;
-    draw();
-    canvas.focus();
+    if (screen.task === "socialnav") {
+      main.append(el("h2", {}, `Part ${screen.part}: game`),
+        el("p", {}, "You drive vehicle 1 (blue) to the blue diamond. Hold the up/down arrows to speed up/slow down, left/right to turn. Keep clear of vehicles 2 and 3. The game starts with your first key press and runs for 10 s."));
+      const canvas = el("canvas", { id: "game", width: 560, height: 560, tabindex: "0" });
+      main.append(canvas, el("p", { id: "status" }, ""));
+      app.view = screen.view;
+      drawNav();
+      canvas.focus();
+      if (app.view.t > 0) startTicker();  // a reload mid-game goes on at once
+    } else {
+      main.append(el("h2", {}, `Part ${screen.part}: game`),
+        el("p", {}, "You are H (blue). Arrow keys move one cell per press; space waits. Collect a jewel each and stand on the two exits."));
+      const canvas = el("canvas", { id: "game", width: board.cols * app.cell, height: board.rows * app.cell, tabindex: "0" });
+      main.append(canvas, el("p", { id: "status" }, ""));
+      app.view = screen.view;
+      draw();
+      canvas.focus();
+    }
   } else if (screen.kind === "questionnaire") {
     main.append(el("h2", {}, "About the game you just played"),
       el("p", {}, `1 = ${screen.anchors[screen.scale[0]]}, ${screen.scale[1]} = ${screen.anchors[screen.scale[1]]}`));
@@ -173,9 +188,96 @@ async function move(action, pressedAt) {
   } finally { app.pending = false; }
 }
 
+// -- social navigation: the picture of stratexplain.tasks.socialnav.draw.draw_state --------------
+function drawNav() {
+  const canvas = $("game");
+  if (!canvas || !app.view) return;
+  const started = performance.now();
+  const b = app.board.socialnav, ctx = canvas.getContext("2d");
+  const [x0, x1, y0, y1] = b.extent, W = canvas.width, H = canvas.height;
+  const m = 40, sx = (W - 2 * m) / (x1 - x0), sy = (H - 2 * m) / (y1 - y0);
+  const px = (x) => m + (x - x0) * sx, py = (y) => H - m - (y - y0) * sy;
+  ctx.fillStyle = "white"; ctx.fillRect(0, 0, W, H);
+  ctx.strokeStyle = "#333"; ctx.lineWidth = 1; ctx.strokeRect(m, m, W - 2 * m, H - 2 * m);
+  ctx.fillStyle = "#333"; ctx.font = "12px sans-serif"; ctx.textAlign = "center"; ctx.textBaseline = "top";
+  for (let v = Math.ceil(x0); v <= x1; v += 2) { ctx.fillText(String(v), px(v), H - m + 4); ctx.beginPath(); ctx.moveTo(px(v), H - m); ctx.lineTo(px(v), H - m + 3); ctx.stroke(); }
+  ctx.fillText("x (m)", W / 2, H - 18);
+  ctx.textAlign = "right"; ctx.textBaseline = "middle";
+  for (let v = Math.ceil(y0); v <= y1; v += 2) { ctx.fillText(String(v), m - 6, py(v)); ctx.beginPath(); ctx.moveTo(m - 3, py(v)); ctx.lineTo(m, py(v)); ctx.stroke(); }
+  ctx.save(); ctx.translate(12, H / 2); ctx.rotate(-Math.PI / 2); ctx.textAlign = "center"; ctx.fillText("y (m)", 0, 0); ctx.restore();
+  // the goal radius of agent 1, the goals as diamonds (markers of draw._goals)
+  const [gx, gy] = b.goals[b.human];
+  ctx.setLineDash([4, 3]); ctx.strokeStyle = b.colors[b.agents[b.human]]; ctx.beginPath();
+  ctx.ellipse(px(gx), py(gy), b.goal_radius * sx, b.goal_radius * sy, 0, 0, 2 * Math.PI); ctx.stroke(); ctx.setLineDash([]);
+  b.goals.forEach(([x, y], i) => {
+    const r = 8; ctx.beginPath(); ctx.moveTo(px(x), py(y) - r); ctx.lineTo(px(x) + r, py(y)); ctx.lineTo(px(x), py(y) + r); ctx.lineTo(px(x) - r, py(y)); ctx.closePath();
+    ctx.fillStyle = b.colors[b.agents[i]]; ctx.fill(); ctx.strokeStyle = "black"; ctx.lineWidth = 0.8; ctx.stroke();
+  });
+  // the agents as triangles along their headings, their numbers beside them (draw._triangle, _name)
+  const s = app.view.state;
+  b.agents.forEach((agent, i) => {
+    const x = px(s[4 * i]), y = py(s[4 * i + 1]), psi = s[4 * i + 3], r = 11;
+    ctx.beginPath();
+    for (let k = 0; k < 3; k++) {
+      const a = psi + k * 2 * Math.PI / 3;
+      const X = x + r * Math.cos(a), Y = y - r * Math.sin(a);
+      if (k === 0) ctx.moveTo(X, Y); else ctx.lineTo(X, Y);
+    }
+    ctx.closePath(); ctx.fillStyle = b.colors[agent]; ctx.fill(); ctx.strokeStyle = "black"; ctx.lineWidth = 0.8; ctx.stroke();
+    ctx.fillStyle = b.colors[agent]; ctx.font = "bold 13px sans-serif"; ctx.textAlign = "left"; ctx.textBaseline = "bottom";
+    ctx.fillText(agent + (i === b.human ? " (you)" : ""), x + 9, y - 5);
+  });
+  const status = $("status");
+  if (status) {
+    const v = s[4 * b.human + 2];
+    status.textContent = `Time ${(app.view.t * b.dt).toFixed(1)} s of ${(app.view.max_steps * b.dt).toFixed(1)} s · your speed ${v.toFixed(2)} m/s` +
+      (app.view.success ? " · goal reached" : "") + (app.view.t === 0 ? " · press an arrow key to start" : "");
+  }
+  app.drawTimes.push(performance.now() - started);
+}
+
+function navControl() {
+  const k = app.board.socialnav.keys;
+  const a = (app.held.has("ArrowUp") ? k.acceleration : 0) - (app.held.has("ArrowDown") ? k.acceleration : 0);
+  const w = (app.held.has("ArrowLeft") ? k.turn_rate : 0) - (app.held.has("ArrowRight") ? k.turn_rate : 0);
+  return [a, w];
+}
+
+async function navTick() {
+  if (app.pending || !app.view || app.view.done || !app.screen || app.screen.kind !== "game") return;
+  const screen = app.screen, started = performance.now();
+  app.pending = true;
+  try {
+    const reply = await api(`/api/participant/${app.pid}/step`,
+      { game: screen.game, t: app.view.t, action: navControl(), client_time: Date.now() });
+    app.view = reply.view;
+    drawNav();
+    await new Promise((resolve) => requestAnimationFrame(() => resolve()));
+    app.latencies.push(performance.now() - started);
+    if (reply.screen) { stopTicker(); await new Promise((r) => setTimeout(r, 600)); show(reply.screen); }
+  } catch (e) {
+    if (e.status !== 503) stopTicker();
+  } finally { app.pending = false; }
+}
+
+function startTicker() {
+  if (app.ticker === null) app.ticker = setInterval(navTick, app.board.socialnav.dt * 1000);
+}
+function stopTicker() {
+  if (app.ticker !== null) { clearInterval(app.ticker); app.ticker = null; }
+}
+
+document.addEventListener("keyup", (event) => { app.held.delete(event.key); });
+window.addEventListener("blur", () => app.held.clear());
+
 document.addEventListener("keydown", (event) => {
   if (!app.screen || app.screen.kind !== "game" || !(event.key in KEYS)) return;
   event.preventDefault();
+  if (app.screen.task === "socialnav") {
+    app.held.add(event.key);
+    if (!app.view.done) startTicker();
+    return;
+  }
   if (event.repeat || app.pending || app.view.done) return;
   move(KEYS[event.key], performance.now());
 });
