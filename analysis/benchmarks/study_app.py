@@ -166,7 +166,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     folder = Path(tempfile.mkdtemp(prefix="study_app_bench_"))
     extra = [
-        "--media-dir", args.media_dir or str(folder / "media"),
+        "--media-dir", args.media_dir or str(folder / "media"), "--tasks", "maze",
         "--demonstrations", str(args.demonstrations), "--frame-stride", str(args.frame_stride),
         "--freeze-seconds", str(args.freeze_seconds),
     ]  # fmt: skip

@@ -615,7 +615,15 @@ class StudyDatabase:
     def counts(self) -> dict[str, int]:
         """Rows per table."""
         out = {}
-        for table in (participants, sessions, games, steps, responses, explanations, strategy_data_table):
+        for table in (
+            participants,
+            sessions,
+            games,
+            steps,
+            responses,
+            explanations,
+            strategy_data_table,
+        ):
             rows = self._read(sa.select(sa.func.count()).select_from(table))
             out[table.name] = int(next(iter(rows[0].values())))
         return out

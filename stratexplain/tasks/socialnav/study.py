@@ -127,8 +127,12 @@ def strategy_data(dataset: Any, explanations: Any) -> dict[str, Any]:
         "centers": np.asarray(clusters.centers, dtype=float).tolist(),
         "policies": [
             {
-                "cluster": p.cluster, "game": p.game, "xs": p.xs.tolist(), "us": p.us.tolist(),
-                "P": p.P.tolist(), "alpha": p.alpha.tolist(),
+                "cluster": p.cluster,
+                "game": p.game,
+                "xs": p.xs.tolist(),
+                "us": p.us.tolist(),
+                "P": p.P.tolist(),
+                "alpha": p.alpha.tolist(),
             }  # fmt: skip
             for p in policies
         ],
@@ -136,7 +140,9 @@ def strategy_data(dataset: Any, explanations: Any) -> dict[str, Any]:
 
 
 def landmarks_from(
-    states: Sequence[Any], kinds: Sequence[Sequence[str]] = (), data: Mapping[str, Any] | None = None
+    states: Sequence[Any],
+    kinds: Sequence[Sequence[str]] = (),
+    data: Mapping[str, Any] | None = None,
 ) -> SocialNavKnowledge:
     """The robots' and the measures' knowledge from the recorded explanations.
 
@@ -152,8 +158,11 @@ def landmarks_from(
         raise _fail("data", None, "the strategies' feedback laws (strategy_data) of the study")
     policies = tuple(
         StrategyPolicy(
-            cluster=int(p["cluster"]), game=int(p["game"]), xs=np.asarray(p["xs"], dtype=float),
-            us=np.asarray(p["us"], dtype=float), P=np.asarray(p["P"], dtype=float),
+            cluster=int(p["cluster"]),
+            game=int(p["game"]),
+            xs=np.asarray(p["xs"], dtype=float),
+            us=np.asarray(p["us"], dtype=float),
+            P=np.asarray(p["P"], dtype=float),
             alpha=np.asarray(p["alpha"], dtype=float),
         )  # fmt: skip
         for p in data["policies"]
@@ -286,7 +295,9 @@ class StudyGame:
         self.success = False
         self.reached_at: int | None = None
         self._mine = slice(CONTROL_DIM * HUMAN, CONTROL_DIM * (HUMAN + 1))
-        self._robots = [i for i in range(N_AGENTS * CONTROL_DIM) if not self._mine.start <= i < self._mine.stop]
+        self._robots = [
+            i for i in range(N_AGENTS * CONTROL_DIM) if not self._mine.start <= i < self._mine.stop
+        ]
 
     def robot_controls(self, state: np.ndarray) -> np.ndarray:
         """The robots' controls at ``state`` (all six; the participant's two are overwritten)."""
@@ -429,16 +440,22 @@ class _Player:
     """A simulated participant: a noisy follower of one cluster's feedback law for agent 1."""
 
     def __init__(
-        self, knowledge: SocialNavKnowledge, cluster: int, noise: float, rng: np.random.Generator
+        self,
+        knowledge: SocialNavKnowledge,
+        cluster: int,
+        noise: float,
+        hurry: float,
+        rng: np.random.Generator,
     ) -> None:
         self.policy = knowledge.policies[cluster]
         self.cluster = cluster
         self.noise = float(noise)
+        self.hurry = float(hurry)
         self.rng = rng
 
     def act(self, state: Sequence[float], t: int) -> list[float]:
         u = self.policy.controls(np.asarray(state, dtype=float), int(t))
-        mine = u[CONTROL_DIM * HUMAN : CONTROL_DIM * (HUMAN + 1)]
+        mine = u[CONTROL_DIM * HUMAN : CONTROL_DIM * (HUMAN + 1)] + np.array([self.hurry, 0.0])
         noisy = mine + self.rng.normal(0.0, self.noise, size=CONTROL_DIM) * np.array([1.0, 0.1])
         return clip_action(noisy)
 
@@ -447,9 +464,19 @@ class _Player:
 
 
 def simulated_player(
-    landmarks: SocialNavKnowledge, explained: int, kind: str, seed: int, noise: float = 0.3
+    landmarks: SocialNavKnowledge,
+    explained: int,
+    kind: str,
+    seed: int,
+    noise: float = 0.3,
+    hurry: float | None = None,
 ) -> _Player:
     """A simulated participant for one game: it follows a cluster's feedback law with noise.
+
+    The person also pushes a little harder than the law (``hurry``, added to its acceleration):
+    the strategies' equilibria end 0.65-1.1 m short of the goals at 9.9 s, and a person wants to
+    get there; a few tenths of a m/s^2 bring it within :data:`GOAL_RADIUS` while the feedback law
+    keeps it on the strategy's path (a follower is still assigned to its cluster).
 
     Parameters
     ----------
@@ -462,10 +489,13 @@ def simulated_player(
     seed : int
     noise : float
         Standard deviation of the acceleration noise (m/s^2; a tenth of it on the turn rate).
+    hurry : float, optional
+        The extra acceleration (m/s^2); default drawn uniformly in [0.1, 0.3] from ``seed``.
     """
     rng = np.random.default_rng(int(seed))
+    hurry = float(rng.uniform(0.1, 0.3)) if hurry is None else float(hurry)
     if kind == "follower" and explained >= 0:
         cluster = int(explained)
     else:
         cluster = int(rng.integers(landmarks.k))
-    return _Player(landmarks, cluster, noise, rng)
+    return _Player(landmarks, cluster, noise, hurry, rng)

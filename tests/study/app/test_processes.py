@@ -21,9 +21,11 @@ from tests.study.app.conftest import app_args, running_app
 
 
 @pytest.mark.slow
-def test_simulate_8_participants_4_at_once(tmp_path: Path, study_media, media_dir: Path) -> None:
+def test_simulate_8_participants_4_at_once(
+    tmp_path: Path, study_media, socialnav_media, media_dir: Path
+) -> None:
     db = tmp_path / "study.db"
-    with running_app(db, media_dir) as (proc, url):
+    with running_app(db, media_dir, tasks=("maze", "socialnav")) as (proc, url):
         started = time.perf_counter()
         result = simulate_participants(
             url, 8, concurrency=4, seed=0, server_pid=proc.pid, progress=False
@@ -39,18 +41,20 @@ def test_simulate_8_participants_4_at_once(tmp_path: Path, study_media, media_di
     assert result["server_peak_rss_mib"] < 4 * 1024
     data = export_study(db, tmp_path / "study.csv")
     loaded = load_study_data(tmp_path / "study.csv")
-    assert len(loaded) == 8 and loaded["finished"].all()
+    assert len(loaded) == 16 and loaded["finished"].all()
+    assert loaded.groupby("task").size().to_dict() == {"maze": 8, "socialnav": 8}
     # The schedule's first two blocks: two participants in each condition.
-    assert loaded["condition"].value_counts().tolist() == [2, 2, 2, 2]
+    assert loaded["condition"].value_counts().tolist() == [4, 4, 4, 4]
     assert (
         loaded["strategy_adherence"].isna().tolist()
         == (loaded["condition"] == "no_explanation").tolist()
     )
     counts = StudyDatabase(db).counts()
-    assert counts["games"] == 8 * 5 and counts["responses"] == 8 * 5 * 7
+    n_games = 8 * (study_media.k + 1 + socialnav_media.k + 1)
+    assert counts["games"] == n_games and counts["responses"] == n_games * 7
     assert counts["steps"] == result["steps"]
     analyse_measures(loaded)
-    assert set(data["task"]) == {"maze"}
+    assert set(data["task"]) == {"maze", "socialnav"}
     # The analysis notebook runs unchanged on the export.
     import json
 
@@ -64,7 +68,7 @@ def test_simulate_8_participants_4_at_once(tmp_path: Path, study_media, media_di
         cwd=str(notebooks), progress_bar=False,
     )  # fmt: skip
     metrics = json.loads((tmp_path / "out" / "metrics" / "study_analysis.json").read_text())
-    assert metrics["synthetic"] is False and metrics["n_rows"] == 8
+    assert metrics["synthetic"] is False and metrics["n_rows"] == 16
 
 
 def test_killed_server_keeps_completed_games_and_the_participant_resumes(

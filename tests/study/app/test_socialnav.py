@@ -3,7 +3,6 @@ short browser game with held keys."""
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import numpy as np
@@ -68,7 +67,9 @@ def test_a_socialnav_game_through_the_api_is_recorded_tick_by_tick(nav_service) 
         assert s["robot_control"] == pytest.approx(np.r_[u[2:4], u[4:6]].tolist(), abs=1e-12)
         # ... and the next state is the unicycles' RK4 step with both players' controls.
         u[:2] = s["human_control"]
-        assert s["next_state"] == pytest.approx(unicycle_step(np.array(s["state"]), u).tolist(), abs=1e-12)
+        assert s["next_state"] == pytest.approx(
+            unicycle_step(np.array(s["state"]), u).tolist(), abs=1e-12
+        )
     assert all(a["next_state"] == b["state"] for a, b in zip(steps, steps[1:], strict=False))
 
 
@@ -106,7 +107,9 @@ def test_bad_socialnav_input_gets_a_clear_message(nav_service) -> None:
     ok = client.post(url, json={"game": gid, "t": 0, "action": [1.0, 0.0]})
     assert ok.status_code == 200
     late = client.post(url, json={"game": gid, "t": 0, "action": [1.0, 0.0]})
-    assert late.status_code == 409 and "step t=0, but the game is at step t=1" in late.json()["error"]
+    assert (
+        late.status_code == 409 and "step t=0, but the game is at step t=1" in late.json()["error"]
+    )
     ahead = client.post(url, json={"game": gid, "t": 5, "action": [1.0, 0.0]})
     assert ahead.status_code == 409 and late.json()["screen"]["view"]["t"] == 1
     assert nav_service.db.counts()["steps"] == 1
@@ -149,14 +152,18 @@ def test_a_follower_of_each_strategy_is_assigned_to_it(socialnav_media) -> None:
         steps = []
         while not game.done:
             out = game.step(player.act(game.view()["state"], game.t))
-            steps.append({**out, "human_control": out["human_action"], "robot_control": out["robot_action"]})
+            steps.append(
+                {**out, "human_control": out["human_action"], "robot_control": out["robot_action"]}
+            )
         states = [steps[0]["state"], *(s["next_state"] for s in steps)]
         assert sn.played_cluster(states, knowledge, steps=steps) == cluster
 
 
 @pytest.mark.browser
 @pytest.mark.slow
-def test_held_arrow_keys_steer_agent_1_in_chromium(tmp_path: Path, socialnav_media, media_dir) -> None:
+def test_held_arrow_keys_steer_agent_1_in_chromium(
+    tmp_path: Path, socialnav_media, media_dir
+) -> None:
     from selenium.webdriver.common.action_chains import ActionChains
     from selenium.webdriver.common.by import By
     from selenium.webdriver.common.keys import Keys
@@ -166,7 +173,10 @@ def test_held_arrow_keys_steer_agent_1_in_chromium(tmp_path: Path, socialnav_med
     from tests.study.app.test_browser import _wait
 
     db = tmp_path / "nav.db"
-    with running_app(db, media_dir, tasks=("socialnav",)) as (_p, url), headless_chromium(900, 900) as session:
+    with (
+        running_app(db, media_dir, tasks=("socialnav",)) as (_p, url),
+        headless_chromium(900, 900) as session,
+    ):
         session.get(f"{url}/?participant=nb1")
         _wait(session, "return document.getElementById('agree')")
         session.find_element(By.ID, "agree").click()
