@@ -38,6 +38,7 @@ __all__ = [
     "GOAL_RADIUS",
     "HUMAN",
     "KEY_CONTROLS",
+    "MAX_STEPS",
     "SocialNavKnowledge",
     "StudyGame",
     "board",
@@ -62,6 +63,10 @@ bounds (:data:`~stratexplain.tasks.socialnav.game.ILQGAMES_JL`)."""
 KEY_CONTROLS: dict[str, float] = {"acceleration": 1.0, "turn_rate": ACTION_BOUNDS[1][1]}
 """The control a held arrow key gives: up/down +-1 m/s^2, left/right the largest turn rate
 (10 deg/s) counter-clockwise/clockwise; both within :data:`ACTION_BOUNDS`."""
+
+MAX_STEPS = 300
+"""The step limit of a study game (30 s at 10 Hz): after the strategies' horizon (9.9 s) a game goes
+on until agent 1 reaches its goal, at most this long."""
 
 GOAL_RADIUS = 1.0
 """A game is a success once the participant's agent comes within this distance (m) of its goal (the
@@ -265,9 +270,11 @@ class StudyGame:
         equilibrium strategy itself, as :func:`~stratexplain.tasks.socialnav.partner.play_navigation`
         plays it).
 
-    The game starts from the scenario's nominal start and runs the strategy's horizon (99
-    controls, 9.9 s at 10 Hz) whatever happens; it is a success once agent 1 has come within
-    :data:`GOAL_RADIUS` of its goal.
+    The game starts from the scenario's nominal start and runs at least the strategy's horizon
+    (99 controls, 9.9 s at 10 Hz: the whole game the strategies are made for, which the cluster
+    assignment reads); it ends at the first step from then on at which agent 1 has come within
+    :data:`GOAL_RADIUS` of its goal (a success), or at ``max_steps``. After the horizon the
+    robots, whose strategy has ended, brake to a stop.
     """
 
     def __init__(
@@ -278,6 +285,7 @@ class StudyGame:
         seed: int = 0,
         scenario: Scenario = NOMINAL,
         feedforward: bool = False,
+        max_steps: int = MAX_STEPS,
     ) -> None:
         cluster = check_int(
             "robot_cluster", robot_cluster, low=0, high=knowledge.k - 1, what="a cluster"
@@ -287,7 +295,8 @@ class StudyGame:
         self.cluster = cluster
         self.scenario = scenario
         self.feedforward = bool(feedforward)
-        self.max_steps = self.policy.horizon
+        self.horizon = self.policy.horizon
+        self.max_steps = check_int("max_steps", max_steps, low=self.horizon)
         self.goal = np.asarray(scenario.goal_array[HUMAN], dtype=float)
         self.state = np.asarray(scenario.x0, dtype=float).copy()
         self.t = 0
@@ -300,8 +309,14 @@ class StudyGame:
         ]
 
     def robot_controls(self, state: np.ndarray) -> np.ndarray:
-        """The robots' controls at ``state`` (all six; the participant's two are overwritten)."""
-        return self.policy.controls(state, self.t, feedforward=self.feedforward)
+        """The robots' controls at ``state`` (all six; the participant's two are overwritten):
+        the strategy's feedback law within its horizon, then braking (``-2 v``, no turn)."""
+        if self.t < self.horizon:
+            return self.policy.controls(state, self.t, feedforward=self.feedforward)
+        v = np.asarray(state, dtype=float).reshape(N_AGENTS, STATE_DIM)[:, 2]
+        u = np.zeros(N_AGENTS * CONTROL_DIM)
+        u[0::CONTROL_DIM] = np.clip(-2.0 * v, *ACTION_BOUNDS[0])
+        return u
 
     def step(self, human_action: Sequence[float]) -> dict[str, Any]:
         """Play one tick: the robots' feedback controls and the participant's, then RK4.
@@ -333,7 +348,8 @@ class StudyGame:
             "belief": [],
             "followed": self.cluster,
             "success": self.reached_at is not None,
-            "done": self.t + 1 >= self.max_steps,
+            "done": self.t + 1 >= self.max_steps
+            or (self.t + 1 >= self.horizon and self.reached_at is not None),
         }
         self.t += 1
         self.done = out["done"]
@@ -404,16 +420,19 @@ def played_cluster(
     Parameters
     ----------
     states : array of shape (T + 1, 12)
-        The game's states, the first one included.
+        The game's states, the first one included (the first ``horizon + 1`` are read).
     landmarks : SocialNavKnowledge
     steps : list of dict
         The recorded steps (their controls and the robots' cluster: the ``"response"`` latent
         reads the game as a feedback strategy with the robots' gains).
     """
+    length = landmarks.length
     xs = np.asarray(states, dtype=float)
-    if steps is None or len(xs) != landmarks.length:
+    if steps is None or len(xs) < length:
         return None
-    _, us = _trajectory(steps)
+    # The strategies' whole game: the first horizon of a game that went on to reach the goal.
+    xs = xs[:length]
+    _, us = _trajectory(steps[: length - 1])
     followed = int(steps[0]["followed"])
     stand = _Stand(landmarks)
     cluster, _ = assign_cluster(
@@ -454,10 +473,23 @@ class _Player:
         self.rng = rng
 
     def act(self, state: Sequence[float], t: int) -> list[float]:
+        if int(t) >= self.policy.horizon:
+            return self._to_goal(np.asarray(state, dtype=float))
         u = self.policy.controls(np.asarray(state, dtype=float), int(t))
         mine = u[CONTROL_DIM * HUMAN : CONTROL_DIM * (HUMAN + 1)] + np.array([self.hurry, 0.0])
         noisy = mine + self.rng.normal(0.0, self.noise, size=CONTROL_DIM) * np.array([1.0, 0.1])
         return clip_action(noisy)
+
+    def _to_goal(self, state: np.ndarray) -> list[float]:
+        """After the strategy's horizon: head for the goal at up to 1 m/s."""
+        px, py, v, psi = state.reshape(N_AGENTS, STATE_DIM)[HUMAN]
+        gx, gy = NOMINAL.goal_array[HUMAN]
+        bearing = math.atan2(gy - py, gx - px)
+        error = (bearing - psi + math.pi) % (2 * math.pi) - math.pi
+        # Slow down while facing away: the turn rate is bounded to 10 deg/s.
+        # (a turning circle of v / 0.175 rad/s), and near the goal.
+        speed = min(1.0, 0.1 + 0.3 * math.hypot(gx - px, gy - py)) * max(0.0, math.cos(error)) ** 4
+        return clip_action([2.0 * (speed - v), 2.0 * error])
 
     def observe(self, *_args: Any) -> None:
         """The follower does not learn from the robots."""
@@ -471,7 +503,8 @@ def simulated_player(
     noise: float = 0.3,
     hurry: float | None = None,
 ) -> _Player:
-    """A simulated participant for one game: it follows a cluster's feedback law with noise.
+    """A simulated participant for one game: it follows a cluster's feedback law with noise, and
+    after the law's horizon heads straight for its goal.
 
     The person also pushes a little harder than the law (``hurry``, added to its acceleration):
     the strategies' equilibria end 0.65-1.1 m short of the goals at 9.9 s, and a person wants to

@@ -56,7 +56,9 @@ def test_a_socialnav_game_through_the_api_is_recorded_tick_by_tick(nav_service) 
     assert after["kind"] == "questionnaire" and after["task"] == "socialnav"
     game = nav_service.db.game(screen["game"])
     steps = nav_service.db.steps(screen["game"])
-    assert game["status"] == "done" and game["steps"] == len(steps) == NOMINAL.steps
+    # A follower of the robots' strategy reaches its goal: the game ends at the horizon.
+    assert game["status"] == "done" and game["success"]
+    assert game["steps"] == len(steps) == NOMINAL.steps
     knowledge = nav_service.landmarks["socialnav"]
     policy = knowledge.policies[game["robot_cluster"]]
     for t, s in enumerate(steps):
@@ -85,7 +87,8 @@ def test_reload_mid_game_resumes_the_same_game(nav_service, socialnav_media) -> 
     assert resumed["view"]["t"] == 37 and resumed["view"]["state"] == left["view"]["state"]
     after = _play(TestClient(create_app(fresh)), fresh, "n2", resumed)
     assert after["kind"] == "questionnaire"
-    assert [s["t"] for s in fresh.db.steps(screen["game"])] == list(range(NOMINAL.steps))
+    n = fresh.db.game(screen["game"])["steps"]
+    assert n >= NOMINAL.steps and [s["t"] for s in fresh.db.steps(screen["game"])] == list(range(n))
 
 
 def test_bad_socialnav_input_gets_a_clear_message(nav_service) -> None:
@@ -128,6 +131,12 @@ def test_socialnav_measures_come_from_the_records(nav_service, tmp_path: Path) -
     )
     games = game_table(nav_service.db)
     assert games["played"].tolist() == [float(other)]
+    # Against robots of another strategy it takes longer than the strategy's 9.9 s, if it gets
+    # there at all; after the horizon the robots brake to a stop.
+    game = nav_service.db.game(screen["game"])
+    assert game["steps"] > NOMINAL.steps
+    last = nav_service.db.steps(screen["game"])[-1]
+    assert abs(last["robot_control"][0]) < 2.0 and last["robot_control"][1] == 0.0
     steps = nav_service.db.steps(screen["game"])
     duration = sn.game_duration(steps)
     assert games["duration"].iloc[0] == pytest.approx(duration, nan_ok=True)
@@ -186,7 +195,7 @@ def test_held_arrow_keys_steer_agent_1_in_chromium(
         ActionChains(session).key_down(Keys.ARROW_UP).perform()
         _wait(session, "return window.studyApp.view.t >= 12")
         ActionChains(session).key_up(Keys.ARROW_UP).key_down(Keys.ARROW_LEFT).perform()
-        _wait(session, "return window.studyApp.view.t >= 30")
+        _wait(session, "return window.studyApp.view.t >= 16")
         ActionChains(session).key_up(Keys.ARROW_LEFT).perform()
         save_screenshot(session, tmp_path / "nav.png")
         _wait(session, "return window.studyApp.screen.kind === 'questionnaire'", timeout=30)
@@ -196,12 +205,14 @@ def test_held_arrow_keys_steer_agent_1_in_chromium(
     records = StudyDatabase(db)
     game = records.games("nb1")[0]
     steps = records.steps(game["id"])
-    assert game["status"] == "done" and len(steps) == NOMINAL.steps == len(latencies)
+    # Straight on at about 1.2 m/s, agent 1 is at its goal well before 9.9 s: the game ends there.
+    assert game["status"] == "done" and game["success"]
+    assert len(steps) == NOMINAL.steps == len(latencies)
     controls = [tuple(s["human_control"]) for s in steps]
     up, left = sn.KEY_CONTROLS["acceleration"], sn.KEY_CONTROLS["turn_rate"]
     assert controls[0] == (up, 0.0) and (0.0, left) in controls and controls[-1] == (0.0, 0.0)
     # Held keys accelerate agent 1 and turn it counter-clockwise, as the records show.
-    assert max(s["next_state"][2] for s in steps) > 0.5 and steps[-1]["next_state"][3] > 0.1
+    assert max(s["next_state"][2] for s in steps) > 0.5 and steps[-1]["next_state"][3] > 0.05
     ticks = np.diff([s["time"] for s in steps])
     assert np.median(ticks) == pytest.approx(0.1, abs=0.03)
     assert (tmp_path / "nav.png").stat().st_size > 10_000

@@ -79,7 +79,7 @@ async function show(screen) {
     const board = app.board[screen.task];
     if (screen.task === "socialnav") {
       main.append(el("h2", {}, `Part ${screen.part}: game`),
-        el("p", {}, "You drive vehicle 1 (blue) to the blue diamond. Hold the up/down arrows to speed up/slow down, left/right to turn. Keep clear of vehicles 2 and 3. The game starts with your first key press and runs for 10 s."));
+        el("p", {}, "You drive vehicle 1 (blue) to the blue diamond. Hold the up/down arrows to speed up/slow down, left/right to turn. Keep clear of vehicles 2 and 3. The game starts with your first key press; it ends when you are at your goal (after 10 s at the earliest, at 30 s at the latest)."));
       const canvas = el("canvas", { id: "game", width: 560, height: 560, tabindex: "0" });
       main.append(canvas, el("p", { id: "status" }, ""));
       app.view = screen.view;
@@ -230,7 +230,7 @@ function drawNav() {
   const status = $("status");
   if (status) {
     const v = s[4 * b.human + 2];
-    status.textContent = `Time ${(app.view.t * b.dt).toFixed(1)} s of ${(app.view.max_steps * b.dt).toFixed(1)} s · your speed ${v.toFixed(2)} m/s` +
+    status.textContent = `Time ${(app.view.t * b.dt).toFixed(1)} s (at most ${(app.view.max_steps * b.dt).toFixed(0)} s) · your speed ${v.toFixed(2)} m/s` +
       (app.view.success ? " · goal reached" : "") + (app.view.t === 0 ? " · press an arrow key to start" : "");
   }
   app.drawTimes.push(performance.now() - started);
