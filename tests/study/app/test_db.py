@@ -99,3 +99,45 @@ def test_plan_explains_every_strategy_once_then_an_unannounced_part_3() -> None:
             assert plan[screen["game"]]["kind"] == "game" and screen["game"] == i - 1
     with pytest.raises(ValueError, match="condition: got 'slides'"):
         participant_plan(4, "slides", seed=2)
+
+
+def test_continuous_controls_and_float_states_round_trip(tmp_path: Path) -> None:
+    db = StudyDatabase(tmp_path / "s.db")
+    db.add_participant("p1", _assign)
+    game = db.add_game(
+        "p1", task="socialnav", part=1, position=2, explained=0, robot_cluster=0,
+        robot_fixed=False, seed=3,
+    )  # fmt: skip
+    state, nxt = [-3.0, 0.0, 0.05, 0.0] * 3, [-2.995, 0.001, 0.15, 0.0174] * 3
+    db.add_step(game["id"], 0, state, [1.0, 0.17], [0.1, -0.2, 0.3, 0.0], nxt, [], 0)
+    row = db.steps(game["id"])[0]
+    assert row["state"] == state and row["next_state"] == nxt
+    assert row["human_control"] == [1.0, 0.17] and row["robot_control"] == [0.1, -0.2, 0.3, 0.0]
+    assert row["human_action"] == -1 and row["robot_action"] == -1 and row["belief"] == []
+    db.record_strategy_data("socialnav", {"centers": [[0.5]]})
+    db.record_strategy_data("socialnav", {"centers": [[0.5]]})  # the same again is fine
+    with pytest.raises(ValueError, match="holds other strategies for 'socialnav'"):
+        db.record_strategy_data("socialnav", {"centers": [[0.6]]})
+    assert (
+        db.strategy_data("socialnav") == {"centers": [[0.5]]} and db.strategy_data("maze") is None
+    )
+
+
+def test_a_database_without_the_control_columns_gets_them(tmp_path: Path) -> None:
+    path = tmp_path / "old.db"
+    db = StudyDatabase(path)
+    db.add_participant("p1", _assign)
+    game = db.add_game(
+        "p1", task="maze", part=1, position=2, explained=0, robot_cluster=0,
+        robot_fixed=False, seed=3,
+    )  # fmt: skip
+    db.add_step(game["id"], 0, [2, 3, 0, 7, 5, 0], 4, 0, [2, 4, 0, 7, 5, 0], [0.25] * 4, 0)
+    db.close()
+    with sqlite3.connect(path) as conn:  # the steps table of the first version of these tables
+        conn.execute("ALTER TABLE steps DROP COLUMN human_control")
+        conn.execute("ALTER TABLE steps DROP COLUMN robot_control")
+        conn.execute("PRAGMA user_version=1")
+    reopened = StudyDatabase(path)
+    row = reopened.steps(game["id"])[0]
+    assert row["human_action"] == 4 and row["human_control"] is None
+    assert row["state"] == [2, 3, 0, 7, 5, 0]
