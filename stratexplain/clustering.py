@@ -21,11 +21,14 @@ from sklearn.preprocessing import StandardScaler
 from stratexplain.data import TrajectoryDataset
 
 __all__ = [
+    "SilhouetteSweep",
     "StrategyClusters",
     "cluster_strategies",
     "embed_tsne",
+    "isometric_embedding",
     "k_over_seeds",
     "prepare_latents",
+    "silhouette_sweep",
 ]
 
 
@@ -426,3 +429,176 @@ def embed_tsne(
     perplexity = min(float(perplexity), max((n - 1) / 3.0, 1.0))
     tsne = TSNE(n_components=2, perplexity=perplexity, init="pca", random_state=seed)
     return tsne.fit_transform(x)
+
+
+def isometric_embedding(x: np.ndarray) -> np.ndarray:
+    """The vectors ``x`` centred and rotated onto their nonzero principal axes.
+
+    With ``l`` vectors in ``d`` dimensions the result has ``r <= min(l - 1, d)`` columns (the rank
+    of the centred vectors) and the same pairwise Euclidean distances, so every k-means objective
+    and every silhouette value is the same on it; k-means on 500 policies of 7,722 numbers runs
+    on 499 instead.
+
+    Parameters
+    ----------
+    x : array of shape (l, d)
+
+    Returns
+    -------
+    ndarray of shape (l, r)
+        ``U S`` of the thin SVD of the centred ``x``, the components of singular values below
+        numpy's rank tolerance (``S.max() * max(l, d) * eps``) left out.
+
+    Examples
+    --------
+    >>> from scipy.spatial.distance import pdist
+    >>> x = np.random.default_rng(0).normal(size=(5, 40))
+    >>> y = isometric_embedding(x)
+    >>> y.shape, bool(np.allclose(pdist(x), pdist(y)))
+    ((5, 4), True)
+    """
+    x = _as_latents(x)
+    centred = x - x.mean(axis=0)
+    u, s, _ = np.linalg.svd(centred, full_matrices=False)
+    if s.size == 0 or s[0] == 0.0:
+        return np.zeros((len(x), 1))
+    keep = s > s[0] * max(centred.shape) * np.finfo(float).eps
+    return u[:, keep] * s[keep]
+
+
+@dataclass(frozen=True, eq=False)
+class SilhouetteSweep:
+    """k-means and silhouette analysis at every k of a range, as :func:`cluster_strategies`
+    computes them, before any k is chosen (:func:`silhouette_sweep`).
+
+    Attributes
+    ----------
+    table : DataFrame
+        One row per k: ``k``, ``silhouette`` (mean silhouette score; NaN when there are fewer
+        distinct vectors than k), ``inertia`` and ``min_size`` (the smallest cluster).
+    labels : dict of int to ndarray
+        The labels at each k with distinct clusters, numbered as :class:`StrategyClusters`
+        numbers them (by first appearance).
+    n : int
+        Number of vectors clustered.
+    """
+
+    table: pd.DataFrame
+    labels: dict[int, np.ndarray]
+    n: int
+
+    def pick(self, min_cluster_fraction: float = 0.05, min_cluster_size: int = 1) -> int | None:
+        """The k :func:`cluster_strategies` picks: the best silhouette among the k whose
+        smallest cluster holds at least ``min_cluster_size`` vectors and
+        ``min_cluster_fraction`` of them (the smallest k on a tie); ``None`` when no k does.
+
+        Examples
+        --------
+        >>> from stratexplain.data import synthetic_dataset
+        >>> sweep = silhouette_sweep(synthetic_dataset(10, 3), range(2, 6))
+        >>> sweep.pick(), sweep.pick(0.0)
+        (3, 3)
+        """
+        if (
+            isinstance(min_cluster_fraction, bool)
+            or not isinstance(min_cluster_fraction, int | float | np.number)
+            or not 0.0 <= min_cluster_fraction <= 0.5
+        ):
+            raise ValueError(
+                f"min_cluster_fraction: got {min_cluster_fraction!r}; expected a fraction in "
+                "[0, 0.5]"
+            )
+        smallest = max(int(min_cluster_size), int(np.ceil(min_cluster_fraction * self.n - 1e-9)))
+        table = self.table
+        valid = table[table["silhouette"].notna() & (table["min_size"] >= smallest)]
+        if valid.empty:
+            return None
+        return int(valid.loc[valid["silhouette"].idxmax(), "k"])
+
+
+def silhouette_sweep(
+    latents: np.ndarray | TrajectoryDataset,
+    k_range: Iterable[int],
+    seed: int = 0,
+    standardize: bool = False,
+    pca: int | float | None = None,
+    n_init: int = 10,
+    threads: int | None = 1,
+) -> SilhouetteSweep:
+    """k-means and silhouette scores at every k of ``k_range``, the numbers of
+    :func:`cluster_strategies`' silhouette table computed once for several rules.
+
+    The vectors are prepared as :func:`cluster_strategies` prepares them
+    (:func:`prepare_latents`), then clustered on their :func:`isometric_embedding` (every
+    distance and k-means objective kept; k-means' relative tolerance rescaled so that its
+    absolute tolerance is the same), and the silhouettes are computed from one distance matrix
+    shared by every k. The labels and scores equal :func:`cluster_strategies`' up to rounding
+    (a test checks this); it is faster where the vectors have more dimensions than there are
+    vectors.
+
+    Parameters
+    ----------
+    latents : array of shape (l, q) or TrajectoryDataset
+    k_range : iterable of int
+        The k tried, each in ``[2, l - 1]``.
+    seed, standardize, pca, n_init
+        As for :func:`cluster_strategies`.
+    threads : int or None
+        Threads of k-means' and BLAS' thread pools during the sweep (threadpoolctl); 1 by
+        default, because on small problems and a busy machine more threads cost more in
+        waiting than they gain. ``None`` leaves the pools as they are.
+
+    Returns
+    -------
+    SilhouetteSweep
+    """
+    from scipy.spatial.distance import pdist, squareform
+    from threadpoolctl import threadpool_limits
+
+    x_raw = _as_latents(latents)
+    n = len(x_raw)
+    if n < 3:
+        raise ValueError(
+            f"latents: got {n} trajectories; expected at least 3 for silhouette analysis"
+        )
+    if isinstance(n_init, bool) or not isinstance(n_init, int | np.integer) or n_init < 1:
+        raise ValueError(f"n_init: got {n_init!r}; expected an integer >= 1")
+    if threads is not None and (
+        isinstance(threads, bool) or not isinstance(threads, int | np.integer) or threads < 1
+    ):
+        raise ValueError(f"threads: got {threads!r}; expected an integer >= 1 or None")
+    ks = sorted({_check_k(v, n, "k_range") for v in k_range})
+    if not ks:
+        raise ValueError("k_range: got an empty range; expected at least one k in [2, l - 1]")
+    limits = threadpool_limits(int(threads)) if threads is not None else None
+    try:
+        x, _, _ = prepare_latents(x_raw, standardize=standardize, pca=pca, seed=seed)
+        n_distinct = len(np.unique(x, axis=0))
+        y = isometric_embedding(x)
+        spread_x, spread_y = float(np.var(x, axis=0).mean()), float(np.var(y, axis=0).mean())
+        # KMeans stops when the centres move less than tol times the mean variance per
+        # dimension; the embedding has fewer dimensions, so the same absolute tolerance is
+        # a smaller relative one.
+        tol = 1e-4 * spread_x / spread_y if spread_y > 0 else 1e-4
+        distances = squareform(pdist(y))
+        rows, labels = [], {}
+        for value in ks:
+            if value > n_distinct:
+                rows.append({"k": value, "silhouette": np.nan, "inertia": np.nan})
+                continue
+            model = KMeans(n_clusters=value, n_init=n_init, random_state=seed, tol=tol).fit(y)
+            samples = silhouette_samples(distances, model.labels_, metric="precomputed")
+            labels[value] = _canonical_order(model.labels_, value)[model.labels_]
+            rows.append(
+                {
+                    "k": value,
+                    "silhouette": float(samples.mean()),
+                    "inertia": float(model.inertia_),
+                    "min_size": int(np.bincount(model.labels_).min()),
+                }
+            )
+    finally:
+        if limits is not None:
+            limits.restore_original_limits()
+    table = pd.DataFrame(rows, columns=["k", "silhouette", "inertia", "min_size"])
+    return SilhouetteSweep(table=table, labels=labels, n=n)

@@ -15,8 +15,10 @@ from sklearn.metrics import adjusted_rand_score, silhouette_score
 from stratexplain.clustering import (
     cluster_strategies,
     embed_tsne,
+    isometric_embedding,
     k_over_seeds,
     prepare_latents,
+    silhouette_sweep,
 )
 from stratexplain.data import synthetic_dataset
 from stratexplain.plotting import plot_silhouette, plot_strategy_scatter
@@ -218,3 +220,90 @@ def test_k_over_seeds_records_both_choices():
         assert row.k_without_fraction == free.k
         assert row.min_size_without_fraction == free.sizes.min()
         assert row.min_size == cluster_strategies(x, k=row.k, seed=row.seed).sizes.min()
+
+
+def _wide(seed: int = 3, n: int = 45, d: int = 400) -> np.ndarray:
+    """Fewer vectors than dimensions, overlapping groups of unequal spread (k-means iterates)."""
+    rng = np.random.default_rng(seed)
+    centres = rng.normal(0, 1.0, size=(4, d))
+    group = rng.integers(0, 4, size=n)
+    spread = np.array([0.6, 0.9, 1.2, 0.4])[group][:, None]
+    return centres[group] + spread * rng.normal(size=(n, d)) + 50.0  # an offset to centre away
+
+
+def test_isometric_embedding_keeps_every_distance_in_fewer_dimensions():
+    from scipy.spatial.distance import pdist
+
+    x = _wide()
+    y = isometric_embedding(x)
+    assert y.shape == (len(x), len(x) - 1)  # the rank of 45 centred vectors in 400 dimensions
+    np.testing.assert_allclose(pdist(y), pdist(x), rtol=1e-10)
+    np.testing.assert_allclose(y.mean(axis=0), 0.0, atol=1e-9)
+    low = np.random.default_rng(0).normal(size=(30, 3))  # more vectors than dimensions: 3 stay
+    assert isometric_embedding(low).shape == (30, 3)
+    np.testing.assert_allclose(pdist(isometric_embedding(low)), pdist(low), rtol=1e-10)
+    rank_two = np.outer(np.arange(10.0), [1.0, 2.0, 0.0, 0.0]) + np.outer(
+        np.arange(10.0) ** 2, [0, 0, 1.0, 0]
+    )
+    assert isometric_embedding(rank_two).shape == (10, 2)
+
+
+@pytest.mark.parametrize("scaling", [{}, {"standardize": True, "pca": 5}])
+def test_silhouette_sweep_equals_cluster_strategies(scaling):
+    from threadpoolctl import threadpool_limits
+
+    x = _wide()
+    ks = range(2, 9)
+    with threadpool_limits(1):  # the plain computation, one thread (fast on a busy machine)
+        sweep = silhouette_sweep(x, ks, seed=1, **scaling)
+        plain = cluster_strategies(x, k_range=ks, seed=1, min_cluster_fraction=0.0, **scaling)
+        table = plain.silhouette
+        assert sweep.table["k"].tolist() == table["k"].tolist()
+        np.testing.assert_allclose(sweep.table["silhouette"], table["silhouette"], rtol=1e-9)
+        np.testing.assert_allclose(sweep.table["inertia"], table["inertia"], rtol=1e-9)
+        assert sweep.table["min_size"].tolist() == table["min_size"].tolist()
+        for k in ks:  # the same partition at every k, numbered the same way
+            fit = cluster_strategies(
+                x, k=k, k_range=[k], seed=1, min_cluster_fraction=0.0, **scaling
+            )
+            assert np.array_equal(sweep.labels[k], fit.labels), k
+        for fraction in (0.0, 0.05, 0.2):
+            expected = cluster_strategies(x, k_range=ks, seed=1, min_cluster_fraction=fraction,
+                                          **scaling).k  # fmt: skip
+            assert sweep.pick(fraction) == expected
+    # the thread pools as they are give the same numbers
+    free = silhouette_sweep(x, ks, seed=1, threads=None, **scaling)
+    np.testing.assert_allclose(free.table["silhouette"], sweep.table["silhouette"], rtol=1e-9)
+    assert all(np.array_equal(free.labels[k], sweep.labels[k]) for k in ks)
+
+
+def _picked(x, ks, fraction, size=1):
+    try:
+        return cluster_strategies(x, k_range=ks, min_cluster_fraction=fraction,
+                                  min_cluster_size=size).k  # fmt: skip
+    except ValueError:
+        return None
+
+
+def test_silhouette_sweep_rules_and_errors():
+    x, _ = make_blobs(n_samples=40, centers=3, n_features=4, random_state=2)
+    x = np.vstack([x, x[:1] + 40.0])  # one odd trajectory far away: every k isolates it
+    sweep = silhouette_sweep(x, range(2, 7))
+    assert sweep.n == 41
+    assert sweep.pick(0.0) == _picked(x, range(2, 7), 0.0) is not None
+    assert sweep.pick(0.05) is None and _picked(x, range(2, 7), 0.05) is None
+    assert sweep.pick(0.0, min_cluster_size=2) is None
+    duplicates = np.repeat(np.eye(3), 4, axis=0)  # 3 distinct vectors: k = 4 leaves empty clusters
+    dup = silhouette_sweep(duplicates, [2, 3, 4])
+    assert np.isnan(dup.table.set_index("k").loc[4, "silhouette"]) and 4 not in dup.labels
+    assert (
+        dup.pick(0.0) == cluster_strategies(duplicates, k_range=[2, 3, 4], min_cluster_fraction=0).k
+    )
+    with pytest.raises(ValueError, match="^threads: got 0"):
+        silhouette_sweep(x, [2], threads=0)
+    with pytest.raises(ValueError, match="^k_range: got an empty range"):
+        silhouette_sweep(x, [])
+    with pytest.raises(ValueError, match="^k_range: got k = 41"):
+        silhouette_sweep(x, [41])
+    with pytest.raises(ValueError, match="^min_cluster_fraction: got 0.7"):
+        sweep.pick(0.7)

@@ -43,6 +43,8 @@ from stratexplain.tasks.socialnav.clusters import (
     k_table,
     label_agreement,
     latent_clustering_options,
+    latent_sweeps,
+    restrict_sweep,
 )
 from stratexplain.tasks.socialnav.dataset import (
     LATENT_ALIASES,
@@ -114,6 +116,8 @@ __all__ = [
     "canonical_latent",
     "k_table",
     "label_agreement",
+    "latent_sweeps",
+    "restrict_sweep",
     "scenario_of",
     "solve_chunk",
     "solver_options",

@@ -1,10 +1,8 @@
-"""The strategy clusters of solved social navigation games: latents compared, k over data seeds.
+"""The strategy clusters of solved social navigation games: the latents compared, k over data
+seeds, and the k table (both games x perturbation scales x latents x the 5% rule).
 
-Each latent strategy vector of :func:`~stratexplain.tasks.socialnav.dataset.game_latents` is
-clustered the same way (:func:`~stratexplain.clustering.cluster_strategies`: k-means, k by
-silhouette) and the clusters are compared with the games' passing modes
-(:func:`~stratexplain.tasks.socialnav.metrics.passing_modes`) by the adjusted Rand index; and the
-k that silhouette analysis picks is counted over datasets of several seeds.
+Paper: Sec. VII.
+Guide: docs/social-navigation.md.
 """
 
 from __future__ import annotations
@@ -17,7 +15,12 @@ import pandas as pd
 from sklearn.metrics import adjusted_rand_score
 
 from stratexplain._validation import fail as _fail
-from stratexplain.clustering import cluster_strategies, k_over_seeds
+from stratexplain.clustering import (
+    SilhouetteSweep,
+    cluster_strategies,
+    k_over_seeds,
+    silhouette_sweep,
+)
 from stratexplain.data import TrajectoryDataset
 from stratexplain.tasks.socialnav.dataset import canonical_latent, game_latents
 from stratexplain.tasks.socialnav.metrics import passing_modes
@@ -31,6 +34,8 @@ __all__ = [
     "k_table",
     "label_agreement",
     "latent_clustering_options",
+    "latent_sweeps",
+    "restrict_sweep",
 ]
 
 #: Principal components kept of the standardised policy latent (``"policy_pca"``): its 7,722
@@ -71,12 +76,88 @@ def _solved(dataset: TrajectoryDataset) -> dict[str, np.ndarray]:
     return {key: np.asarray(dataset.extras[key]) for key in ("xs", "us", "P", "alpha")}
 
 
+def _latent_vectors(dataset: TrajectoryDataset, latent: str) -> np.ndarray:
+    """The latent strategy vectors of a dataset's solved games (from their extras)."""
+    extras = _solved(dataset)
+    start = dataset.metadata.get("response_start")
+    return game_latents(
+        extras["xs"], latent, us=extras["us"], P=extras["P"], alpha=extras["alpha"],
+        start=None if start is None else np.asarray(start, dtype=float),
+    )  # fmt: skip
+
+
+def latent_sweeps(
+    dataset: TrajectoryDataset,
+    latents: Sequence[str] = ("response", "positions", "policy", "policy_pca"),
+    k_range: Iterable[int] = range(2, 13),
+    seed: int = 0,
+    n_init: int = 10,
+    threads: int | None = 1,
+) -> dict[str, SilhouetteSweep]:
+    """k-means and silhouette at every k of ``k_range`` on each latent of the dataset's games.
+
+    Each latent is computed from the games' extras and scaled as
+    :func:`latent_clustering_options` says, then swept once
+    (:func:`~stratexplain.clustering.silhouette_sweep`): every rule (the 5% rule or none) and
+    every narrower k range (:func:`restrict_sweep`) is then read from the same fits, with the
+    numbers :func:`~stratexplain.clustering.cluster_strategies` gives.
+
+    Parameters
+    ----------
+    dataset : TrajectoryDataset
+        Solved games (:func:`~stratexplain.tasks.socialnav.dataset.solve_dataset`), all of
+        which are clustered (subset the converged ones first).
+    latents : sequence of str
+    k_range : iterable of int
+    seed, n_init, threads
+        As for :func:`~stratexplain.clustering.silhouette_sweep`.
+
+    Returns
+    -------
+    dict of str to SilhouetteSweep
+        Keyed by the latents' canonical names.
+    """
+    ks = list(k_range)
+    sweeps = {}
+    for latent in [canonical_latent(name) for name in latents]:
+        z = _latent_vectors(dataset, latent)
+        sweeps[latent] = silhouette_sweep(
+            z, ks, seed=seed, n_init=n_init, threads=threads, **latent_clustering_options(latent)
+        )
+    return sweeps
+
+
+def restrict_sweep(sweep: SilhouetteSweep, k_range: Iterable[int]) -> SilhouetteSweep:
+    """The part of a sweep at the k of ``k_range`` (each one the sweep tried).
+
+    Examples
+    --------
+    >>> from stratexplain.clustering import silhouette_sweep
+    >>> from stratexplain.data import synthetic_dataset
+    >>> sweep = silhouette_sweep(synthetic_dataset(10, 3), range(2, 7))
+    >>> restrict_sweep(sweep, [2, 3]).table["k"].tolist()
+    [2, 3]
+    """
+    ks = sorted({int(k) for k in k_range})
+    missing = sorted(set(ks) - set(sweep.table["k"].astype(int)))
+    if missing or not ks:
+        raise _fail(
+            "k_range", ks, f"a nonempty subset of the sweep's k {sweep.table['k'].tolist()}"
+        )
+    table = sweep.table[sweep.table["k"].isin(ks)].reset_index(drop=True)
+    labels = {k: v for k, v in sweep.labels.items() if k in ks}
+    return SilhouetteSweep(table=table, labels=labels, n=sweep.n)
+
+
 def compare_latents(
     dataset: TrajectoryDataset,
     latents: Sequence[str] = ("response", "positions", "policy", "policy_pca"),
     k_range: Iterable[int] | None = None,
     seed: int = 0,
-    **options: Any,
+    min_cluster_fraction: float = 0.05,
+    min_cluster_size: int = 1,
+    n_init: int = 10,
+    sweeps: Mapping[str, SilhouetteSweep] | None = None,
 ) -> pd.DataFrame:
     """Cluster the games on each latent and compare the clusters with the passing modes.
 
@@ -88,9 +169,14 @@ def compare_latents(
     latents : sequence of str
         Latents of :data:`~stratexplain.tasks.socialnav.dataset.LATENTS`, each scaled as
         :func:`latent_clustering_options` says.
-    k_range, seed, **options
-        For :func:`~stratexplain.clustering.cluster_strategies` (``min_cluster_fraction`` and the
-        like).
+    k_range : iterable of int, optional
+        The k tried (default 2..8, as :func:`~stratexplain.clustering.cluster_strategies`).
+    seed, min_cluster_fraction, min_cluster_size, n_init
+        As for :func:`~stratexplain.clustering.cluster_strategies`, whose k and labels each row
+        gives.
+    sweeps : mapping of str to SilhouetteSweep, optional
+        The latents' sweeps of these games (:func:`latent_sweeps`) over at least ``k_range``,
+        to read instead of clustering again.
 
     Returns
     -------
@@ -100,28 +186,30 @@ def compare_latents(
         chosen, when none was).
     """
     extras = _solved(dataset)
-    ks = None if k_range is None else list(k_range)
-    start = dataset.metadata.get("response_start")
+    n = len(extras["xs"])
+    ks = list(range(2, min(8, n - 1) + 1)) if k_range is None else list(k_range)
     modes = passing_modes(extras["xs"])
     rows = []
     for latent in [canonical_latent(name) for name in latents]:
         scaling = latent_clustering_options(latent)
-        z = game_latents(
-            extras["xs"], latent, us=extras["us"], P=extras["P"], alpha=extras["alpha"],
-            start=None if start is None else np.asarray(start, dtype=float),
-        )  # fmt: skip
+        z = _latent_vectors(dataset, latent)
         row: dict[str, Any] = {"latent": latent, "dimension": z.shape[1], **scaling}
-        try:
-            result = cluster_strategies(z, k_range=ks, seed=seed, **scaling, **options)
-        except ValueError as err:
+        if sweeps is not None and latent in sweeps:
+            sweep = restrict_sweep(sweeps[latent], ks)
+        else:
+            sweep = silhouette_sweep(z, ks, seed=seed, n_init=n_init, **scaling)
+        k = sweep.pick(min_cluster_fraction, min_cluster_size)
+        if k is None:
             rows.append({**row, "k": None, "silhouette": None, "sizes": None,
-                         "ari_passing_modes": None, "note": str(err)})  # fmt: skip
+                         "ari_passing_modes": None,
+                         "note": f"no k in {ks} gives clusters of at least "
+                                 f"max({min_cluster_size}, {min_cluster_fraction} of {n}) games"})  # fmt: skip
             continue
-        scores = result.silhouette_scores()
+        labels = sweep.labels[k]
         rows.append({
-            **row, "k": result.k, "silhouette": scores[result.k],
-            "sizes": sorted(result.sizes.tolist(), reverse=True),
-            "ari_passing_modes": float(adjusted_rand_score(modes, result.labels)), "note": "",
+            **row, "k": k, "silhouette": float(sweep.table.set_index("k").loc[k, "silhouette"]),
+            "sizes": sorted(np.bincount(labels).tolist(), reverse=True),
+            "ari_passing_modes": float(adjusted_rand_score(modes, labels)), "note": "",
         })  # fmt: skip
     return pd.DataFrame(rows)
 
@@ -217,30 +305,24 @@ def label_agreement(a: np.ndarray, b: np.ndarray) -> dict[str, float]:
 
 
 def _cell_rows(
-    z: np.ndarray, latent: str, ks: list[int], fractions: Sequence[float], seed: int
+    sweep: SilhouetteSweep, fractions: Sequence[float]
 ) -> tuple[list[dict[str, Any]], pd.DataFrame, dict[float, np.ndarray]]:
     """One latent of one game set: the k of each rule, the silhouette curve, the labels."""
-    scaling = latent_clustering_options(latent)
-    free = cluster_strategies(z, k_range=ks, seed=seed, min_cluster_fraction=0.0, **scaling)
-    curve = free.silhouette[["k", "silhouette", "min_size"]].copy()
+    curve = sweep.table[["k", "silhouette", "min_size"]].copy()
     rows, labels = [], {}
-    n = len(z)
     for fraction in fractions:
-        smallest = max(1, int(np.ceil(fraction * n - 1e-9)))
-        eligible = curve[curve["silhouette"].notna() & (curve["min_size"] >= smallest)]
-        if eligible.empty:
+        k = sweep.pick(fraction)
+        if k is None:
             rows.append({"min_cluster_fraction": fraction, "k": None, "silhouette": None,
                          "sizes": None})  # fmt: skip
             continue
-        k = int(eligible.loc[eligible["silhouette"].idxmax(), "k"])
-        fit = free if k == free.k else cluster_strategies(
-            z, k=k, k_range=[k], seed=seed, min_cluster_fraction=0.0, **scaling
-        )  # fmt: skip
-        labels[fraction] = fit.labels
+        labels[fraction] = sweep.labels[k]
         rows.append({
             "min_cluster_fraction": fraction, "k": k,
             "silhouette": float(curve.loc[curve["k"] == k, "silhouette"].iloc[0]),
-            "sizes": " ".join(str(s) for s in sorted(fit.sizes.tolist(), reverse=True)),
+            "sizes": " ".join(
+                str(v) for v in sorted(np.bincount(sweep.labels[k]).tolist(), reverse=True)
+            ),
         })  # fmt: skip
     return rows, curve, labels
 
@@ -253,6 +335,8 @@ def k_table(
     seed: int = 0,
     converged_only: bool = True,
     progress: bool = True,
+    sweeps: Mapping[tuple[str, float], Mapping[str, SilhouetteSweep]] | None = None,
+    threads: int | None = 1,
 ) -> tuple[pd.DataFrame, pd.DataFrame, dict[tuple[str, float, str, float], np.ndarray]]:
     """The k silhouette analysis picks in every cell of games x latents x the 5% rule.
 
@@ -274,6 +358,14 @@ def k_table(
         k-means' seed.
     converged_only : bool
         Cluster the converged games alone.
+    progress : bool
+        Show a tqdm bar of the (game set, latent) sweeps.
+    sweeps : mapping, optional
+        Sweeps already computed (:func:`latent_sweeps` of the same games, converged ones alone
+        when ``converged_only``, over at least ``k_range``), keyed by (game, scale) and then
+        latent; those found are read instead of clustering again.
+    threads : int or None
+        For :func:`~stratexplain.clustering.silhouette_sweep`.
 
     Returns
     -------
@@ -285,26 +377,37 @@ def k_table(
         ``min_size``.
     labels : dict
         The cluster labels of each cell, keyed ``(game, scale, latent, min_cluster_fraction)``.
+
+    Notes
+    -----
+    Every cell's numbers are those of
+    :func:`~stratexplain.clustering.cluster_strategies` on the same vectors and k range, with
+    ``min_cluster_fraction`` the cell's rule; they are computed by
+    :func:`~stratexplain.clustering.silhouette_sweep` (an isometric embedding, one distance
+    matrix per latent, one fit per k for both rules).
     """
     from tqdm.auto import tqdm
 
     ks = list(k_range)
     latents = [canonical_latent(latent) for latent in latents]
+    given = {} if sweeps is None else sweeps
     rows, curves, labels = [], [], {}
     cells = [(key, latent) for key in datasets for latent in latents]
-    for (game, scale), latent in tqdm(cells, desc="k table", unit="cell", disable=not progress):
-        ds = datasets[(game, scale)]
-        if converged_only:
-            ds = ds.subset(np.asarray(ds.extras["converged"], dtype=bool))
-        extras = _solved(ds)
-        start = ds.metadata.get("response_start")
-        z = game_latents(
-            extras["xs"], latent, us=extras["us"], P=extras["P"], alpha=extras["alpha"],
-            start=None if start is None else np.asarray(start, dtype=float),
-        )  # fmt: skip
+    for (game, scale), latent in tqdm(cells, desc="k table", unit="sweep", disable=not progress):
+        found = given.get((game, scale), {}).get(latent)
+        if found is not None:
+            sweep = restrict_sweep(found, ks)
+        else:
+            ds = datasets[(game, scale)]
+            if converged_only:
+                ds = ds.subset(np.asarray(ds.extras["converged"], dtype=bool))
+            sweep = silhouette_sweep(
+                _latent_vectors(ds, latent), ks, seed=seed, threads=threads,
+                **latent_clustering_options(latent),
+            )  # fmt: skip
         head = {"game": game, "scale": float(scale), "latent": latent}
-        cell_rows, curve, cell_labels = _cell_rows(z, latent, ks, min_cluster_fractions, seed)
-        rows += [{**head, **row, "n_games": len(z)} for row in cell_rows]
+        cell_rows, curve, cell_labels = _cell_rows(sweep, min_cluster_fractions)
+        rows += [{**head, **row, "n_games": sweep.n} for row in cell_rows]
         curves.append(curve.assign(**head)[["game", "scale", "latent", "k", "silhouette",
                                             "min_size"]])  # fmt: skip
         labels.update({(game, float(scale), latent, f): lab for f, lab in cell_labels.items()})

@@ -131,3 +131,50 @@ def test_k_figure_draws_a_panel_per_game_and_latent():
     assert axes[0].get_xlabel() == "k (clusters)" and axes[0].get_ylabel() == "mean silhouette"
     with pytest.raises(ValueError, match=r"^curves: got a table without the columns"):
         plot_k_curves(curves.drop(columns="k"), table)
+
+
+def _plain_k(z, ks, fraction, scaling):
+    try:
+        return cluster_strategies(z, k_range=ks, seed=0, min_cluster_fraction=fraction, **scaling)
+    except ValueError:
+        return None
+
+
+def test_k_table_cells_equal_plain_cluster_strategies():
+    from threadpoolctl import threadpool_limits
+
+    sets = {("hand_made", 0.3): _games(2, n_per_turn=6)}
+    ks = range(2, 7)
+    table, curves, labels = sn.k_table(sets, k_range=ks, progress=False)
+    ds = sets[("hand_made", 0.3)]
+    with threadpool_limits(1):
+        for row in table.itertuples():
+            scaling = sn.latent_clustering_options(row.latent)
+            z = sn.game_latents(ds.extras["xs"], row.latent, us=ds.extras["us"], P=ds.extras["P"],
+                                alpha=ds.extras["alpha"], start=START)  # fmt: skip
+            plain = _plain_k(z, ks, row.min_cluster_fraction, scaling)
+            assert plain is not None and row.k == plain.k, (row.latent, row.min_cluster_fraction)
+            key = ("hand_made", 0.3, row.latent, row.min_cluster_fraction)
+            assert np.array_equal(labels[key], plain.labels)
+            assert row.silhouette == pytest.approx(plain.silhouette_scores()[plain.k], rel=1e-9)
+            curve = curves[curves["latent"] == row.latent]
+            np.testing.assert_allclose(curve["silhouette"], plain.silhouette["silhouette"],
+                                       rtol=1e-9)  # fmt: skip
+
+
+def test_sweeps_computed_once_serve_the_comparison_and_the_k_table():
+    ds = _games(0)
+    sweeps = sn.latent_sweeps(ds, sn.K_TABLE_LATENTS, k_range=range(2, 7))
+    assert set(sweeps) == set(sn.K_TABLE_LATENTS)
+    given = sn.compare_latents(ds, sn.K_TABLE_LATENTS, k_range=range(2, 6), sweeps=sweeps)
+    fresh = sn.compare_latents(ds, sn.K_TABLE_LATENTS, k_range=range(2, 6))
+    assert given.drop(columns="silhouette").equals(fresh.drop(columns="silhouette"))
+    np.testing.assert_allclose(given["silhouette"], fresh["silhouette"], rtol=1e-12)
+    sets = {("hand_made", 0.3): ds}
+    reused, reused_curves, _ = sn.k_table(sets, k_range=range(2, 6), progress=False,
+                                          sweeps={("hand_made", 0.3): sweeps})  # fmt: skip
+    again, again_curves, _ = sn.k_table(sets, k_range=range(2, 6), progress=False)
+    assert reused.equals(again) and reused_curves.equals(again_curves)
+    assert reused_curves["k"].max() == 5  # restricted to the table's own k range
+    with pytest.raises(ValueError, match=r"^k_range: got \[2, 9\]"):
+        sn.restrict_sweep(sweeps["response"], [2, 9])
