@@ -56,20 +56,6 @@ runs:
       k_max: 8
       compare_latents: [response]
     sweep: {seed: "0:20"}
-  # The social-navigation k table: both games x perturbation scales 0.3, 0.6, 1.0 x four latents
-  # x the 5% rule on and off (48 cells), silhouette-picked k over k = 2..12.
-  - name: socialnav_k_table
-    notebook: socialnav_strategies.ipynb
-    parameters:
-      n_games: 500
-      game: ilqgames_jl
-      x64: true
-      scale: 0.3
-      latent: response
-      k_max: 8
-      k_table_games: [cpp_example, ilqgames_jl]
-      k_table_scales: [0.3, 0.6, 1.0]
-      k_table_k_max: 12
   - name: robustness
     notebook: robustness.ipynb
     after: [robustness_maze, robustness_landmarks_maze, robustness_socialnav]

@@ -59,10 +59,10 @@ runs:
       scale: 0.3
       latent: response
       k_max: 8
-      # The k table on this run's own games (8 cells); the 48-cell table over both games and three
-      # scales is the beyond profile's socialnav_k_table (six 500-game sets to solve).
-      k_table_games: [ilqgames_jl]
-      k_table_scales: [0.3]
+      # The k table (issue 24): both games x perturbation scales 0.3, 0.6, 1.0 x four latents x
+      # the 5% rule on and off, 48 cells, k = 2..12; each game set solved once (artefact cache).
+      k_table_games: [cpp_example, ilqgames_jl]
+      k_table_scales: [0.3, 0.6, 1.0]
       k_table_k_max: 12
   - name: explanation_text_socialnav
     notebook: explanation_text.ipynb

@@ -108,3 +108,13 @@ def test_smoke_notebook_metrics_match_what_its_saved_games_give(smoke):
                       & (k_table["scale"] == parameters["scale"])
                       & (k_table["min_cluster_fraction"] == 0.05)]  # fmt: skip
         assert own["k"].tolist() == [clusters.k]
+    # Each game set solved once: one row per set, with its convergence and the solve's own time;
+    # its cells cluster its converged games.
+    sets = pd.read_csv(smoke.output_dir / "tables" / "socialnav_strategies__k_table_games.csv")
+    assert len(sets) == len(parameters["k_table_games"]) * len(parameters["k_table_scales"])
+    assert (sets["solve_seconds"] > 0).all() and (sets["converged"] <= sets["n_games"]).all()
+    own_set = (sets["game"] == parameters["game"]) & (sets["scale"] == parameters["scale"])
+    assert sets.loc[own_set, "this_run"].tolist() == ["this run's games"]
+    for row in sets.itertuples():
+        cells = k_table[(k_table["game"] == row.game) & (k_table["scale"] == row.scale)]
+        assert (cells["n_games"] == row.converged).all()
