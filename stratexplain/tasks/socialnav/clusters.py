@@ -371,7 +371,9 @@ def k_table(
     -------
     table : DataFrame
         One row per cell, the columns :data:`K_TABLE_COLUMNS` plus ``n_games`` (games
-        clustered); ``sizes`` the cluster sizes, largest first, space-separated.
+        clustered); ``k`` a nullable integer, missing (and ``silhouette``, ``sizes`` too) where
+        no k passes the cell's rule; ``sizes`` the cluster sizes, largest first,
+        space-separated.
     curves : DataFrame
         The silhouette curve of every (game, scale, latent): ``k``, ``silhouette``,
         ``min_size``.
@@ -412,4 +414,5 @@ def k_table(
                                             "min_size"]])  # fmt: skip
         labels.update({(game, float(scale), latent, f): lab for f, lab in cell_labels.items()})
     table = pd.DataFrame(rows, columns=[*K_TABLE_COLUMNS, "n_games"])
+    table["k"] = table["k"].astype("Int64")  # integers, empty where no k passes the rule
     return table, pd.concat(curves, ignore_index=True), labels

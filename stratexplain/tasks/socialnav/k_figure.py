@@ -10,7 +10,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import matplotlib.pyplot as plt
-import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
@@ -74,7 +73,7 @@ def plot_k_curves(
                 cells = table[(table["game"] == game) & (table["latent"] == latent)
                               & (table["scale"] == scale)]  # fmt: skip
                 for cell in cells.itertuples():
-                    if cell.k is None or not np.isfinite(cell.k):
+                    if pd.isna(cell.k):  # no k passes the rule
                         continue
                     filled = cell.min_cluster_fraction > 0
                     ax.plot([cell.k], [cell.silhouette], marker="o", markersize=7,

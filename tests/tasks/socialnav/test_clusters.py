@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 import pytest
 from sklearn.metrics import adjusted_rand_score
 
@@ -178,3 +179,28 @@ def test_sweeps_computed_once_serve_the_comparison_and_the_k_table():
     assert reused_curves["k"].max() == 5  # restricted to the table's own k range
     with pytest.raises(ValueError, match=r"^k_range: got \[2, 9\]"):
         sn.restrict_sweep(sweeps["response"], [2, 9])
+
+
+def test_a_cell_without_an_eligible_k_is_empty_and_the_figure_skips_it(tmp_path):
+    from stratexplain.tasks.socialnav.k_figure import plot_k_curves
+
+    ds = _games(0)
+    alpha = ds.extras["alpha"].copy()
+    alpha[0] += 1e3  # one game's feedforward terms far from the others': alone at every k
+    odd = TrajectoryDataset(
+        trajectories=ds.trajectories, latents=ds.latents, agents=ds.agents,
+        state_columns=ds.state_columns, metadata=ds.metadata, extras={**ds.extras, "alpha": alpha},
+    )  # fmt: skip
+    table, curves, labels = sn.k_table({("hand_made", 0.3): odd}, latents=("policy",),
+                                       k_range=range(2, 5), min_cluster_fractions=(0.2, 0.0),
+                                       progress=False)  # fmt: skip
+    ruled = table[table["min_cluster_fraction"] == 0.2].iloc[0]
+    free = table[table["min_cluster_fraction"] == 0.0].iloc[0]
+    assert pd.isna(ruled["k"]) and pd.isna(ruled["sizes"]) and free["k"] >= 2
+    assert ("hand_made", 0.3, "policy", 0.2) not in labels
+    assert str(table["k"].dtype) == "Int64"
+    table.to_csv(tmp_path / "k.csv", index=False)
+    back = pd.read_csv(tmp_path / "k.csv")
+    assert back["k"].isna().tolist() == [True, False] and back["k"].iloc[1] == free["k"]
+    fig = plot_k_curves(curves, table)
+    assert len(fig.axes) == 1
