@@ -51,6 +51,7 @@ runs:
       k_table_games: [cpp_example, ilqgames_jl]
       k_table_scales: [0.3]
       k_table_k_max: 6
+      k_table_n_games: 10  # the other game's set smaller: exercises the option
   - name: robot_partner
     notebook: robot_partner.ipynb
     parameters:

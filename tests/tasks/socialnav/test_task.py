@@ -115,6 +115,9 @@ def test_smoke_notebook_metrics_match_what_its_saved_games_give(smoke):
     assert (sets["solve_seconds"] > 0).all() and (sets["converged"] <= sets["n_games"]).all()
     own_set = (sets["game"] == parameters["game"]) & (sets["scale"] == parameters["scale"])
     assert sets.loc[own_set, "this_run"].tolist() == ["this run's games"]
+    others = parameters.get("k_table_n_games") or parameters["n_games"]
+    assert (sets.loc[own_set, "n_games"] == parameters["n_games"]).all()
+    assert (sets.loc[~own_set, "n_games"] == others).all()
     for row in sets.itertuples():
         cells = k_table[(k_table["game"] == row.game) & (k_table["scale"] == row.scale)]
         assert (cells["n_games"] == row.converged).all()
