@@ -70,10 +70,12 @@ smoke: venv
 
 # JupyterLab from the venv on 127.0.0.1 only, with a login token (in the link it prints); the
 # notebooks open on the kernel "Python 3 (stratexplain)". PORT=N picks the port (the next free one
-# when taken), LAB_ARGS passes more options (e.g. LAB_ARGS=--no-browser).
+# when taken), LAB_ARGS passes more options (e.g. LAB_ARGS=--no-browser). Its server config saves
+# the notebooks of notebooks/ without outputs, as committed (analysis/lab_save.py).
+LAB_CONFIG := $(CURDIR)/analysis/jupyterlab/jupyter_server_config.py
 lab: venv
-	$(BIN)/jupyter lab --ServerApp.ip=127.0.0.1 --ServerApp.port=$(PORT) --ServerApp.root_dir=. \
-	    --LabApp.default_url=/lab/tree/notebooks $(ALLOW_ROOT) $(LAB_ARGS)
+	$(BIN)/jupyter lab --config=$(LAB_CONFIG) --ServerApp.ip=127.0.0.1 --ServerApp.port=$(PORT) \
+	    --ServerApp.root_dir=. --LabApp.default_url=/lab/tree/notebooks $(ALLOW_ROOT) $(LAB_ARGS)
 
 # The user-study app on 127.0.0.1:$(PORT), recording into the SQLite file $(DB).
 study: venv
