@@ -10,7 +10,7 @@ from __future__ import annotations
 import os
 import shutil
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -64,6 +64,39 @@ def headless_chromium(width: int = 1280, height: int = 1000) -> Iterator[webdriv
         yield session
     finally:
         session.quit()
+
+
+class SharedChromium:
+    """One headless Chromium for every browser test of a test session, started on first use.
+
+    :meth:`session` hands it out reset (a blank page, the window at ``width`` x ``height``, the
+    console log drained), and starts a new one when the last test left it dead.
+    """
+
+    def __init__(self) -> None:
+        self._stack: ExitStack | None = None
+        self._session: webdriver.Chrome | None = None
+
+    def session(self, width: int = 1280, height: int = 1000) -> webdriver.Chrome:
+        if self._session is not None:
+            try:
+                self._session.get("about:blank")
+            except Exception:  # a crashed browser or driver: start a new one
+                self.close()
+        if self._session is None:
+            self._stack = ExitStack()
+            self._session = self._stack.enter_context(headless_chromium(width, height))
+        self._session.set_window_size(width, height)
+        self._session.get_log("browser")
+        return self._session
+
+    def close(self) -> None:
+        stack, self._stack, self._session = self._stack, None, None
+        if stack is not None:
+            try:
+                stack.close()
+            except Exception:  # quitting a browser that is already gone
+                pass
 
 
 def console_errors(session) -> list[str]:

@@ -1,13 +1,16 @@
-"""Shared fixtures: the smoke profile's notebook runs, executed once per test session."""
+"""Shared fixtures: the smoke profile's notebook runs, executed once per test session, and one
+headless Chromium for the browser tests."""
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import pytest
 
 from analysis.run import Outcome, load_profile, run_profile
+from tests.browser import SharedChromium
 
 
 class SmokeRuns:
@@ -41,3 +44,18 @@ def smoke(tmp_path_factory: pytest.TempPathFactory) -> SmokeRuns:
 def smoke_run_names() -> list[str]:
     _, runs = load_profile("smoke")
     return [r.name for r in runs]
+
+
+@pytest.fixture(scope="session")
+def chromium() -> Iterator[SharedChromium]:
+    """The test session's one headless Chromium (started by the first browser test)."""
+    shared = SharedChromium()
+    yield shared
+    shared.close()
+
+
+@pytest.fixture
+def browser(chromium: SharedChromium):
+    """The shared headless Chromium, reset for this test: a blank 1280 x 1000 window, the console
+    log drained (skips, or fails under CI, without Chromium; see ``tests/browser.py``)."""
+    return chromium.session()

@@ -6,6 +6,7 @@ import json
 import re
 import shutil
 import time
+from contextlib import nullcontext
 from pathlib import Path
 from urllib.parse import unquote, urlparse
 
@@ -14,7 +15,7 @@ import pytest
 
 from analysis import figure_map, report
 from analysis import run as driver
-from tests.browser import console_errors, headless_chromium, save_screenshot
+from tests.browser import console_errors, save_screenshot
 
 REPO = Path(__file__).resolve().parent.parent
 RUNS = ("strategy_clustering", "study_analysis", "landmarks_maze")
@@ -142,9 +143,9 @@ def _check_page(session, path: Path) -> dict[str, int]:
 
 
 @pytest.mark.browser
-def test_the_report_opens_from_disk_in_a_browser(smoke_report):
+def test_the_report_opens_from_disk_in_a_browser(smoke_report, browser):
     out, index = smoke_report
-    with headless_chromium() as session:
+    with nullcontext(browser) as session:
         seen = {"index": _check_page(session, index)}
         save_screenshot(session, out / "screenshots" / "index.png")
         for name in RUNS:
@@ -242,10 +243,10 @@ def test_the_report_shows_code_math_labels_and_the_run_s_seeds(fake_report):
 
 
 @pytest.mark.browser
-def test_the_fake_report_reads_as_words_in_a_browser(fake_report):
+def test_the_fake_report_reads_as_words_in_a_browser(fake_report, browser):
     out, index = fake_report
     page = out / "report" / f"{FAKE_RUN}.html"
-    with headless_chromium() as session:
+    with nullcontext(browser) as session:
         _check_page(session, index)
         seen = _check_page(session, page)
         assert seen["videos"] == 1

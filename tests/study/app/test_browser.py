@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from contextlib import nullcontext
 from pathlib import Path
 
 import pytest
@@ -11,7 +12,7 @@ from stratexplain.study.db import StudyDatabase
 from stratexplain.study.export import export_study
 from stratexplain.study.schema import FLUENCY_COLUMNS, load_study_data
 from stratexplain.tasks.maze import study as maze_study
-from tests.browser import console_errors, headless_chromium, save_screenshot
+from tests.browser import console_errors, save_screenshot
 from tests.study.app.conftest import running_app
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
@@ -36,7 +37,7 @@ def _kind(session) -> str | None:
 
 
 def test_participant_plays_part_1_with_key_presses(
-    tmp_path: Path, study_media, media_dir: Path
+    tmp_path: Path, study_media, media_dir: Path, chromium
 ) -> None:
     from selenium.webdriver.common.action_chains import ActionChains
     from selenium.webdriver.common.by import By
@@ -45,7 +46,10 @@ def test_participant_plays_part_1_with_key_presses(
     key_codes = {" ": Keys.SPACE, "ArrowUp": Keys.ARROW_UP, "ArrowDown": Keys.ARROW_DOWN,
                  "ArrowLeft": Keys.ARROW_LEFT, "ArrowRight": Keys.ARROW_RIGHT}  # fmt: skip
     db = tmp_path / "study.db"
-    with running_app(db, media_dir) as (_proc, url), headless_chromium(1100, 1000) as session:
+    with (
+        running_app(db, media_dir) as (_proc, url),
+        nullcontext(chromium.session(1100, 1000)) as session,
+    ):
         session.get(f"{url}/?participant=b1")
         _wait(session, "return document.getElementById('agree')")
         session.find_element(By.ID, "agree").click()
