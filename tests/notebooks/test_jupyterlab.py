@@ -72,11 +72,16 @@ def clone(tmp_path_factory) -> Path:
     (clone / ".venv").symlink_to(Path(sys.prefix), target_is_directory=True)
     with open(clone / ".git" / "info" / "exclude", "a", encoding="utf-8") as exclude:
         exclude.write(".venv\n")
+    # Files checked out in the second the index was written are compared by content on every
+    # status until the index is rewritten, through the filter (a Python process per notebook)
+    # once it is set: rewrite the index a second later, before the filter is set up.
+    time.sleep(1.1)
+    git(clone, "update-index", "--refresh")
     subprocess.run(
         ["make", "-o", ".venv/.installed", "git-filter"], cwd=clone, check=True,
         capture_output=True, timeout=60,
     )  # fmt: skip
-    git(clone, "update-index", "--refresh")
+    assert "nbstripout" in git(clone, "config", "filter.nbstripout.clean")
     assert git(clone, "status", "--porcelain") == ""
     return clone
 
