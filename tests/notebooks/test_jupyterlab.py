@@ -218,11 +218,16 @@ return bars.map(b => (b.closest('.widget-hbox') || b.parentElement).innerText.re
 
 
 def _cell_outputs(session, index: int) -> str:
-    """The text of the outputs of the notebook's ``index``-th cell."""
-    return session.execute_script(
-        f"const c = {CELLS}[{index}]; const o = c && c.querySelector('.jp-OutputArea');"
-        "return o ? o.innerText : '';"
+    """The text of the outputs of the notebook's ``index``-th cell, scrolled into view (Lab
+    renders the outputs of the cells in view only)."""
+    script = (
+        f"const c = {CELLS}[{index}]; c.scrollIntoView({{block: 'center'}});"
+        "const o = c.querySelector('.jp-OutputArea'); return o ? o.innerText : '';"
     )
+    deadline = time.monotonic() + 10
+    while not (text := session.execute_script(script)).strip() and time.monotonic() < deadline:
+        time.sleep(0.25)
+    return text
 
 
 def _edit_cell_end(session, index: int, keys) -> None:
@@ -267,11 +272,13 @@ def test_the_smoke_profile_in_lab_shows_progress_and_leaves_git_status_clean(
     (games,) = [
         i for i, c in enumerate(cells) if "task.dataset(" in c.source and "games in" in c.source
     ]
+    (k_cell,) = [i for i, c in enumerate(cells) if '"k over seeds"' in c.source]
     (smoke_run,) = [r for r in load_profile("smoke")[1] if r.name == "maze_strategies"]
     smoke = smoke_run.parameters
 
     _open(browser, lab.format(path=NOTEBOOK))
     _wait(browser, IDLE, 90, "the kernel to start")
+    _wait(browser, f"{CELLS}.length === {len(cells)}", 60, f"the {len(cells)} cells")
     # the newcomer's one line: the last line of the parameters cell
     _edit_cell_end(browser, params, [Keys.ENTER, SMOKE_LINE])
     _run_all_from_the_menu(browser)
@@ -286,8 +293,8 @@ def test_the_smoke_profile_in_lab_shows_progress_and_leaves_git_status_clean(
 
     # progress: the k-over-seeds bar (a widget in Lab) showed while cells ran, and ends full
     assert any("k over seeds" in text for text in seen), f"no progress bar seen: {seen[-3:]}"
-    final = [t for t in browser.execute_script(PROGRESS) if "k over seeds" in t]
-    assert final and f"{smoke['k_seeds']}/{smoke['k_seeds']}" in final[-1], final
+    final = _cell_outputs(browser, k_cell)
+    assert f"{smoke['k_seeds']}/{smoke['k_seeds']}" in final, (final, seen[-3:])
     # the profile switch: the cell after the parameters names the smoke values it loaded, and
     # the games cell made the smoke profile's number of games
     loaded = _cell_outputs(browser, params + 1)
