@@ -46,6 +46,20 @@ def smoke_run_names() -> list[str]:
     return [r.name for r in runs]
 
 
+DEFAULT_SMOKE_RUNS = ("strategy_clustering", "study_analysis", "landmarks_maze")
+"""The smoke runs ``make test`` executes (the report's and the JupyterLab test's): the method on
+synthetic data, the study's statistics, the maze's landmarks and videos. Tests of the other runs
+are marked ``slow`` (``make test-all`` and CI run them)."""
+
+
+def smoke_run_params() -> list:
+    """The smoke runs' names for ``parametrize``, those not in :data:`DEFAULT_SMOKE_RUNS` slow."""
+    return [
+        name if name in DEFAULT_SMOKE_RUNS else pytest.param(name, marks=pytest.mark.slow)
+        for name in smoke_run_names()
+    ]
+
+
 @pytest.fixture(scope="session")
 def chromium() -> Iterator[SharedChromium]:
     """The test session's one headless Chromium (started by the first browser test)."""

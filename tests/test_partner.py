@@ -321,6 +321,7 @@ def test_adaptation_summary_by_hand():
 
 
 @pytest.mark.notebook
+@pytest.mark.slow  # a smoke run outside DEFAULT_SMOKE_RUNS (tests/conftest.py)
 def test_robot_partner_notebook_records_its_results(smoke):
     metrics = smoke.metrics("robot_partner")
     k, partners = metrics["k"], metrics["partner_types"]

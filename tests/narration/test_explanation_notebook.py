@@ -6,7 +6,7 @@ import pytest
 from stratexplain.narration import LANDMARK_INSTRUCTION
 from stratexplain.tasks import get_task
 
-pytestmark = pytest.mark.notebook
+pytestmark = [pytest.mark.notebook, pytest.mark.slow]  # a smoke run outside DEFAULT_SMOKE_RUNS
 
 
 def test_explanation_notebook_writes_texts_for_every_strategy(smoke):

@@ -203,6 +203,7 @@ def test_maze_landmarks_notebook(smoke):
     assert own["n_critical"].tolist() == [len(critical)]
 
 
+@pytest.mark.slow  # a smoke run outside DEFAULT_SMOKE_RUNS (tests/conftest.py)
 def test_socialnav_landmarks_notebook(smoke):
     metrics = smoke.metrics("landmarks_socialnav")
     tables = _tables(smoke, "landmarks_socialnav")

@@ -6,7 +6,7 @@ import pytest
 from stratexplain.clustering import cluster_strategies
 from stratexplain.tasks import maze
 
-pytestmark = pytest.mark.notebook
+pytestmark = [pytest.mark.notebook, pytest.mark.slow]  # a smoke run outside DEFAULT_SMOKE_RUNS
 
 
 def test_k_over_seeds_table(smoke):

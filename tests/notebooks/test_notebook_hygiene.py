@@ -13,7 +13,7 @@ import pytest
 
 from analysis.normalize_notebooks import canonical_metadata, is_canonical, normalize
 from analysis.run import NOTEBOOKS
-from tests.conftest import smoke_run_names
+from tests.conftest import smoke_run_params
 
 PAPERMILL = Path(sys.executable).parent / "papermill"
 ALL_NOTEBOOKS = sorted(NOTEBOOKS.glob("*.ipynb"))
@@ -93,7 +93,7 @@ _WARNING = re.compile(r"\b\w*Warning\b|os\.fork\(\)|IProgress not found")
 
 
 @pytest.mark.notebook
-@pytest.mark.parametrize("run_name", smoke_run_names())
+@pytest.mark.parametrize("run_name", smoke_run_params())
 def test_executed_notebooks_show_no_warning_and_no_stderr(smoke, run_name):
     smoke.metrics(run_name)  # executes the run (once per test session)
     nb = nbformat.read(smoke.output_dir / f"{run_name}.ipynb", as_version=4)

@@ -13,7 +13,7 @@ from stratexplain.clustering import cluster_strategies
 from stratexplain.tasks import get_task
 from stratexplain.tasks.overcooked import compare_with_soups, team_strategies, trial_summary
 
-pytestmark = pytest.mark.notebook
+pytestmark = [pytest.mark.notebook, pytest.mark.slow]  # a smoke run outside DEFAULT_SMOKE_RUNS
 
 RUN = "overcooked_cramped_room"
 

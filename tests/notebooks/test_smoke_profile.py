@@ -9,12 +9,12 @@ import nbformat
 import pytest
 
 from analysis.run import NOTEBOOKS, load_profile
-from tests.conftest import smoke_run_names
+from tests.conftest import smoke_run_params
 
 pytestmark = pytest.mark.notebook
 
 
-@pytest.mark.parametrize("run_name", smoke_run_names())
+@pytest.mark.parametrize("run_name", smoke_run_params())
 def test_smoke_run_succeeds_and_writes_metrics(smoke, run_name):
     metrics = smoke.metrics(run_name)
     on_disk = json.loads((smoke.output_dir / "metrics" / f"{run_name}.json").read_text())

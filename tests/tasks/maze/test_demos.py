@@ -148,6 +148,7 @@ def test_paper_profile_clusters_are_the_four_strategies_for_three_seeds():
 
 
 @pytest.mark.notebook
+@pytest.mark.slow  # a smoke run outside DEFAULT_SMOKE_RUNS (tests/conftest.py)
 def test_smoke_notebook_records_the_maze_metrics(smoke):
     metrics = smoke.metrics("maze_strategies")
     assert metrics["n_demonstrations"] == 40

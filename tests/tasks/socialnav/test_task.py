@@ -54,6 +54,7 @@ def _smoke_dataset(smoke, parameters):
 
 
 @pytest.mark.notebook
+@pytest.mark.slow  # a smoke run outside DEFAULT_SMOKE_RUNS (tests/conftest.py)
 def test_smoke_notebook_metrics_match_what_its_saved_games_give(smoke):
     metrics = smoke.metrics("socialnav_strategies")
     _, runs = load_profile("smoke")
