@@ -4,6 +4,9 @@ The pipeline of the paper, one module per stage: :mod:`~stratexplain.data` (traj
 :mod:`~stratexplain.clustering` (strategy clusters), then landmarks, explanations, the robot partner
 and the user-study analysis. :func:`explain_strategies` runs the stages on a task in one call and
 :func:`check_task` checks a task of one's own against the interface (``docs/own-task.md``).
+
+Paper: Sec. IV (the method), VI-VIII (the tasks, the robot, the study).
+Guide: docs/own-task.md.
 """
 
 from typing import Any

@@ -1,4 +1,8 @@
-"""Atomic file writes: an output is either complete or absent, never half-written."""
+"""Atomic file writes: an output is either complete or absent, never half-written.
+
+Paper: none (how outputs are written).
+Guide: docs/outputs.md.
+"""
 
 from __future__ import annotations
 

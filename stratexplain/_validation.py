@@ -1,7 +1,7 @@
 """The one shape of the package's input errors, and the checks every module shares.
 
-Every error reads ``"<name>: got <value>; expected <what>"``, so a user sees which parameter was
-wrong, what it was, and what would have been accepted.
+Paper: none (input checks).
+Guide: docs/development.md.
 """
 
 from __future__ import annotations

@@ -1,19 +1,7 @@
 """An on-disk cache of computed artefacts, so that notebooks of one batch share a task's dataset.
 
-Solving the 500 social-navigation games takes seconds to minutes; several notebooks of a profile
-need the same games. :class:`ArtifactCache` keeps each dataset a notebook makes in a directory
-(``analysis/output/<profile>/cache/`` in a batch run), keyed by
-
-- the task (its ``name`` and its ``repr``, which for a dataclass task holds all its options),
-- ``n``, the seed and the dataset options (options equal to the defaults of ``task.dataset`` are
-  left out, so passing a default explicitly hits the same entry),
-- the source code of the task's package and of :mod:`stratexplain` (a change of the code that
-  makes the data invalidates every entry it could affect).
-
-Entries are written atomically (:meth:`~stratexplain.data.TrajectoryDataset.save`), so two
-processes that compute the same entry at once both leave a whole file. Options that change how
-the data is computed but not what it is (``slots``, ``progress``) go in ``run_options`` and are
-not part of the key.
+Paper: none (a cache of computed datasets).
+Guide: docs/outputs.md.
 
 Examples
 --------

@@ -1,8 +1,7 @@
 """Strategy clustering (paper Sec. IV-A): k-means on the latent strategy vectors, k by silhouette.
 
-The result gives the discrete set of strategy cluster centres :math:`z^*_1, \\ldots, z^*_k`, each
-trajectory's strategy cluster, and for each cluster its representative trajectory (the member
-nearest to the centre), whose rollout is the video explanation baseline (Sec. IV-D).
+Paper: Sec. IV-A.
+Guide: docs/method.md.
 """
 
 from __future__ import annotations

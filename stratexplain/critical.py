@@ -1,32 +1,11 @@
-"""Strategy-critical states (paper, appendix A).
+r"""Strategy-critical states (paper, appendix A): where the strategy clusters' policies disagree.
 
-A state is strategy-critical when the strategy-conditioned policies disagree there: the mean
-pairwise KL divergence between the action distributions :math:`\\pi(\\cdot \\mid s, z_i)` of the
-strategy clusters exceeds a threshold ``t``,
+A state is critical when the mean pairwise KL divergence of the clusters' action distributions
+there exceeds a threshold and beats a permutation null of the strategy labels (Benjamini-Hochberg
+over the scored states); each strategy's critical state is its first landmark.
 
-.. math:: \\frac{1}{k_s^2} \\sum_{i, j} D_{KL}\\big(\\pi(\\cdot \\mid s, z_i) \\,\\|\\, \\pi(\\cdot \\mid s, z_j)\\big) > t.
-
-The policies come from :mod:`stratexplain.policies`: estimated from each cluster's own
-trajectories (the empirical action frequencies at each discretised state, smoothed, for a task
-with discrete actions; a Gaussian of the cluster's actions there for continuous ones), or a
-task's closed-form ``strategy_policies``. A state is scored only where at least two clusters have
-data, and the sum runs over those ``k_s`` clusters (the paper's ``k`` when every cluster has data
-there). ``t`` is an absolute divergence in nats, :data:`DEFAULT_THRESHOLD` unless given.
-
-The statistic grows with how little data a state has, so a threshold alone flags noise. A state
-is critical only when its criticality is also above what permuted strategy labels give: the
-labels are permuted ``B`` times (:func:`default_permutations`), every cluster policy is
-re-estimated from its permuted members each time (:func:`permutation_test`, batched over
-permutations), and the permutation p-values must survive Benjamini-Hochberg at
-:data:`DEFAULT_FDR` over the scored states.
-
-Such states are where the strategies branch. A strategy's critical state, its first landmark
-(appendix A: "we use these strategy-critical states to determine the initial strategy
-landmark"), is found among the critical states its trajectories pass through while they still
-share states with other strategies (before each first reaches a state where no other cluster has
-data): the one that most of them pass through, the later one on a tie (appendix A: "the last
-possible common state between different strategies"). A strategy without such a state has no
-critical state; its landmarks start at the first of Definition 1 (:func:`with_initial_landmarks`).
+Paper: App. A.
+Guide: docs/critical-states.md.
 """
 
 from __future__ import annotations

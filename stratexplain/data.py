@@ -1,9 +1,7 @@
 """Multi-agent trajectory datasets: trajectories, latent strategy vectors and their io.
 
-A :class:`TrajectoryDataset` is the dataset :math:`\\mathcal{D} = \\{\\xi_1, \\ldots, \\xi_l\\}` of the
-paper (Sec. IV-A) together with the strategy vectors :math:`\\mathcal{L} = \\{z_1, \\ldots, z_l\\}`:
-``l`` trajectories of the joint state of ``N`` agents (each trajectory may have its own length), one
-latent strategy vector per trajectory, and, when known, each trajectory's true strategy label.
+Paper: Sec. IV-A.
+Guide: docs/own-data.md.
 """
 
 from __future__ import annotations

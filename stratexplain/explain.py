@@ -1,13 +1,7 @@
 """One call that explains a task's strategies end to end (paper Sec. IV).
 
-:func:`explain_strategies` runs every stage on a task's dataset: strategy clusters (Sec. IV-A),
-landmarks with the strategy-critical state first where the task offers strategy policies
-(Sec. IV-B, appendix A) and a text for each landmark pair (Sec. IV-C). The result,
-:class:`StrategyExplanations`, draws the landmark figure (Fig. 1 and 3) and writes the video
-(Sec. IV-D) and the landmark video (Sec. IV-E) of every strategy with :meth:`~StrategyExplanations.save`.
-
-The function takes the task as a value: any object with the interface of
-:class:`~stratexplain.tasks.base.Task` works, a user's own included.
+Paper: Sec. IV.
+Guide: docs/own-task.md.
 
 Examples
 --------

@@ -1,10 +1,7 @@
 """Strategy-conditioned landmark states (paper Sec. IV-B, Definition 1).
 
-A strategy landmark is a state, or a cluster of states, that every trajectory of a strategy cluster
-passes through. Following the paper, the states of a strategy's trajectories are discretised with
-the task's discretisation and clustered into ``k_i`` state clusters; the state clusters that the
-strategy's trajectories pass through (all of them, or a fraction ``min_coverage`` to tolerate noisy
-demonstrations) are its landmarks, ordered by the normalised time at which they are visited.
+Paper: Sec. IV-B.
+Guide: docs/method.md.
 """
 
 from __future__ import annotations

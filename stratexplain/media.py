@@ -1,14 +1,7 @@
 """Visual explanations (paper Sec. IV-B, IV-D, IV-E): landmark images, rollout video, landmark video.
 
-Everything here is task-agnostic: a task draws one state on a matplotlib axes (its ``draw_state``),
-and this module lays states out in a row, turns them into frames, and writes MP4 (H.264, through
-the ffmpeg binary that the ``imageio-ffmpeg`` wheel ships) or GIF files.
-
-A video's frames come from a :class:`FrameRenderer`. A task that splits its picture into what
-every frame of a video shares and what moves (``draw_background(states, ax)`` and
-``draw_moving(state, ax)``) gets its background drawn once per video and only the moving parts
-per frame; any other task gets every frame drawn whole by :func:`render_frame`. See
-``docs/own-task.md`` for the two methods.
+Paper: Sec. IV-B, IV-D, IV-E.
+Guide: docs/method.md.
 """
 
 from __future__ import annotations

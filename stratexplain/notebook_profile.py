@@ -1,10 +1,7 @@
 """A notebook's run of a named profile, loaded when the notebook runs outside the batch driver.
 
-Every notebook has a ``profile`` parameter (``"interactive"`` by default; the batch driver injects
-the profile it runs). Set ``profile = "smoke"`` in the parameters cell and the cell right after it,
-``use_profile(globals(), "<notebook>.ipynb")``, loads that profile's values for this notebook's
-run: parameters papermill injected win over the profile's values, which win over the defaults of
-the parameters cell. See ``docs/jupyterlab.md``.
+Paper: none (running the notebooks).
+Guide: docs/jupyterlab.md.
 """
 
 from __future__ import annotations

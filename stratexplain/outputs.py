@@ -1,22 +1,7 @@
 """Where a notebook's results go: figures, tables and a JSON of its key metrics.
 
-Every notebook takes two parameters, ``output_dir`` (the profile's output folder) and ``run_name``
-(this run's name in the profile), and writes through an :class:`Outputs`. The layout is::
-
-    <output_dir>/
-      <run_name>.ipynb            the executed notebook (written by the batch driver)
-      figures/<run_name>__<name>.png (and .pdf)
-      tables/<run_name>__<name>.csv (and .md)
-      media/<run_name>__<name>.<ext>
-      metrics/<run_name>.json     the key metrics, read by the tests and the README
-
-Every file is written atomically. Under the batch driver (``python -m analysis.run``),
-``output_dir`` is a staging folder of the run: the driver moves what the run wrote into the
-profile's folder only when the run succeeds, replacing the run's previous outputs (the files of
-``<kind>/<run_name>__*`` and ``metrics/<run_name>.json``), and moves the previous ones to
-``attic/<run_name>/`` when it fails. So a notebook writes every output through :class:`Outputs`
-(or at least under ``output_dir`` with the ``<run_name>__`` prefix), and anything meant to
-outlive a run (a cache) under the ``cache_dir`` the driver passes instead.
+Paper: none (where results go).
+Guide: docs/outputs.md.
 """
 
 from __future__ import annotations

@@ -1,25 +1,7 @@
 """The robot partner (paper Sec. VI-B): Bayesian strategy inference and landmark following.
 
-The robot plays one strategy's landmarks, :math:`a_R^t = \\mathcal{P}(l_i^j, l_i^{j+1}, t)`, and moves
-on to :math:`l_i^{j+2}` once both players have reached :math:`l_i^{j+1}`. Which strategy it plays
-follows its belief over the strategies' first landmarks, updated from every action of the human
-with eq. 3,
-
-.. math::
-
-    b_R^{t+1}(l^1) = \\frac{p(a_H^t \\mid s_H^t; l^1)\\, b_R^t(l^1)}
-                          {\\sum_{\\hat l^1} p(a_H^t \\mid s_H^t; \\hat l^1)\\, b_R^t(\\hat l^1)},
-
-with a Boltzmann-rational likelihood whose reward is the negative distance travelled
-(:func:`boltzmann_probabilities`). A floor keeps the belief a proper distribution whatever the
-evidence (:func:`update_belief`).
-
-This module holds what does not depend on a task: the belief, the landmark pointer, episode
-results and their summaries (:func:`summarize_episodes`, :func:`success_rate_table`,
-:func:`partner_metrics`); their figures are in :mod:`stratexplain.partner_figures`. The maze's
-robot, likelihood and simulated people are in :mod:`stratexplain.tasks.maze.robot`,
-:mod:`stratexplain.tasks.maze.people` and :mod:`stratexplain.tasks.maze.episodes`; social
-navigation's in :mod:`stratexplain.tasks.socialnav.partner`.
+Paper: Sec. VI-B.
+Guide: docs/robot-partner.md.
 """
 
 from __future__ import annotations

@@ -1,13 +1,7 @@
-"""Figures and tables of the robot partner's games with simulated people (paper Sec. VII-B).
+"""Figures and tables of the robot partner's games with simulated people.
 
-What does not depend on a task: steps to finish and when the belief found the person's strategy,
-over a sweep of games (:func:`plot_steps_and_identification`), the belief over one game
-(:func:`plot_belief_over_time`), and the ablation's success and identification of each kind of
-robot with each kind of person (:func:`plot_ablation`). The tasks' own figures are in
-:mod:`stratexplain.tasks.maze.partner_figures` and :mod:`stratexplain.tasks.socialnav.partner_figures`.
-
-Strategies are coloured by :func:`stratexplain.style.strategy_color` of their index, the same in
-every figure.
+Paper: Sec. VI-B.
+Guide: docs/robot-partner.md.
 """
 
 from __future__ import annotations

@@ -1,8 +1,7 @@
 """The paper's explanation pipeline for one task, a call per stage.
 
-Data flows one way: a task's dataset -> strategy clusters (Sec. IV-A) -> landmarks with the
-strategy-critical state as the first one (Sec. IV-B, appendix A). Notebooks that need the same
-landmarks (figures, videos, text) get them from :func:`task_landmarks`, so they agree.
+Paper: Sec. IV, App. A.
+Guide: docs/method.md.
 """
 
 from __future__ import annotations

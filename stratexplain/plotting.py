@@ -1,4 +1,8 @@
-"""Figures of the strategy clustering (silhouette curve, t-SNE scatter) and of critical states."""
+"""Figures of the strategy clustering (silhouette curve, t-SNE scatter) and of critical states.
+
+Paper: Sec. IV-A (Fig. 4), App. A.
+Guide: docs/method.md.
+"""
 
 from __future__ import annotations
 

@@ -1,29 +1,7 @@
 """Strategy-conditioned policies :math:`\\pi(\\cdot \\mid s, z_i)` for strategy-critical states (appendix A).
 
-Appendix A compares, at a state ``s``, the action distributions of the ``k`` strategy clusters.
-Unless a task has closed-form policies (a solver's feedback strategies), they are estimated here
-from each cluster's own trajectories, for any task, from two things the task provides:
-
-- a discretisation of states, ``policy_states(states) -> (T, d)`` (default: the task's
-  ``discretize``): the states at which the policies are compared;
-- the action taken at every step, ``policy_actions(trajectory) -> (T - 1, m)``; for the maze, the
-  change of both players' positions between two steps.
-
-A task with a finite ``action_space`` (a sequence of the possible actions, rows like those of
-``policy_actions``) gets categorical policies: the action frequencies of cluster ``i`` at each
-discretised state, with additive (Dirichlet) smoothing of strength ``smoothing``,
-
-.. math:: \\hat\\pi(a \\mid s, z_i) = \\frac{n_i(s, a) + \\alpha}{n_i(s) + \\alpha |A|}.
-
-A task without one gets Gaussian policies: the mean and covariance of the actions that cluster
-``i``'s trajectories take in the discretised state, shrunk toward the pooled actions of all
-clusters with the weight of ``smoothing`` samples. Either way a cluster *has data* at ``s`` when
-its trajectories take at least one action there; a state is scored only where at least two
-clusters have data.
-
-A task with ``strategy_policies(dataset, clusters)`` (one callable ``(state, step) ->
-distribution`` per cluster) keeps them: each is evaluated at the first visit of every
-discretised state by the clusters whose trajectories visit it.
+Paper: App. A.
+Guide: docs/critical-states.md.
 
 Examples
 --------

@@ -1,10 +1,7 @@
 """Progress bars for long notebook cells: a widget in JupyterLab, text elsewhere.
 
-:func:`progress` wraps an iterable in tqdm: ``tqdm.notebook``'s widget when the kernel was started
-by a Jupyter server (JupyterLab sets ``JPY_SESSION_NAME`` for the kernels of its notebooks) and
-ipywidgets is importable, else a text bar on standard output, updated every few seconds, which is
-what a notebook executed by papermill keeps (no widget state to render later, nothing on stderr).
-See ``docs/jupyterlab.md``.
+Paper: none (progress bars).
+Guide: docs/jupyterlab.md.
 """
 
 from __future__ import annotations

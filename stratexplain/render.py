@@ -1,11 +1,7 @@
 """Write many strategies' videos at once, on several processes.
 
-Drawing frames with matplotlib is the slowest part of a landmark run (hundreds of frames per
-strategy); each strategy's two videos are independent, so :func:`write_strategy_videos` hands
-strategies to worker processes. Each worker draws and encodes its strategy's videos itself, so
-only file names and frame counts travel between processes. Workers are started with ``spawn``
-(never ``fork``: the parent may hold JAX's threads), and the results are the same files as a
-serial run writes.
+Paper: Sec. IV-D, IV-E.
+Guide: docs/benchmarks.md.
 """
 
 from __future__ import annotations

@@ -1,11 +1,7 @@
 """How robust a run's results are over the values of a sweep (seeds, settings).
 
-A sweep (``python -m analysis.run --sweep seed=0:20``) executes one notebook once per value and
-collects each run's metrics, flattened to scalars by :func:`flatten_metrics`, as one row of a
-table (``sweeps/<run>.csv``). The functions here read such a table and summarise it: how often
-each number of strategy clusters k is picked (:func:`k_counts`), the landmarks of every strategy
-cluster and their coverage (:func:`landmark_table`), the spread of any metric
-(:func:`metric_summary`), with figures for each.
+Paper: none (beyond the paper: results over seeds).
+Guide: docs/sweeps.md.
 
 Examples
 --------

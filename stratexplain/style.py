@@ -1,7 +1,7 @@
 """One look for every figure: colours per strategy, per agent and per explanation condition.
 
-Every plotting function of the package takes its colours from here, so that strategy 2 or the
-"landmark videos" condition has the same colour in every figure of the paper.
+Paper: none (the figures' colours).
+Guide: docs/outputs.md.
 """
 
 from __future__ import annotations

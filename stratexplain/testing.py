@@ -1,10 +1,7 @@
 """A conformance check for tasks, in the manner of PettingZoo's ``api_test``.
 
-:func:`check_task` exercises every method of the task interface
-(:class:`~stratexplain.tasks.base.Task`) on a small dataset and raises an ``AssertionError`` naming
-the first method that breaks it: a wrong shape or type, a result that changes for a fixed seed, a
-narration of 15 words or more, a drawing that fails. Run it on a task of your own before you run
-the pipeline on it.
+Paper: none (the conformance check of a task).
+Guide: docs/own-task.md.
 
 Examples
 --------
