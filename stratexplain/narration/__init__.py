@@ -1,15 +1,7 @@
 """Textual explanations (paper Sec. IV-C, appendix B): prompts, narrators, a response cache.
 
-- :mod:`~stratexplain.narration.prompts`: the game description and landmark description prompts,
-  framed around what the task says (``game_description``, ``describe_state``);
-- :mod:`~stratexplain.narration.narrator`: the word limit and what every task's template narrator
-  shares (``task.narrate`` writes the text);
-- :mod:`~stratexplain.narration.backends`: the ``template`` backend and the ``openai`` backend for
-  any OpenAI-compatible chat endpoint;
-- :mod:`~stratexplain.narration.cache`: the on-disk response cache;
-- :mod:`~stratexplain.narration.explanation`: :class:`Explanation` per strategy and
-  :func:`explain`;
-- :mod:`~stratexplain.narration.figures`: a strategy's landmarks in a row with their texts.
+Paper: Sec. IV-C, App. B.
+Guide: docs/method.md.
 
 Examples
 --------

@@ -1,23 +1,7 @@
 """Who answers the landmark prompts: the template narrator or an OpenAI-compatible chat model.
 
-A backend answers one :class:`Turn` (a landmark pair: its prompt and its two states) given the
-task (:class:`~stratexplain.tasks.base.Task`) and the conversation so far. Two ship:
-
-- ``"template"`` (:class:`TemplateBackend`, the default): the deterministic narrator of
-  task (``task.narrate``, checked by :func:`~stratexplain.narration.narrator.narrate`); offline,
-  no cache needed;
-- ``"openai"`` (:class:`OpenAIBackend`): any OpenAI-compatible chat-completions endpoint (OpenAI,
-  a local Ollama, vLLM or llama.cpp server) through the ``openai`` client. As in the paper, the
-  system prompt is the game description and each landmark pair is one user turn of a continuing
-  conversation. Every answer goes into a :class:`~stratexplain.narration.cache.ResponseCache`.
-
-The ``openai`` backend is **offline by default**: it answers from its cache and a cache miss is an
-:class:`OfflineCacheMiss`. It goes online when ``offline=False``, or when ``offline`` is None and
-either ``STRATEXPLAIN_OFFLINE`` is set to a false value (``0``, ``false``, ``no``) or no
-``STRATEXPLAIN_OFFLINE`` is set and a base URL is configured (parameter ``base_url`` or the
-environment variable ``OPENAI_BASE_URL``). The API key comes from ``api_key`` or
-``OPENAI_API_KEY`` (a local server needs no real key), the model from ``model`` or
-``OPENAI_MODEL``.
+Paper: Sec. IV-C.
+Guide: docs/method.md.
 """
 
 from __future__ import annotations

@@ -1,16 +1,7 @@
 """An on-disk cache of chat responses, so that generated text can be reproduced offline.
 
-The cache is one JSON file. Each entry is keyed by the SHA-256 of the request: the backend, the
-model, the temperature (and other settings such as the token limit) and every message of the
-conversation up to and including the new prompt (the system prompt, earlier prompts and answers).
-An entry keeps the model, the prompt and the response text. The file is rewritten atomically on
-every new entry (a failed write leaves the previous file untouched), and entries are only added
-after a successful, non-empty answer.
-
-Several processes may share one cache file: a :meth:`ResponseCache.put` holds an exclusive
-``fcntl`` lock on a lock file beside the cache (``.<name>.lock``) while it re-reads the file,
-adds its entry and replaces the file, so no writer loses another's entry. Readers need no lock
-(the file is only ever replaced whole).
+Paper: Sec. IV-C.
+Guide: docs/method.md.
 
 Examples
 --------

@@ -1,10 +1,7 @@
 """Textual explanations of strategies: a text for each pair of consecutive landmarks.
 
-:func:`explain` turns the landmarks of every strategy (:class:`~stratexplain.landmarks.
-StrategyLandmarks`) into one :class:`Explanation` per strategy: for each pair of consecutive
-landmarks ``(l_k, l_k+1)`` the landmark description prompt and the backend's answer (paper
-Sec. IV-C). Each strategy is one conversation: the game description as system prompt, then one user
-turn per landmark pair, in temporal order.
+Paper: Sec. IV-C.
+Guide: docs/method.md.
 
 Examples
 --------

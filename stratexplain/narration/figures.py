@@ -1,4 +1,8 @@
-"""A strategy's landmarks in a row, each transition captioned with its text (paper Fig. 1)."""
+"""A strategy's landmarks in a row, each transition captioned with its text (paper Fig. 1).
+
+Paper: Sec. IV-C (Fig. 1).
+Guide: docs/method.md.
+"""
 
 from __future__ import annotations
 

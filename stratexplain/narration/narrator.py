@@ -1,12 +1,7 @@
 """The template narrator: a deterministic answer to a landmark description prompt.
 
-Each task narrates its own landmark pairs (``task.narrate(state_b, state_c)``, see
-:class:`~stratexplain.tasks.base.Task`): it reads the two states themselves, not the prompt's
-text, and says what each agent did between them in the style of the paper's example answer. This
-module holds what every task's narrator shares: the word limit (:data:`MAX_WORDS`, as the prompt
-asks for fewer than 15 words), how words are counted, and :func:`fit_clauses`, which picks among
-long and short forms of each clause the combination that fits the limit with the least
-shortening, so that a text is deterministic and always short enough.
+Paper: Sec. IV-C, App. B.
+Guide: docs/method.md.
 
 Examples
 --------

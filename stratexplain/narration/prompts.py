@@ -1,16 +1,7 @@
 """The prompts of paper Sec. IV-C and appendix B, framed from what a task says about itself.
 
-Two prompts per task, as in the paper:
-
-- the **game description** (the system prompt of a conversation): the task's
-  ``game_description()``;
-- the **landmark description** of a pair of landmark states, word for word the appendix's frame:
-  "State B is the following. In State B, <state B> Next we will describe a different state,
-  State C. In State C, <state C> " and then :data:`LANDMARK_INSTRUCTION`, each state told by the
-  task's ``describe_state`` (so its text should read on from "In State B, ").
-
-Nothing here knows a particular task: a task supplies the words (see
-:class:`~stratexplain.tasks.base.Task`), this module the frame around them.
+Paper: Sec. IV-C, App. B.
+Guide: docs/method.md.
 
 Examples
 --------

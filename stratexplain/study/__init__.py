@@ -1,17 +1,7 @@
 """The user-study analysis of the paper (Sec. VIII), pingouin-style: ``data=, dv=, between=``.
 
-- :mod:`~stratexplain.study.schema`: the study-data schema, its validation and loading;
-- :mod:`~stratexplain.study.outliers`: the IQR rule;
-- :mod:`~stratexplain.study.parametric`: the one-way ANOVA with eta squared;
-- :mod:`~stratexplain.study.posthoc`: the pooled-error Bonferroni post hoc (JASP's ``p_bonf``);
-- :mod:`~stratexplain.study.reliability`: Cronbach's alpha;
-- :mod:`~stratexplain.study.analysis`: the whole procedure over every measure and task;
-- :mod:`~stratexplain.study.reported`: the paper's reported statistics and their consistency;
-- :mod:`~stratexplain.study.synthetic`: labelled synthetic study data;
-- :mod:`~stratexplain.study.power`: sample sizes for the reported effects;
-- :mod:`~stratexplain.study.plotting`: the paper's box-plot figures.
-
-Everything is importable from here, e.g. ``from stratexplain.study import one_way_anova``.
+Paper: Sec. VIII.
+Guide: docs/findings.md.
 """
 
 from stratexplain.study.analysis import *  # noqa: F403

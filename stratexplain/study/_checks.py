@@ -1,4 +1,8 @@
-"""Argument checks shared by the study statistics (messages: "name: got X; expected Y")."""
+"""Argument checks shared by the study statistics (messages: "name: got X; expected Y").
+
+Paper: Sec. VIII.
+Guide: docs/reliability.md.
+"""
 
 from __future__ import annotations
 

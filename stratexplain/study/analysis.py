@@ -1,8 +1,7 @@
 """The paper's whole procedure (Sec. VIII) over every measure of both tasks.
 
-For each task and measure: keep the analysed conditions (adherence: the three explained ones), drop
-the IQR outliers per condition, run the one-way ANOVA across conditions with eta squared, and the
-pooled-error Bonferroni post hoc.
+Paper: Sec. VIII.
+Guide: docs/findings.md.
 """
 
 from __future__ import annotations

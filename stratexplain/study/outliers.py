@@ -1,4 +1,8 @@
-"""Outliers by the interquartile-range rule (paper Sec. VIII: "we removed outliers using the IQR method")."""
+"""Outliers by the interquartile-range rule (paper Sec. VIII: "we removed outliers using the IQR method").
+
+Paper: Sec. VIII.
+Guide: docs/findings.md.
+"""
 
 from __future__ import annotations
 

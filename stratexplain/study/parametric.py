@@ -1,4 +1,8 @@
-"""One-way between-subjects ANOVA with eta squared (paper Sec. VIII)."""
+"""One-way between-subjects ANOVA with eta squared (paper Sec. VIII).
+
+Paper: Sec. VIII.
+Guide: docs/findings.md.
+"""
 
 from __future__ import annotations
 

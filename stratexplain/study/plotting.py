@@ -1,4 +1,8 @@
-"""The paper's study figures: box plots by condition with means, medians, points and brackets."""
+"""The paper's study figures: box plots by condition with means, medians, points and brackets.
+
+Paper: Sec. VIII (its box-plot figures).
+Guide: docs/findings.md.
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,8 @@
-"""Bonferroni post hoc contrasts on the one-way ANOVA model, as JASP reports ``p_bonf``."""
+"""Bonferroni post hoc contrasts on the one-way ANOVA model, as JASP reports ``p_bonf``.
+
+Paper: Sec. VIII.
+Guide: docs/findings.md.
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,8 @@
-"""Power analysis of the one-way ANOVAs: participants needed to detect each reported effect."""
+"""Power analysis of the one-way ANOVAs: participants needed to detect each reported effect.
+
+Paper: Sec. VIII.
+Guide: docs/findings.md.
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,8 @@
-"""Internal consistency of a Likert scale: Cronbach's alpha with its confidence interval."""
+"""Internal consistency of a Likert scale: Cronbach's alpha with its confidence interval.
+
+Paper: Sec. VIII (Cronbach's alpha of the fluency scale).
+Guide: docs/findings.md.
+"""
 
 from __future__ import annotations
 

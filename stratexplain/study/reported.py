@@ -1,10 +1,7 @@
 """The statistics the paper reports, and checks of their internal consistency.
 
-Every ANOVA the paper reports (Sec. VIII) is a row of ``reported_statistics.csv``: task, measure,
-hypothesis, the conditions analysed (``all4`` or ``explained3``), ``df1``, ``df2``, ``F``, an exact
-``p_reported`` or a bound ``p_bound`` ("<0.01"), ``eta2_reported`` and the post hoc claims in the
-paper's words (``"A<B p_bonf<0.01; C vs D n.s."``). :func:`reported_consistency` checks each row
-against itself and against the study design, allowing for the rounding of the printed numbers.
+Paper: Sec. VIII.
+Guide: docs/findings.md.
 """
 
 from __future__ import annotations

@@ -1,32 +1,7 @@
 """The schema of user-study data (paper Sec. VIII): one row per participant and task.
 
-Study data is a tidy table with one row per participant and task (each participant played both
-tasks) and one column per variable:
-
-==========================  ========  ====  =================================================
-column                      type      part  meaning
-==========================  ========  ====  =================================================
-participant                 str       --    participant identifier (the same in both tasks)
-task                        str       --    ``maze`` or ``socialnav``
-condition                   str       --    the explanation condition (between subjects)
-task_duration_first_game    float     P1    seconds to finish the first game (zero-shot)
-strategy_adherence          float     P2    games in which the human followed the robot's
-                                            suggested strategy (empty for ``no_explanation``)
-strategies_explored         float     P2    unique strategies the team played before part 3
-new_partner_duration        float     P3    seconds to finish the game with a new partner
-fluency_1 ... fluency_7     int       P1    the seven Likert items of the fluency scale
-subjective_fluency          float     P1    optional: the fluency score; computed from the
-                                            items (mean after reverse-coding) when absent
-synthetic                   bool      --    optional: ``True`` on every row of data drawn by
-                                            :func:`~stratexplain.study.synthetic_study_data`
-                                            (the marker a loaded file is judged by)
-==========================  ========  ====  =================================================
-
-Empty cells are missing values; they leave a participant out of that measure only. The fluency
-items are answered on a 1-7 Likert scale (1 = strongly disagree, 7 = strongly agree). The paper
-draws its seven items from Hoffman (2019) without listing them; :data:`FLUENCY_ITEMS` gives the
-seven used here, two of which are negatively worded (:data:`FLUENCY_REVERSED`) and are
-reverse-coded (``x -> 8 - x``) before scoring and before Cronbach's alpha.
+Paper: Sec. VIII.
+Guide: docs/study-app.md.
 """
 
 from __future__ import annotations

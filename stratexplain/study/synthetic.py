@@ -1,13 +1,7 @@
 """Synthetic user-study data, for running the analysis end to end and for power analysis.
 
-The paper's per-participant data is not public. :func:`synthetic_study_data` draws a labelled
-synthetic data set in the study schema with the paper's group sizes and group means and spreads
-that are parameters (the defaults of :func:`default_synthetic_model` are chosen so that the
-effects resemble the reported ones). Nothing drawn here is study data: participant ids start with
-``synthetic_``, every row has ``synthetic = True`` (the column travels with the data into a CSV
-file, so :func:`~stratexplain.study.load_study_data` knows a drawn file from study data by its
-content) and ``attrs["synthetic"]`` is ``True``. :func:`save_synthetic_study_data` writes the
-shipped ``data/study_synthetic_seed0.csv``.
+Paper: Sec. VIII.
+Guide: docs/findings.md.
 """
 
 from __future__ import annotations

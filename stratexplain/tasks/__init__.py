@@ -1,9 +1,7 @@
 """Collaborative tasks, each implementing the :class:`~stratexplain.tasks.base.Task` interface.
 
-Four ship with the package: ``"maze"`` (the collaborative maze), ``"socialnav"`` (3-agent social
-navigation), ``"overcooked"`` (the Overcooked-AI human-human trials, one kitchen per task) and
-``"synthetic"`` (a minimal worked example). :func:`get_task` makes one by name, so
-notebooks can take the task as a parameter.
+Paper: Sec. VI, VII.
+Guide: docs/own-task.md.
 """
 
 from __future__ import annotations

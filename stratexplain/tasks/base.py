@@ -1,23 +1,7 @@
 """The task interface: everything task-specific that the generic pipeline needs.
 
-A task is any object with the attributes and methods of :class:`Task` (a :class:`typing.Protocol`,
-so a user's own task needs no base class). Each stage of the pipeline uses a part of it:
-
-============================  ==========================================================
-stage                         what it calls
-============================  ==========================================================
-data, strategy clusters       ``dataset(n, seed)``
-landmarks (Sec. IV-B)         ``discretize(states)``; optional ``n_landmark_clusters``
-critical states (App. A)      optional ``policy_actions(trajectory)`` (+ ``action_space``,
-                              ``policy_states``): policies estimated from each cluster's
-                              trajectories; or closed-form ``strategy_policies``
-figures and videos            ``draw_state(state, ax)``, ``draw_trajectory(trajectory, ax)``
-text (Sec. IV-C, App. B)      ``game_description()``, ``describe_state(state)``,
-                              ``narrate(state_b, state_c)`` (the offline template narrator)
-tables                        optional ``strategy_names(dataset, clusters)``
-============================  ==========================================================
-
-:func:`stratexplain.testing.check_task` checks an object against this interface.
+Paper: Sec. IV (what the method asks of a task).
+Guide: docs/own-task.md.
 """
 
 from __future__ import annotations

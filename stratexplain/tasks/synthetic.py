@@ -1,10 +1,7 @@
 """A minimal task around :func:`stratexplain.data.synthetic_dataset`: a worked example of the interface.
 
-Two agents, ``"A"`` and ``"B"``, cross the plane and swap sides; each strategy sends them round its
-own pair of waypoints. Small enough to read in a minute, it shows what a user's own task needs to
-provide to run through the pipeline: data, a discretisation, drawings and words, and, for
-strategy-critical states, the action of each step (here the agents' displacements, so the
-pipeline fits Gaussian policies to each strategy cluster's own moves).
+Paper: none (a minimal worked example of a task).
+Guide: docs/own-task.md.
 
 Examples
 --------
