@@ -1,23 +1,7 @@
 """The collaborative maze (paper Sec. VI; Co-GAIL's level 1).
 
-One job per module; their public names are re-exported here:
-
-- :mod:`~stratexplain.tasks.maze.game`: layout, state and the pure step function (the rules);
-- :mod:`~stratexplain.tasks.maze.env`: the PettingZoo ``ParallelEnv`` and :func:`run_episode`;
-- :mod:`~stratexplain.tasks.maze.planner`: the four :class:`Strategy` values and :func:`plan`;
-- :mod:`~stratexplain.tasks.maze.people`: the person model (:class:`PersonModel`) and the
-  simulated partners of the robot (:class:`SimulatedHuman`, :func:`make_partner`);
-- :mod:`~stratexplain.tasks.maze.demos`: the human-like demonstrations (:func:`demonstrations`,
-  the person model in both seats);
-- :mod:`~stratexplain.tasks.maze.features`: state features for landmarks;
-- :mod:`~stratexplain.tasks.maze.policies`: the strategy planner's policies, for critical states;
-- :mod:`~stratexplain.tasks.maze.draw`: pictures of states and games;
-- :mod:`~stratexplain.tasks.maze.robot`: the robot partner (:class:`MazeRobot`) and its landmarks;
-- :mod:`~stratexplain.tasks.maze.episodes`: games of the robot with simulated people
-  (:func:`play_episode`, :func:`simulate`);
-- :mod:`~stratexplain.tasks.maze.partner_figures`: figures of those games;
-- :mod:`~stratexplain.tasks.maze.task`: :class:`MazeTask` and :data:`TASK`, the maze as a
-  :class:`~stratexplain.tasks.base.Task`.
+Paper: Sec. VI.
+Guide: docs/own-task.md.
 
 Examples
 --------

@@ -1,34 +1,8 @@
 """Baselines the landmark robot must beat: a reactive robot without landmarks, and landmarks of
 clusters with permuted labels.
 
-**The reactive robot** (:class:`ReactiveRobot`) is the landmark robot with its landmarks taken
-away and given, instead, what a good landmark-free partner would use: the maze's objects. It has
-the same geometry, the same door rules (it holds a button while the human is in that button's
-pocket, enters a pocket only after the human has stood on its button ``pocket_wait`` steps, steps
-aside when blocked ``yield_after`` times), the same walking (shortest paths around the human) and
-the same Bayesian update (eq. 3 with the Boltzmann likelihood of
-:func:`~stratexplain.tasks.maze.robot.human_action_likelihood`, the same ``beta``, floor and
-``hysteresis``). Its belief runs over the object the human is heading for, one of
-:data:`OBJECTS` (the two jewels, the two buttons, the two exits), instead of over the strategy
-clusters. A jewel is no goal once the human carries a jewel or the robot carries that jewel.
-
-It acts on the object of highest belief by the maze's rules alone, never by a strategy:
-
-- neither carries a jewel: if the human heads for a jewel, the robot goes to stand on that jewel's
-  button (opening its door); if the human heads for a button, the robot goes for the jewel behind
-  the door that button opens; otherwise it goes for the nearest jewel;
-- the human carries a jewel, the robot none: the robot goes for the other jewel (and waits at its
-  door until the human holds the button);
-- the robot carries a jewel, the human none: the robot goes to stand on the button of the other
-  jewel;
-- both carry one: the robot goes to the exit the human is not heading for (the one the human does
-  not stand on, the nearest, when the belief names no exit).
-
-**Shuffled landmarks** (:func:`shuffled_landmarks`): the landmarks the pipeline finds for clusters
-whose labels were permuted across the demonstrations (:func:`permuted_clusters`: same cluster
-sizes, each cluster's centre and representative recomputed from its new members). A robot given
-them has landmarks of the same form and number as the real ones, but not what the strategies
-share: the null of what the landmarks contain.
+Paper: Sec. VI-B (baselines beyond the paper).
+Guide: docs/robot.md.
 """
 
 from __future__ import annotations

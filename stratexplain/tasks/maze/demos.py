@@ -1,15 +1,7 @@
 """Human-like demonstrations of the maze's four strategies.
 
-Co-GAIL's dataset of people playing the maze is not available, so we make our own with a noisy,
-strategy-conditioned demonstrator that plays both players: the person model of
-:mod:`~stratexplain.tasks.maze.people` (Boltzmann-rational moves toward the subgoals of
-:func:`~stratexplain.tasks.maze.planner.plan`, pauses, detours, slips while waiting, a human-like
-exit choice) in both seats, drawing from one random generator.
-
-Only successful games are kept: a game that hits the step limit is discarded and replayed (the
-count of discarded games is kept in the dataset's metadata). The latent strategy vector of a game
-is a time-normalised resampling of the joint positions (:func:`stratexplain.data.resampled_latents`).
-:func:`length_spread` summarises how long the games of each strategy are.
+Paper: Sec. VI-A.
+Guide: docs/findings.md.
 """
 
 from __future__ import annotations

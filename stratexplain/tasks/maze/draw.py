@@ -1,10 +1,7 @@
 """Pictures of the maze: one state, or a whole game's paths, on a matplotlib axes.
 
-Walls are dark, exits green, jewels gold diamonds, buttons grey discs (dark while pressed), doors
-brown bars (closed) or dashed outlines (open). H and R are discs in their colours from
-:func:`stratexplain.style.agent_color`; a carried jewel rides on its carrier's disc. The landmarks'
-names (E1, B1, D1, J1, ...) are written on the wall beside each, sized to the cell, so they cover
-no object or player. Rows run top to bottom, so the picture matches the ASCII map.
+Paper: Sec. VI (Fig. 4).
+Guide: docs/own-task.md.
 """
 
 from __future__ import annotations

@@ -1,12 +1,8 @@
 """The collaborative maze as a PettingZoo ``ParallelEnv``: a thin adapter over the rules of
 :mod:`~stratexplain.tasks.maze.game`.
 
-Agents ``"H"`` and ``"R"`` act at once with ``Discrete(5)`` actions (0 stay, 1 up, 2 down, 3 left,
-4 right). Each observes the whole state, the vector ``(H.row, H.col, H.jewel, R.row, R.col,
-R.jewel)`` of :data:`~stratexplain.tasks.maze.game.STATE_COLUMNS`. Both get reward 1 on the step
-that succeeds and 0 otherwise; success terminates the episode and the step limit truncates it.
-
-:func:`run_episode` plays two policies against each other and returns the trajectory.
+Paper: Sec. VI-A.
+Guide: docs/own-task.md.
 """
 
 from __future__ import annotations

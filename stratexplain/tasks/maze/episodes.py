@@ -1,36 +1,8 @@
 """Games of the maze's robot partner with simulated people: one game, a seeded sweep, the ablation
 and the study's part 3.
 
-:func:`play_episode` plays one game of a :class:`~stratexplain.tasks.maze.robot.MazeRobot` with a
-:class:`~stratexplain.tasks.maze.people.SimulatedHuman` and returns a
-:class:`~stratexplain.partner.PartnerEpisode`. The person is shown every cluster's landmarks (the
-explanation) and plays one cluster's; the robot is one of :data:`ROBOT_TYPES`:
-
-- ``"landmarks"``: the robot with the clusters' landmarks and the belief of eq. 3;
-- ``"wrong_landmarks"``: the same robot with its belief held on a cluster the person does not play
-  (drawn, with the game's seed, from the clusters other than those the person means to play);
-- ``"shuffled_landmarks"``: the same robot given the landmarks of clusters whose labels were
-  permuted across the demonstrations
-  (:func:`~stratexplain.tasks.maze.baselines.shuffled_landmarks`): landmarks of the same form,
-  without what a strategy's games share;
-- ``"eq3_first_landmark"``: the landmark robot with eq. 3 as the paper writes it, its belief's
-  likelihood measured against each cluster's first landmark :math:`l_i^1` for the whole game;
-- ``"reactive"``: a robot without landmarks, with the same maze rules, door rules and Bayesian
-  update, inferring which of the maze's objects (jewels, buttons, exits) the human heads for
-  (:class:`~stratexplain.tasks.maze.baselines.ReactiveRobot`): the competitor that can win;
-- ``"no_landmarks"``: the floor, a robot given no landmarks and no inference, which only heads
-  for the task's final goal (a jewel, then an exit). It never holds a button, so it cannot win.
-
-:func:`simulate` plays every cluster with every kind of person; :func:`ablation` plays the same
-seeded games with each kind of robot; :func:`part3` plays the study's part 3, a robot holding to a
-cluster drawn at random with a person who is told nothing and infers the robot's cluster from its
-moves. Every game is seeded so it can be replayed alone. The records are summarised by
-:func:`stratexplain.partner.summarize_episodes`, :func:`stratexplain.partner.partner_metrics` and
-:func:`stratexplain.partner.ablation_summary`.
-
-``explained`` and ``played`` of an episode are cluster indices (into ``RobotLandmarks.states``);
-``realised`` is the cluster whose landmarks the game passed through most (:func:`realised_cluster`),
-so adherence is read from the landmarks too.
+Paper: Sec. VI-B.
+Guide: docs/robot.md.
 """
 
 from __future__ import annotations

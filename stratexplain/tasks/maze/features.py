@@ -1,9 +1,7 @@
 """Features of maze states for landmark clustering.
 
-Two discretisations of state vectors: :func:`landmark_features`, in which the events a person would
-name (standing on a button, carrying a jewel, standing on an exit) weigh more than where exactly
-the players walk, so that state clusters follow the phases of a game (the task's ``discretize``);
-and :func:`discretize`, the exact discrete state plus whether each door is open.
+Paper: Sec. IV-B, VI.
+Guide: docs/method.md.
 """
 
 from __future__ import annotations

@@ -1,38 +1,7 @@
 """The rules of the collaborative maze (Co-GAIL's level 1): layout, state and a pure step function.
 
-Two players, the human ``H`` and the robot ``R``, each have to collect one of two jewels, which sit
-in pockets behind doors, and carry it to an exit. A door is open only while a player stands on its
-button, so one player holds the button while the other collects the jewel.
-
-The layout (rows top to bottom, ``(row, col)`` 0-indexed; ``*`` wall, ``p`` H, ``P`` R, ``#`` jewel,
-``d`` door, ``o`` button, ``f`` exit)::
-
-    **********
-    *f  o   **
-    *  p   *#*
-    *      *d*
-    *        *
-    *        *
-    *d*      *
-    *#*  P   *
-    **    o f*
-    **********
-
-The rules, applied by :func:`step` in this order at every time step:
-
-1. Doors: a door is open during the step exactly when some player stands on its button at the
-   start of the step (before both players move).
-2. Moves: both players move at once, one cell (stay, up, down, left, right). A move into a wall or
-   a closed door fails (the player stays); a player standing in a doorway may always step out. A
-   move into the partner's cell, a swap, or both players moving into the same cell is blocked for
-   the player(s) concerned: two players never share a cell.
-3. Jewels: a player who ends the step on a jewel's cell, holds no jewel and finds the jewel there
-   picks it up and carries it. A player holding a jewel cannot pick up the other.
-4. Success: both players, each holding a jewel, stand on different exits after the step.
-5. Truncation: the game is truncated when the step limit is reached without success.
-
-Everything here is plain Python on small integers (no environment, no randomness), so planners,
-demonstrators and the PettingZoo adapter :mod:`stratexplain.tasks.maze.env` share one set of rules.
+Paper: Sec. VI-A.
+Guide: docs/own-task.md.
 """
 
 from __future__ import annotations

@@ -1,9 +1,7 @@
 """Figures of the maze's robot partner: the belief over one game, and the game as frames.
 
-The figures that do not depend on the maze (steps to finish, identification over a sweep, the
-ablation) are in :mod:`stratexplain.partner_figures`. The robot's belief runs over the strategy
-clusters; a figure names them with ``names`` (index -> name, e.g. the pipeline's
-:func:`~stratexplain.pipeline.strategy_names`), by default ``"cluster <i>"``.
+Paper: Sec. VI-B.
+Guide: docs/robot-partner.md.
 """
 
 from __future__ import annotations

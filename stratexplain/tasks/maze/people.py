@@ -1,46 +1,8 @@
 """Simulated people: the one model of how a person plays a seat of the maze, and the partners
 the robot plays with.
 
-The person model (:class:`PersonModel`) moves toward a target the way people do rather than the
-way a planner does:
-
-- moves are Boltzmann-rational: the probability of a move grows as ``exp(rationality * -d)``, with
-  ``d`` the number of steps from the cell it leads to to the player's current target, so good moves
-  are likely and detours by a step or two happen;
-- players sometimes pause for a few steps;
-- on taking up a new target, a player sometimes wanders to a nearby cell first (a detour);
-- a player waiting (on a button, in front of a door, on an exit) mostly stays, but sometimes steps
-  off and comes back;
-- once both jewels are carried, the player closer to an exit picks one, usually the nearer, with
-  some randomness; the partner takes the other (:func:`human_exits`).
-
-A :class:`PersonSeat` plays one seat with this model and remembers what a person remembers (the
-current target, a pause, a detour). The demonstrator of :mod:`~stratexplain.tasks.maze.demos`
-puts the model in both seats and gives it the strategy planner's subgoals.
-
-The robot's partners (:class:`SimulatedHuman`, :data:`PARTNER_TYPES`) put the model in the human's
-seat and give it what the study gives a person: the explanation, i.e. every strategy cluster's
-landmark states. A person plays a cluster by walking to its part of the cluster's next landmark
-(its cell, through the jewel's cell first when the landmark has it carry a jewel it does not hold
-yet) on its own shortest paths (:func:`~stratexplain.tasks.maze.planner.shortest_path`); when it
-and the robot are both within ``tolerance`` steps of their parts, it takes up the landmark after
-that. When both are at a later landmark it takes the ones before as passed, and it skips a
-landmark whose jewels can no longer be the ones carried. It knows the rules of the doors: while
-the robot is inside a pocket it stays on (or goes back to) that pocket's button. After waiting
-``patience`` steps at its part for the robot, it goes on to the next landmark; after the last one
-it heads for the game's goal (a jewel the robot does not carry, then an exit the robot is not on,
-the one of its last landmark when it can). A cluster fits the game while the jewels carried are
-those of one of its landmarks and its next landmark is at most one pickup away; once the game has
-left a cluster it never fits again (jewels are never put down). When its own cluster no longer
-fits (the robot took the jewel it meant to take), the person goes along with one that does,
-drawn at random, and with none left it heads for the game's goal.
-
-The kinds of person: ``follower``, ``random``, ``switcher`` and ``pauser`` (:data:`PARTNER_TYPES`)
-never look at the robot's moves or belief. The ``adaptive`` person of the study's part 3 is told
-nothing: it infers the robot's cluster from the robot's moves with eq. 3 (a Boltzmann likelihood
-in minus the distance each move of the robot leaves to the robot's part of each cluster's next
-landmark, :func:`stratexplain.partner.update_belief`) and plays the cluster of highest belief.
-None of them shares anything with the robot's code (:mod:`~stratexplain.tasks.maze.robot`).
+Paper: Sec. VI-B.
+Guide: docs/robot-partner.md.
 """
 
 from __future__ import annotations

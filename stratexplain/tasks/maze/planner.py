@@ -1,14 +1,7 @@
 """The maze's four strategies and a planner that follows one of them.
 
-A strategy fixes who collects the upper jewel J1 (the partner collects J2) and which jewel is
-collected first; that gives the order of the paper's Fig. 4 (right): who stands on which button
-while the other picks which jewel. For example :attr:`Strategy.HJ1_RJ2`: R stands on B1 while H
-collects J1, then H stands on B2 while R collects J2, then both go to the exits.
-
-:func:`plan` gives, for a strategy and a state, each player's next subgoal (a button, a jewel or an
-exit) and a shortest path (breadth-first search) toward it that respects walls and doors as they
-are in that state. The player holding a button keeps holding it until its partner has left the
-jewel's pocket (the jewel cell and its doorway), so the partner is never shut in.
+Paper: Sec. VI-A (Fig. 4, right).
+Guide: docs/own-task.md.
 """
 
 from __future__ import annotations

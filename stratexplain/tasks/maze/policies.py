@@ -1,14 +1,7 @@
 """What the maze contributes to strategy-critical states (appendix A): its joint moves.
 
-The pipeline estimates each strategy cluster's policy :math:`\\pi(a_H, a_R \\mid s, z_i)` from
-the cluster's own games (:mod:`stratexplain.policies`); the maze supplies only what that needs:
-the action of a step, :func:`joint_moves` (the change of both players' positions), and the
-possible actions, :data:`JOINT_MOVES` (each player stays or moves one cell).
-
-:func:`strategy_action_distribution` and :func:`strategy_policies` are the strategy planner's
-Boltzmann-rational policies toward the subgoals of the *true* strategy of each cluster's
-representative game. They are kept for comparison only: the pipeline does not use them, since a
-hand-written planner of the ground-truth strategies would do the method's work.
+Paper: App. A.
+Guide: docs/critical-states.md.
 """
 
 from __future__ import annotations

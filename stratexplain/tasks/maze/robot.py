@@ -1,64 +1,7 @@
 """The maze's robot partner (paper Sec. VI-B): it knows the strategies only through their landmarks.
 
-What the robot is given is the output of the explanation pipeline on the demonstrations
-(:func:`stratexplain.pipeline.task_landmarks`): for each of the ``k`` strategy clusters found, the
-cluster's landmark states in temporal order (:class:`RobotLandmarks`, made by
-:func:`robot_landmarks`). Nothing else about the strategies reaches it: not the maze's strategy
-names, not the demonstrations' labels, not which jewel a cluster collects. What it does know is
-the maze itself: walls, doors and buttons, that a jewel is picked up by stepping on it and cannot
-be put down, and that the goal is two players carrying a jewel each on different exits.
-
-**Acting**, :math:`a_R^t = \\mathcal{P}(l_i^j, l_i^{j+1}, t)`. A landmark is a joint state; the
-robot's part of it is the robot's cell and the jewel the robot carries there, the human's part
-likewise. For the cluster ``i`` it plays, the robot keeps a pointer ``j`` to the last landmark both
-players have reached and steps along a shortest path (walls and doors; around the human) to its
-part of :math:`l_i^{j+1}`, through the jewel's cell first when that part carries a jewel the robot
-does not hold yet. Where a closed door bars the way it waits in front of the door: the landmark
-needs the human on the button first. When both players are within ``tolerance`` steps of their
-parts of :math:`l_i^{j+1}`, each carrying what the landmark says, the pointer moves on and the
-robot plans for :math:`l_i^{j+2}`. When both players are at a later landmark, the pointer jumps
-to it (the ones before are passed), and it moves past a landmark whose jewels can no longer be
-the ones carried. After the last landmark, or with none, the robot heads for the task's final
-goal: a jewel the human does not carry, then an exit the human does not stand on (the exit of its
-last landmark when it has one).
-
-Three rules of the doors keep it from trapping anyone: it stays on a button while the human is
-in that button's pocket; it enters a pocket only after the human has stood on the pocket's button
-for ``pocket_wait`` steps; and when the human has blocked its move ``yield_after`` times in a row
-it steps aside to a random free cell next to it.
-
-**Inference** (eq. 3). The robot keeps a belief over the ``k`` clusters and updates it from every
-action of the human,
-:math:`b^{t+1}(i) \\propto p(a_H^t \\mid s_H^t; l_i)\\, b^t(i)`, with a floor (see
-:func:`stratexplain.partner.update_belief`). The likelihood is Boltzmann-rational
-(:func:`human_action_likelihood`): each of the human's five actions leads to a cell (walls and
-doors as they are), its reward is minus the distance that cell leaves to the human's part of the
-cluster's landmark, and :math:`p(a \\mid s; l) \\propto \\exp(\\beta\\, \\mathrm{reward})`. The landmark
-is the cluster's first landmark :math:`l_i^1` until both players have reached it, then the
-cluster's next landmark by the same pointer rule as for acting (each cluster keeps its own
-pointer): the first landmark is where the strategies branch, at or near the start, and once the
-human has walked past it the belief would learn nothing more from it. After a cluster's last
-landmark its target stays that landmark.
-
-The distance to a part is counted in steps with every door open (the partner opens doors),
-through the jewel's cell when the part carries a jewel the human does not hold yet. The game can
-leave a cluster's landmarks for good, because jewels are never put down: when the jewels carried
-are those of none of the cluster's landmarks, or its next landmark is more than one pickup away.
-From then on every action leaves the human at an infinite distance from the cluster's landmarks,
-the Boltzmann likelihood is 0 for every action, and only the floor keeps the cluster's belief
-above 0. Nothing else sets a likelihood: which jewels a cluster carries when is read from its
-landmarks, not from any rule about the maze's strategies.
-
-**Which cluster it plays**: the one of highest belief. It changes to another cluster only when
-that cluster's belief exceeds the current one's by the factor ``hysteresis`` (1 switches at every
-change of the top cluster). Exact ties, as at the start under a uniform prior, go to the cluster
-whose landmark sequence sorts first, so the robot's moves do not depend on the order in which
-the clusters are numbered. With ``fixed`` the belief is held on one cluster and never updated
-(the ablation's robot with the wrong landmarks, and part 3's robot, which plays a strategy
-without saying which).
-
-The people it plays with are in :mod:`~stratexplain.tasks.maze.people`; the games in
-:mod:`~stratexplain.tasks.maze.episodes`.
+Paper: Sec. VI-B.
+Guide: docs/robot-partner.md.
 """
 
 from __future__ import annotations

@@ -1,18 +1,7 @@
 """The maze in the study app: one game of a participant with the robot partner, and its players.
 
-The study app (:mod:`stratexplain.study.app`) finds a task's study games here, by the task's
-name, so it imports no task itself. What a task offers the app:
-
-- :func:`board`: what the page needs to draw the task (the layout, the colours of the figures);
-- :class:`StudyGame`: one game, stepped by the participant's actions, with the robot partner
-  (:class:`~stratexplain.tasks.maze.robot.MazeRobot`, with its belief) and replayable from the
-  recorded steps (resume after a reload or a restart of the server);
-- :func:`simulated_player`: a simulated participant's seat
-  (:class:`~stratexplain.tasks.maze.people.SimulatedHuman`) for scripted participants.
-
-In parts 1 and 2 the robot starts with most of its prior on the explained cluster (it plays that
-strategy) and updates its belief from the participant's moves (eq. 3), so it goes along when the
-participant plays another strategy; in part 3 it holds to its cluster without saying which.
+Paper: Sec. VIII.
+Guide: docs/study-app.md.
 """
 
 from __future__ import annotations

@@ -1,10 +1,7 @@
 """The collaborative maze as the pipeline sees it: :class:`MazeTask` and the paper's :data:`TASK`.
 
-:class:`MazeTask` implements the :class:`~stratexplain.tasks.base.Task` interface on top of the
-maze's modules: demonstrations for data, event-weighted features for landmarks, the exact
-discrete state and the joint moves for the strategy policies that the pipeline estimates from
-each cluster's games (critical states), pictures of states and games, and the prompts of the
-paper's appendix B.
+Paper: Sec. VI, App. B.
+Guide: docs/own-task.md.
 
 Examples
 --------

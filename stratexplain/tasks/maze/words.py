@@ -1,25 +1,7 @@
 """The collaborative maze in words: its game description, its states, and its template narrator.
 
-The two prompts of the paper's appendix B are reproduced word for word, with only the values of
-the layout substituted (the grid size and each object's position):
-
-- the game description ("A two-player game in a 10 by 10 grid. Row 0, column 0 is the top left
-  corner. This is the starting state of the game.", one line per object, then the rules);
-- the state descriptions of the landmark prompt ("Player H is located at row 2, column 3.",
-  "Player H is at the location of the button at row 1, column 4.", "Player R is at row 3,
-  column 8, and is holding a jewel."), which :func:`~stratexplain.narration.prompts.landmark_prompt`
-  frames as State B and State C.
-
-Positions are the layout's, ``(row, col)`` 0-indexed with row 0 on top, which is what the
-prompt's "Row 0, column 0 is the top left corner" says. The appendix prints the same maze shifted
-by one (1-indexed), with the robot, the lower jewel and the lower door one row off again; we keep
-our coordinates. With ``extras=True`` the prompts add what the appendix leaves out (the names
-upper/lower of each object, the doorways, which doors are open, the walls and the movement
-rules); it is off by default.
-
-The template narrator (:func:`narrate_maze`, the offline default) says per player the direction of
-its displacement (up/down, left/right), the place it ends on, named upper/lower, and the event: it
-collects a jewel, reaches a button or an exit, waits.
+Paper: Sec. IV-C, App. B.
+Guide: docs/method.md.
 
 Examples
 --------
