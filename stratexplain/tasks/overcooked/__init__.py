@@ -1,27 +1,7 @@
 """The Overcooked-AI human-human trials (Carroll et al., NeurIPS 2019) as a task of real teams.
 
-The recordings ship with overcooked-ai 1.1.0 and are read from the installed package
-(``pip install overcooked-ai==1.1.0``). One job per module; their public names are re-exported
-here:
-
-- :mod:`~stratexplain.tasks.overcooked.records`: the recordings' literal strings as data;
-- :mod:`~stratexplain.tasks.overcooked.trials`: finding, reading and parsing the trials
-  (:func:`load_trials`, cached in-process, and on disk with :func:`use_trial_cache`);
-- :mod:`~stratexplain.tasks.overcooked.layouts`: the five kitchens as overcooked-ai MDPs;
-- :mod:`~stratexplain.tasks.overcooked.encoding`: states as vectors and back;
-- :mod:`~stratexplain.tasks.overcooked.events`: pick-ups, put-downs, plating, serving;
-- :mod:`~stratexplain.tasks.overcooked.episodes`: a trial cut into soup episodes and their roles;
-- :mod:`~stratexplain.tasks.overcooked.dataset`: the episodes as a dataset with strategy vectors,
-  :func:`trial_summary`, :func:`role_table`, :func:`role_crosstab`;
-- :mod:`~stratexplain.tasks.overcooked.strategies`: each cluster's division of labour;
-- :mod:`~stratexplain.tasks.overcooked.teams`: strategies of teams (who fills and who serves each
-  pot over a trial or a window of soups) against the per-soup clusters;
-- :mod:`~stratexplain.tasks.overcooked.sensitivity`: the column-shuffled silhouette null and the
-  weight-sensitivity table;
-- :mod:`~stratexplain.tasks.overcooked.draw`, :mod:`~stratexplain.tasks.overcooked.words`:
-  pictures and words;
-- :mod:`~stratexplain.tasks.overcooked.task`: :class:`OvercookedTask`, one kitchen as a
-  :class:`~stratexplain.tasks.base.Task`.
+Paper: none (beyond the paper: real teams).
+Guide: docs/overcooked.md.
 
 Examples
 --------

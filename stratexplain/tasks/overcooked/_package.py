@@ -1,4 +1,8 @@
-"""Importing overcooked-ai without gym's end-of-support notice on stderr."""
+"""Importing overcooked-ai without gym's end-of-support notice on stderr.
+
+Paper: none (importing overcooked-ai quietly).
+Guide: docs/overcooked-data.md.
+"""
 
 from __future__ import annotations
 

@@ -1,22 +1,7 @@
 """The soup episodes of a layout as a dataset, their strategy vectors, and the tables of roles.
 
-A team's strategy is its division of labour. The latent strategy vector of a soup episode
-(:data:`ROLE_FEATURES`, then the pot, then where each player was) is:
-
-- ``onions_in_P1``, ``onions_fetched_P1``: the share of the soup's three onions Player 1 put into
-  the pot, and fetched from a dispenser (Player 2 did the rest);
-- ``dish_P1``, ``plate_P1``, ``serve_P1``: 1 when Player 1 fetched the plating dish, plated the
-  soup, served it (0: Player 2);
-- ``pot``: which pot (0 or 1; always 0 in a one-pot kitchen);
-- per player, the share of the episode's steps spent in each quarter of the kitchen.
-
-The role features are nearly discrete and correlated (the player who fetches the dish nearly always
-plates and serves; onions are fetched and carried in by one player except in Forced Coordination),
-so they are weighted for each group of roles to count once: the onion pair by ``1/sqrt(2)`` each,
-the dish-plate-serve triple by ``1/sqrt(3)`` each (a whole group changing hands moves a vector by
-1). The pot and the occupancy weigh ``pot_weight`` and ``occupancy_weight`` (0.25 by default), so
-they refine the clusters of roles rather than make their own. :func:`role_table` counts the role
-combinations directly, :func:`role_crosstab` sets them against the clusters.
+Paper: Sec. IV-A on real teams (beyond the paper).
+Guide: docs/overcooked.md.
 """
 
 from __future__ import annotations

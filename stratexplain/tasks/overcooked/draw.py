@@ -1,12 +1,7 @@
 """Drawing an Overcooked kitchen with matplotlib: the grid, the players, what they hold, the pots.
 
-overcooked-ai's own ``StateVisualizer`` (pygame sprites) works headless, but at the size of a
-landmark panel its pots do not show how many onions they hold or how long a soup has cooked, and it
-draws into a pygame surface with its own global state. Here every square is a matplotlib patch:
-counters, dispensers (an onion or a dish on them), pots (a dot per onion, the cooking steps, a tick
-when ready; the pot of the soup an episode follows framed in gold), the serving window, the items on counters; each player a disc in its colour
-(:func:`stratexplain.style.agent_color` of ``"1"`` and ``"2"``) with its number, a wedge toward
-the square it faces and the item it holds beside it. A frame of a video takes a few milliseconds.
+Paper: none (beyond the paper: the kitchens' pictures).
+Guide: docs/overcooked.md.
 """
 
 from __future__ import annotations

@@ -1,23 +1,7 @@
 """Overcooked states as the numeric vectors of a :class:`~stratexplain.data.TrajectoryDataset`.
 
-A layout's state vector has, in this order (:func:`state_columns`):
-
-- per player (``P1``, ``P2``): ``x``, ``y``, ``orientation`` (index into overcooked-ai's
-  ``Direction.ALL_DIRECTIONS``: 0 north, 1 south, 2 east, 3 west), ``held`` (:data:`ITEMS`: 0
-  nothing, 1 onion, 2 dish, 3 soup) and ``action``, the action the player took from this state
-  (index into ``Action.ALL_ACTIONS``: the four moves, 4 stay, 5 interact; -1 after the last
-  recorded step);
-- per pot: ``onions`` (0 to 3) and ``ticks`` (overcooked-ai's cooking tick: -1 before cooking,
-  then rising to the cook time of 20, where the soup is ready);
-- per counter square: the item on it (:data:`ITEMS`);
-- ``soup.trial`` and ``soup.start``: in a soup episode, the episode's identity: its trial's
-  ``workerid_num`` and the step its soup's first onion went in (with ``soup.pot`` they name the
-  soup; two states with other values come from two different episodes); -1 in a trial's states;
-- ``step``: the step of the trial;
-- ``soup.pot`` and ``soup.stage``: in a soup episode, the pot of the soup it follows and that
-  soup's stage (:data:`STAGES`); -1 in a trial's states, which follow no soup.
-
-:func:`decode_state` turns a vector back into an ``OvercookedState``.
+Paper: Sec. IV-A, IV-B on real teams (beyond the paper).
+Guide: docs/overcooked-data.md.
 """
 
 from __future__ import annotations

@@ -1,25 +1,7 @@
 """A trial cut into soup episodes, and who did what in each: the team's division of labour.
 
-One episode per soup. It starts at the step its first onion goes into an empty pot and ends with
-the state after the soup is handed in at the serving window; the trajectory is every joint state in
-between. How the edges are cut:
-
-- **incomplete soups**: a soup that is not served before the trial ends (a partly filled pot, a
-  soup cooking, plated or on a counter at the end) gives no episode; :func:`soup_episodes` keeps it
-  with ``complete=False`` so it can be counted;
-- **overlap**: on two-pot kitchens two soups can be under way at once, and a pot can be refilled
-  while its last soup is still being carried; each episode then holds the joint states of its
-  own time window, which overlaps the other's, but its roles are those of its own soup only;
-- **lapped soups**: a soup whose pot made and plated its next soup before it was served (it waited
-  on a counter or in a hand) would span two soups of one pot; it is kept with ``lapped=True`` and
-  left out of the dataset (three soups in all the recordings);
-- **items are followed, not guessed**: every onion and dish carries who took it from its
-  dispenser, through counters and hand-overs, so an onion passed over a counter counts for the
-  player who fetched it and for the one who put it into the pot.
-
-The roles of an episode (:class:`SoupEpisode`): who put each of its three onions into the pot and
-who fetched them, into which pot, who fetched the dish that plated it, who plated it and who served
-it.
+Paper: none (beyond the paper: soup episodes).
+Guide: docs/overcooked.md.
 """
 
 from __future__ import annotations

@@ -1,11 +1,7 @@
 """What the players did, step by step: pick-ups, put-downs, onions into pots, plating, serving.
 
-A player's held item changes only when the player interacts with the square it faces, so the
-events of a trial are read from the encoded states (:mod:`~stratexplain.tasks.overcooked.encoding`):
-between steps ``t`` and ``t + 1``, a change of player ``p``'s held item and the terrain of the
-square ``p`` faces at ``t`` say what happened (:data:`EVENT_KINDS`). Within one step, pick-ups are
-read before put-downs: on the Forced Coordination kitchen one player can take an item from a
-counter square in the very step the other puts one there (the square looks unchanged).
+Paper: none (beyond the paper: the trials' events).
+Guide: docs/overcooked-data.md.
 """
 
 from __future__ import annotations

@@ -1,14 +1,7 @@
 """The five kitchens of the human trials as overcooked-ai MDPs, and the names of their places.
 
-``cramped_room``, ``asymmetric_advantages`` and ``coordination_ring`` are built with
-``OvercookedGridworld.from_layout_name`` (overcooked-ai 1.1.0 has their layout files; the grid the
-recordings store is checked against it); ``random0`` and ``random3`` have no file and are built
-with ``OvercookedGridworld.from_grid`` from the grid stored in the recordings (random0's grid is
-``forced_coordination``'s, random3's is ``counter_circuit_o_1order``'s with other start tiles: the
-names of Carroll et al. 2019 are Forced Coordination and Counter Circuit).
-
-Coordinates are overcooked-ai's: ``(x, y)``, x to the right, y down, ``(0, 0)`` top left. Player
-index 0 starts on tile ``1`` and is called Player 1 here, index 1 (tile ``2``) Player 2.
+Paper: none (beyond the paper: the kitchens).
+Guide: docs/overcooked-data.md.
 """
 
 from __future__ import annotations

@@ -1,11 +1,7 @@
 """The recordings' Python-literal strings (states, joint actions, grids) as Python data.
 
-The human-human trials store every state, joint action and grid as a Python-literal string in the
-game's 2019 format. :func:`parse_literal` reads one, :func:`convert_state` turns a 2019 state into
-the format overcooked-ai 1.1.0's ``OvercookedState.from_dict`` reads, and :func:`parse_action` a
-joint action into two overcooked-ai actions. Nothing here imports overcooked-ai, so the kitchens
-(:mod:`~stratexplain.tasks.overcooked.layouts`) and the trials
-(:mod:`~stratexplain.tasks.overcooked.trials`) both build on it.
+Paper: none (beyond the paper: reading the recordings).
+Guide: docs/overcooked-data.md.
 """
 
 from __future__ import annotations

@@ -1,14 +1,7 @@
 """How much the per-soup clusters owe to structure, and how much to hand-set weights.
 
-Two checks of the soup clusters of :mod:`~stratexplain.tasks.overcooked.dataset`:
-
-- :func:`shuffled_silhouette`: the silhouette curve of a column-shuffled null. Each latent column
-  is permuted across the soups on its own, which keeps every column's values (the nearly discrete
-  role shares, the pot, the occupancy) and breaks only how they go together; k-means and the
-  silhouette are then computed as for the real vectors. Discrete, unevenly filled columns give a
-  high silhouette by themselves, so a curve means something only where it rises above this one.
-- :func:`weight_sensitivity`: the k that silhouette analysis picks, and how the clusters relate to
-  the role groupings, as the pot and occupancy weight (0.25 by default) changes.
+Paper: Sec. IV-A on real teams (beyond the paper).
+Guide: docs/overcooked.md.
 """
 
 from __future__ import annotations

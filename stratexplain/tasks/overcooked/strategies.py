@@ -1,9 +1,7 @@
 """What each strategy cluster of soup episodes means: its division of labour, in numbers and words.
 
-:func:`division_of_labour` averages the roles of a cluster's soups (who put the onions in, who
-fetched them, who fetched the dish, plated, served; which pot) and names its most frequent role
-combination; :func:`cluster_names` turns the averages into a short name such as
-``"P1 onions, P2 serves"``, ``"P1 alone"`` or ``"P2 supplies, P1 cooks and serves"``.
+Paper: Sec. IV-A on real teams (beyond the paper).
+Guide: docs/overcooked.md.
 """
 
 from __future__ import annotations

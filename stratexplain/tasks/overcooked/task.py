@@ -1,9 +1,7 @@
 """The Overcooked-AI human-human trials behind the :class:`~stratexplain.tasks.base.Task` interface.
 
-One task per kitchen: :class:`OvercookedTask` gives the layout's soup episodes as its dataset
-(:func:`~stratexplain.tasks.overcooked.dataset.episode_dataset`), each player's square, facing
-and held item plus the pots for landmarks and for the strategy policies, the recorded joint
-actions for those policies (the 36 pairs of overcooked-ai's six actions), drawing and words.
+Paper: Sec. IV on real teams (beyond the paper).
+Guide: docs/overcooked.md.
 
 Examples
 --------

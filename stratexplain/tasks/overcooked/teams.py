@@ -1,22 +1,7 @@
 """Strategies of teams: who fills and who serves each pot, over a trial or a window of soups.
 
-The per-soup strategy vector (:mod:`~stratexplain.tasks.overcooked.dataset`) describes one soup.
-A team's strategy can span soups: on two-pot kitchens a team may give each player a pot (each
-fills and serves its own), and its soups then alternate between per-soup clusters although the
-team never changes what it does. The team-level latent option of a soup averages, over the soups
-of its trial in a window around it (or over the whole trial), who put the onions into each pot and
-who served each pot's soups:
-
-- per pot ``j`` and player ``P``: ``<pot>.fill_<P>``, the share of the window's onions that ``P``
-  put into pot ``j``, and ``<pot>.serve_<P>``, the share of the window's soups that were cooked in
-  pot ``j`` and served by ``P`` (each role sums to 1 over pots and players).
-
-:func:`team_strategies` clusters these vectors as the per-soup ones are (k-means, k by
-silhouette); :func:`compare_with_soups` sets team-level and per-soup clusters side by side: their
-adjusted Rand index, the per-trial label entropy (does a team stay in one cluster?) against a
-shuffled-order null (the kitchen's soups in a random order, cut back into trials of the same
-sizes), and how often consecutive soups of a trial switch cluster against a within-trial
-shuffled-order null (alternation shows as more switches than the shuffles give).
+Paper: Sec. IV-A on real teams (beyond the paper).
+Guide: docs/overcooked.md.
 """
 
 from __future__ import annotations

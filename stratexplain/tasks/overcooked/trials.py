@@ -1,26 +1,7 @@
 """The human-human trials shipped with overcooked-ai 1.1.0, read from the installed package.
 
-The package ships two pickled pandas DataFrames, ``overcooked_ai_py/data/human_data/
-clean_train_trials.pickle`` and ``clean_test_trials.pickle`` (Carroll et al., NeurIPS 2019), one
-row per time step of a trial, a trial being a ``(layout_name, workerid_num)`` pair. This module
-finds them, reads them and parses every state with overcooked-ai's own classes:
-
-- the states are stored in the game's 2019 format (a Python-literal string; ``objects`` a dict
-  keyed ``"x,y"``, soups as ``state: [ingredient, count, cooking ticks]``, an ``order_list``),
-  which ``OvercookedState.from_dict`` of 1.1.0 does not parse; :func:`convert_state` turns one into
-  the 1.1.0 format (objects as a list, the order list as ``all_orders``), and the legacy soup
-  entries are read by overcooked-ai's ``SoupState.from_dict``;
-- every distinct state string is parsed once per layout (a third of the steps are waits that
-  repeat the state), and each trial is parsed on first use and kept in-process
-  (:func:`load_trial`, :func:`load_trials`), so a trial costs its parsing once per process and a
-  small sample of episodes parses only the trials it draws from;
-- with a trial cache folder (:func:`use_trial_cache`; the notebooks use the batch's artefact
-  cache folder) a layout's trials are parsed once, by the first process that needs them, and read
-  from an ``.npz`` file by every later one, keyed by the data files and the parsing code
-  (:func:`trial_cache_key`).
-
-The string parsing itself lives in :mod:`~stratexplain.tasks.overcooked.records`. The parsed
-states are encoded as vectors (:mod:`~stratexplain.tasks.overcooked.encoding`).
+Paper: none (beyond the paper: the human-human trials).
+Guide: docs/overcooked-data.md.
 """
 
 from __future__ import annotations

@@ -1,12 +1,7 @@
 """An Overcooked kitchen in words: the game description, one state, what happened between two.
 
-The players are ``P1`` and ``P2`` in every text (the game description says once that they are
-Player 1 and Player 2). The prompts (paper appendix B) are built from the layout: every place is named with its
-overcooked-ai coordinates ``(x, y)`` (x to the right, y down, ``(0, 0)`` top left), a pot by where
-it stands (``"the left pot"``). :func:`narrate_overcooked` is the template narrator: what each
-player did between two states (fetched an onion, put it into a pot, plated, served, or where it
-went), and what the pots did, in fewer than 15 words; in a soup episode it names the followed
-soup's pot only, and says so when two states come from two different episodes.
+Paper: Sec. IV-C, App. B on real teams (beyond the paper).
+Guide: docs/overcooked.md.
 """
 
 from __future__ import annotations
