@@ -4,8 +4,6 @@ described, and the executed smoke runs show no warnings and no stderr."""
 from __future__ import annotations
 
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import nbformat
@@ -15,7 +13,6 @@ from analysis.normalize_notebooks import canonical_metadata, is_canonical, norma
 from analysis.run import NOTEBOOKS
 from tests.conftest import smoke_run_params
 
-PAPERMILL = Path(sys.executable).parent / "papermill"
 ALL_NOTEBOOKS = sorted(NOTEBOOKS.glob("*.ipynb"))
 _PARAMETER = re.compile(r"^  (\w+): (.+?) \(default (.*?)\)(?:\s{2,}(.*))?$")
 
@@ -54,14 +51,15 @@ def test_normalize_strips_outputs_and_writes_the_kernel_metadata():
 
 
 def _help_parameters(path: Path) -> dict[str, tuple[str, str]]:
-    """name -> (type, help) as ``papermill --help-notebook`` prints them (help may wrap)."""
-    result = subprocess.run(
-        [str(PAPERMILL), "--help-notebook", str(path)],
-        capture_output=True,
-        text=True,
-        timeout=60,
-        check=True,
-    )
+    """name -> (type, help) as ``papermill --help-notebook`` prints them (help may wrap).
+
+    The command line runs in this process (click's runner: the same command and output as the
+    ``papermill`` executable, without a process start per notebook)."""
+    from click.testing import CliRunner
+    from papermill.__main__ import papermill as papermill_cli  # the executable's command
+
+    result = CliRunner().invoke(papermill_cli, ["--help-notebook", str(path)])
+    assert result.exit_code == 0, result.output
     params: dict[str, list[str]] = {}
     last = None
     for line in result.stdout.splitlines():
