@@ -49,6 +49,7 @@ def scheduler():
         yield cluster.scheduler_address
 
 
+@pytest.mark.slow  # a LocalCluster of two processes running two smoke notebooks
 def test_smoke_runs_on_the_cluster_match_the_in_process_runs(smoke, scheduler, tmp_path):
     names = ["strategy_clustering", "study_analysis"]
     out = tmp_path / "out"
@@ -69,6 +70,7 @@ def test_smoke_runs_on_the_cluster_match_the_in_process_runs(smoke, scheduler, t
     assert [e["run"] for e in summary] == names and all(e["ok"] for e in summary)
 
 
+@pytest.mark.slow  # a sweep of maze notebooks on the cluster
 def test_a_seed_sweep_of_the_maze_on_the_cluster(scheduler, tmp_path):
     out = tmp_path / "out"
     code = driver.main(
@@ -132,6 +134,7 @@ def test_a_worker_that_dies_fails_its_run_only(scheduler, tmp_path, monkeypatch)
     assert not (out / ".staging").exists()
 
 
+@pytest.mark.slow  # solves social-navigation games on the cluster's workers and here
 def test_solve_dataset_on_the_cluster_equals_the_local_solve(scheduler):
     from distributed import Client
 
@@ -222,6 +225,7 @@ def test_runs_work_on_a_cluster_started_with_the_dask_cli(cli_scheduler, tmp_pat
 
 
 @pytest.mark.notebook
+@pytest.mark.slow  # a smoke notebook on the CLI cluster (test_runs_work_on_... covers the CLI)
 def test_a_smoke_run_works_on_a_cluster_started_with_the_dask_cli(cli_scheduler, tmp_path):
     (outcome,) = driver.run_profile(
         "smoke", only=["study_analysis"], output_dir=tmp_path, progress=False,

@@ -109,6 +109,7 @@ print(json.dumps({"devices": jax.device_count(), "workers": default_workers(),
 """
 
 
+@pytest.mark.slow  # a second Python process with two host devices, compiling the solver
 def test_a_batch_sharded_over_two_devices_gives_the_same_results(tmp_path):
     dynamics, costs = WALKERS
     x0 = np.concatenate([X0_WALKERS, X0_WALKERS[:2] + 0.1])

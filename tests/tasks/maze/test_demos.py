@@ -127,6 +127,7 @@ def test_the_demonstrator_is_the_person_model():
     assert ds.metadata["demonstrator"]["rationality"] == 2.5
 
 
+@pytest.mark.slow  # the paper profile's 200 games, three seeds: a reference check
 def test_paper_profile_clusters_are_the_four_strategies_for_three_seeds():
     """Must show: silhouette analysis picks k = 4 on the paper profile's demonstrations and the
     clusters match the true strategies (adjusted Rand index >= 0.9), for seeds 0, 1 and 2."""

@@ -42,6 +42,7 @@ def _games(seed: int, n_per_turn: int = 5) -> TrajectoryDataset:
     )  # fmt: skip
 
 
+@pytest.mark.slow  # k sweeps over four latents of solved games: a reference check
 def test_each_latent_is_clustered_and_compared_with_the_passing_modes():
     ds = _games(0)
     table = sn.compare_latents(ds, sn.K_TABLE_LATENTS, k_range=range(2, 6))
@@ -99,6 +100,7 @@ def test_label_agreement_matches_labels_one_to_one():
         sn.label_agreement(a, b[:3])
 
 
+@pytest.mark.slow  # the k table over two game sets, four latents, two rules
 def test_k_table_cells_follow_the_silhouette_curves_and_the_rule():
     sets = {("hand_made", 0.3): _games(0), ("hand_made", 0.6): _games(1, n_per_turn=4)}
     table, curves, labels = sn.k_table(sets, k_range=range(2, 6), progress=False)
