@@ -3,14 +3,23 @@ headless Chromium for the browser tests."""
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from pathlib import Path
-from typing import Any
+import os
 
-import pytest
+# One thread per BLAS and OpenMP pool, for this process and the notebooks, servers and workers it
+# starts (unless set already): the tests' inputs are small, and on a busy 2-core machine threads
+# that spin waiting for a core made a t-SNE of 120 points take seconds (docs/development.md).
+# Set before numpy, scipy or scikit-learn load their thread pools.
+for _pool in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_pool, "1")
 
-from analysis.run import Outcome, load_profile, run_profile
-from tests.browser import SharedChromium
+from collections.abc import Iterator  # noqa: E402
+from pathlib import Path  # noqa: E402
+from typing import Any  # noqa: E402
+
+import pytest  # noqa: E402
+
+from analysis.run import Outcome, load_profile, run_profile  # noqa: E402
+from tests.browser import SharedChromium  # noqa: E402
 
 
 class SmokeRuns:
