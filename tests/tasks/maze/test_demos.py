@@ -127,6 +127,7 @@ def test_the_demonstrator_is_the_person_model():
     assert ds.metadata["demonstrator"]["rationality"] == 2.5
 
 
+@pytest.mark.slow  # the paper profile's 200 games, three seeds: a reference check
 def test_paper_profile_clusters_are_the_four_strategies_for_three_seeds():
     """Must show: silhouette analysis picks k = 4 on the paper profile's demonstrations and the
     clusters match the true strategies (adjusted Rand index >= 0.9), for seeds 0, 1 and 2."""
@@ -148,6 +149,7 @@ def test_paper_profile_clusters_are_the_four_strategies_for_three_seeds():
 
 
 @pytest.mark.notebook
+@pytest.mark.slow  # a smoke run outside DEFAULT_SMOKE_RUNS (tests/conftest.py)
 def test_smoke_notebook_records_the_maze_metrics(smoke):
     metrics = smoke.metrics("maze_strategies")
     assert metrics["n_demonstrations"] == 40
