@@ -81,6 +81,18 @@ FIGURE_MAP: tuple[FigureMapRow, ...] = (
     ),
     FigureMapRow(
         (
+            "Sec. VII, the k table: both games x perturbation scales 0.3, 0.6, 1.0 x four "
+            "latents x the 5% rule (48 cells), each game set's convergence"
+        ),
+        "socialnav_strategies.ipynb",
+        ("socialnav_strategies",),
+        (
+            "`figures/socialnav_strategies__k_curves.png`; "
+            "`tables/socialnav_strategies__k_table.csv`, `__k_table_games.md`"
+        ),
+    ),
+    FigureMapRow(
+        (
             "Sec. VII, silhouette analysis, solver convergence and statistics against the "
             "reference, passing modes, the latents compared"
         ),
@@ -265,6 +277,26 @@ FIGURE_MAP: tuple[FigureMapRow, ...] = (
             "`__division_of_labour.md`, `__role_combinations.md`, `__clusters_vs_roles.md`, "
             "`__landmarks.md`, `__texts.md`, `__critical_states.md`; "
             "`media/overcooked_<layout>__landmark_video_strategy<i>.mp4`"
+        ),
+        "beyond",
+    ),
+    FigureMapRow(
+        (
+            "Sec. VI on real teams: the recorded trials replayed, a cloned human per kitchen, "
+            "the landmark robot and its baselines playing with it"
+        ),
+        "overcooked_partner.ipynb",
+        (
+            "overcooked_partner_cramped_room",
+            "overcooked_partner_asymmetric_advantages",
+            "overcooked_partner_coordination_ring",
+            "overcooked_partner_random3",
+            "overcooked_partner_random0",
+        ),
+        (
+            "`figures/overcooked_partner_<layout>__soups.png`; "
+            "`tables/overcooked_partner_<layout>__partner_table.md`, `__replay.md`, "
+            "`__human_model.md`; `metrics/overcooked_partner_<layout>.json` (a row per robot)"
         ),
         "beyond",
     ),

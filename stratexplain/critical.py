@@ -385,7 +385,7 @@ def permutation_test(
         the permutations (where it is scored) until the ``h``-th; a valid p-value that spares
         the states that are clearly not critical. None permutes every state ``B`` times.
     """
-    from tqdm.auto import tqdm
+    from stratexplain.progress import progress_bar as tqdm
 
     n_permutations = check_int("n_permutations", n_permutations, low=1)
     if stop_after is not None:
@@ -489,7 +489,7 @@ def _closed_form_test(
 ) -> PermutationTest:
     """The permutation test of a task's closed-form policies: the task is asked again per
     permutation (representatives re-picked), a loop (slow; tasks with statistics are batched)."""
-    from tqdm.auto import tqdm
+    from stratexplain.progress import progress_bar as tqdm
 
     rng = np.random.default_rng(seed)
     states = policy_discretization(task)

@@ -277,7 +277,7 @@ def rollout_frames(
     **frame_options: Any,
 ) -> list[np.ndarray]:
     """One frame per state of a trajectory: the video explanation baseline (Sec. IV-D)."""
-    from tqdm.auto import tqdm
+    from stratexplain.progress import progress_bar as tqdm
 
     trajectory = np.asarray(trajectory)
     if trajectory.ndim != 2 or len(trajectory) == 0:
@@ -358,7 +358,7 @@ def _landmark_video(
     **frame_options: Any,
 ) -> tuple[list[np.ndarray], np.ndarray]:
     """:func:`landmark_video_frames` and the index of each landmark's first frozen frame."""
-    from tqdm.auto import tqdm
+    from stratexplain.progress import progress_bar as tqdm
 
     trajectory = np.asarray(trajectory)
     steps = [int(s) for s in landmark_steps]

@@ -11,7 +11,7 @@ import sys
 from collections.abc import Iterable
 from typing import Any, TypeVar
 
-__all__ = ["in_jupyter_server", "progress"]
+__all__ = ["in_jupyter_server", "progress", "progress_bar"]
 
 T = TypeVar("T")
 TEXT_INTERVAL = 5.0
@@ -41,14 +41,32 @@ def progress(iterable: Iterable[T], desc: str, total: int | None = None, **optio
     >>> sum(progress(range(3), "numbers", disable=True))
     3
     """
+    return progress_bar(iterable, desc=desc, total=total, **options)
+
+
+def progress_bar(*args: Any, **options: Any) -> Any:
+    """A tqdm bar: a widget in JupyterLab, text elsewhere (papermill, scripts, the terminal).
+
+    Takes tqdm's arguments. ``tqdm.auto`` would draw a widget under papermill too, and a saved
+    widget makes the executed notebook's HTML fetch the widget manager from the internet; text
+    bars keep executed notebooks self-contained.
+
+    Examples
+    --------
+    >>> bar = progress_bar(total=2, desc="games", disable=True)
+    >>> bar.update(2); bar.close()
+    """
     if in_jupyter_server():
         try:
             from tqdm.notebook import tqdm as notebook_tqdm
 
-            return notebook_tqdm(iterable, desc=desc, total=total, **options)
+            return notebook_tqdm(*args, **options)
         except ImportError:  # no ipywidgets: text below
             pass
     from tqdm import tqdm
 
     options.setdefault("mininterval", TEXT_INTERVAL)
-    return tqdm(iterable, desc=desc, total=total, file=sys.stdout, ascii=True, ncols=80, **options)
+    options.setdefault("file", sys.stdout)
+    options.setdefault("ascii", True)
+    options.setdefault("ncols", 80)
+    return tqdm(*args, **options)

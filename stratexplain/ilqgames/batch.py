@@ -107,7 +107,7 @@ def _solve_slots(
     tuple of ndarray
         The fields of :class:`~stratexplain.ilqgames.Solution`, each with a leading axis ``B``.
     """
-    from tqdm.auto import tqdm
+    from stratexplain.progress import progress_bar as tqdm
 
     n_games, n = x0.shape
     horizon, m = us0.shape[1:]

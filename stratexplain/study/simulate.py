@@ -260,7 +260,7 @@ def simulate_participants(
         ``step_median_ms`` and ``step_p95_ms`` (request times of the steps) and, with
         ``server_pid``, ``server_peak_rss_mib`` (the server's largest resident memory).
     """
-    from tqdm.auto import tqdm
+    from stratexplain.progress import progress_bar as tqdm
 
     if participants < 1 or concurrency < 1:
         raise ValueError(

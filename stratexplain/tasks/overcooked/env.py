@@ -327,7 +327,7 @@ def replay_rate(
         ``layout``, ``trial``, ``source``, ``steps``, ``matched`` (steps whose state matches),
         ``match_rate``, ``score_match``, ``recorded_soups``.
     """
-    from tqdm.auto import tqdm
+    from stratexplain.progress import progress_bar as tqdm
 
     if limit is not None:
         limit = check_int("limit", limit, low=1)

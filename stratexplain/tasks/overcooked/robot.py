@@ -411,7 +411,7 @@ def play_games(
 ) -> pd.DataFrame:
     """:func:`play_game` for every robot on the same ``n_games`` seeds (``seed`` ... ``seed + n -
     1``): one row per game."""
-    from tqdm.auto import tqdm
+    from stratexplain.progress import progress_bar as tqdm
 
     n_games = check_int("n_games", n_games, low=1)
     jobs = [(rb, seed + g) for rb in robots for g in range(n_games)]

@@ -388,7 +388,7 @@ def k_table(
     :func:`~stratexplain.clustering.silhouette_sweep` (an isometric embedding, one distance
     matrix per latent, one fit per k for both rules).
     """
-    from tqdm.auto import tqdm
+    from stratexplain.progress import progress_bar as tqdm
 
     ks = list(k_range)
     latents = [canonical_latent(latent) for latent in latents]

@@ -211,7 +211,7 @@ def solve_games_on(
     ``slots`` games keeps the slots' array shape, and then the results equal a local solve's
     to the bit.
     """
-    from tqdm.auto import tqdm
+    from stratexplain.progress import progress_bar as tqdm
 
     x0 = np.asarray(x0, dtype=float)
     if x0.ndim != 2:
