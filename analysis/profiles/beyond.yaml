@@ -1,7 +1,7 @@
 description: >-
   What goes beyond the paper, run by `make beyond`; the robustness study over seeds 0-19 (the
-  sweeps and their summary), the social-navigation k table, the Overcooked-AI human-human
-  trials' kitchens and the Overcooked robot partner.
+  sweeps and their summary), the maze's k over seeds, the Overcooked-AI human-human trials'
+  kitchens and the Overcooked robot partner.
 defaults:
   seed: 0
 runs:
