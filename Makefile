@@ -42,9 +42,12 @@ $(LAB_SETTINGS): analysis/jupyterlab/overrides.json $(STAMP)
 	mkdir -p $(dir $@)
 	cp $< $@
 
-# The default run leaves out the tests marked slow; `make test-all` (and CI) runs them too.
+# The default run leaves out the tests marked slow and runs on TEST_JOBS processes (pytest-xdist;
+# a test file's tests stay on one process, so they share its fixtures); `make test-all` (and CI)
+# runs every test in one process.
+TEST_JOBS ?= auto
 test: venv
-	$(BIN)/python -m pytest -m "not slow"
+	$(BIN)/python -m pytest -m "not slow" -n $(TEST_JOBS) --dist loadfile
 
 test-all: venv
 	$(BIN)/python -m pytest
