@@ -23,6 +23,7 @@ __all__ = [
     "ATTIC",
     "CACHE",
     "KERNEL",
+    "KERNEL_START_ATTEMPTS",
     "REPO",
     "STAGING",
     "SWEEPS",
@@ -30,6 +31,7 @@ __all__ = [
     "Outcome",
     "Run",
     "install",
+    "kernel_never_started",
     "notebook_arguments",
     "run_files",
     "settle",
@@ -216,6 +218,10 @@ def notebook_arguments(run: Run, output: Path, params: Mapping[str, Any]) -> dic
     }
 
 
+KERNEL_START_ATTEMPTS = 3
+"""How many times a run is started when its kernel dies before running anything."""
+
+
 def stage(run: Run, staging: Path, params: Mapping[str, Any]) -> tuple[bool, float, str]:
     """Execute a run with papermill into ``staging`` (emptied first); moves nothing else.
 
@@ -226,14 +232,30 @@ def stage(run: Run, staging: Path, params: Mapping[str, Any]) -> tuple[bool, flo
     """
     import papermill
 
-    shutil.rmtree(staging, ignore_errors=True)
-    staging.mkdir(parents=True)
     start = time.perf_counter()
-    try:
-        papermill.execute_notebook(**notebook_arguments(run, staging / f"{run.name}.ipynb", params))
-    except Exception as err:  # papermill's execution error, or a kernel that died
-        return False, time.perf_counter() - start, short_error(err)
-    return True, time.perf_counter() - start, ""
+    attempt = 1
+    while True:
+        shutil.rmtree(staging, ignore_errors=True)
+        staging.mkdir(parents=True)
+        try:
+            arguments = notebook_arguments(run, staging / f"{run.name}.ipynb", params)
+            papermill.execute_notebook(**arguments)
+        except Exception as err:  # papermill's execution error, or a kernel that died
+            if kernel_never_started(err) and attempt < KERNEL_START_ATTEMPTS:
+                attempt += 1
+                continue
+            return False, time.perf_counter() - start, short_error(err)
+        return True, time.perf_counter() - start, ""
+
+
+def kernel_never_started(err: BaseException) -> bool:
+    """Whether ``err`` says the notebook's kernel died before it ran anything.
+
+    Two kernels starting at once can pick the same free port (jupyter_client chooses the ports
+    before the kernel binds them); the loser dies before it answers ``kernel_info``. No cell has
+    run then, so the run is started again.
+    """
+    return isinstance(err, RuntimeError) and "before replying to kernel_info" in str(err)
 
 
 def settle(

@@ -9,6 +9,8 @@ import json
 import os
 import threading
 import time
+from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 
@@ -219,3 +221,55 @@ def test_a_profile_sweep_naming_one_value_twice_is_refused(tmp_path, monkeypatch
 def test_jobs_must_be_a_positive_integer(sandbox, capsys):
     assert driver.main(["--profile", "mini", "--jobs", "0"]) == 2
     assert one_line(capsys.readouterr().err)
+
+
+def test_a_kernel_that_dies_before_starting_is_started_again(tmp_path, monkeypatch):
+    import papermill
+
+    from analysis import staging
+
+    calls = []
+
+    def execute(**arguments):
+        calls.append(arguments["output_path"])
+        if len(calls) < staging.KERNEL_START_ATTEMPTS:
+            raise RuntimeError("Kernel died before replying to kernel_info")
+        Path(arguments["output_path"]).write_text("{}")
+
+    monkeypatch.setattr(papermill, "execute_notebook", execute)
+    monkeypatch.setattr(
+        staging, "notebook_arguments", lambda run, out, params: {"output_path": out}
+    )
+    ok, _, error = staging.stage(SimpleNamespace(name="run"), tmp_path / "staging", {})
+    assert (ok, error) == (True, "")
+    assert len(calls) == staging.KERNEL_START_ATTEMPTS
+
+
+def test_a_kernel_that_keeps_dying_or_a_failing_cell_is_a_failure(tmp_path, monkeypatch):
+    import papermill
+
+    from analysis import staging
+
+    calls = []
+
+    def dies(**arguments):
+        calls.append(1)
+        raise RuntimeError("Kernel died before replying to kernel_info")
+
+    monkeypatch.setattr(papermill, "execute_notebook", dies)
+    monkeypatch.setattr(
+        staging, "notebook_arguments", lambda run, out, params: {"output_path": out}
+    )
+    ok, _, error = staging.stage(SimpleNamespace(name="run"), tmp_path / "staging", {})
+    assert not ok and "kernel_info" in error
+    assert len(calls) == staging.KERNEL_START_ATTEMPTS
+
+    calls.clear()
+
+    def cell_fails(**arguments):
+        calls.append(1)
+        raise RuntimeError("a cell raised")
+
+    monkeypatch.setattr(papermill, "execute_notebook", cell_fails)
+    ok, _, error = staging.stage(SimpleNamespace(name="run"), tmp_path / "staging", {})
+    assert not ok and len(calls) == 1  # a run that started is never run twice
