@@ -3,17 +3,6 @@ that the notebooks of one batch compute each once: entries are keyed by what mak
 task, the options, the code), written atomically, and computed by one process at a time.
 
 Paper: none (the batch's plumbing). Guide: docs/outputs.md.
-
-Examples
---------
->>> import tempfile
->>> from stratexplain.tasks import get_task
->>> cache = ArtifactCache(tempfile.mkdtemp())
->>> toy = get_task("synthetic")
->>> first = cache.dataset(toy, 12, seed=0)
->>> again = cache.dataset(toy, 12, seed=0)
->>> cache.status, len(again) == len(first)
-({'dataset': 'hit'}, True)
 """
 
 from __future__ import annotations

@@ -26,6 +26,7 @@ from pathlib import Path
 import httpx
 import numpy as np
 
+from stratexplain.study.app.chromium import chromium_available, headless_chromium, wait_for
 from stratexplain.study.simulate import run_participant, start_app, stop_app
 from stratexplain.tasks.maze import study as maze_study
 
@@ -78,32 +79,17 @@ def time_requests(url: str, n: int, pace: float, tag: str) -> list[float]:
 
 def time_key_presses(url: str, n: int, pace: float, tag: str) -> list[float] | None:
     """Key-press-to-redraw ms of ``n`` moves in headless Chromium (None without Chromium)."""
-    import shutil
-
-    if not (shutil.which("chromium") and shutil.which("chromedriver")):
+    if not chromium_available():
         return None
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
     from selenium.webdriver.common.action_chains import ActionChains
     from selenium.webdriver.common.by import By
 
-    options = webdriver.ChromeOptions()
-    options.binary_location = shutil.which("chromium")
-    for arg in ("--headless=new", "--no-sandbox", "--disable-dev-shm-usage", "--disable-gpu",
-                "--window-size=1000,900"):  # fmt: skip
-        options.add_argument(arg)
-    session = webdriver.Chrome(options=options, service=Service(shutil.which("chromedriver")))
+    session = headless_chromium(1000, 900)
     landmarks = _knowledge(url)
     latencies: list[float] = []
 
-    def wait(script: str, timeout: float = 20.0) -> object:
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            value = session.execute_script(script)
-            if value:
-                return value
-            time.sleep(0.01)
-        raise RuntimeError(f"timed out: {script}")
+    def wait(script: str) -> object:
+        return wait_for(session, script, timeout=20.0, interval=0.02)
 
     try:
         i = 0

@@ -31,6 +31,7 @@ from pathlib import Path
 import httpx
 import numpy as np
 
+from stratexplain.study.app.chromium import chromium_available, headless_chromium, wait_for
 from stratexplain.study.db import StudyDatabase
 from stratexplain.study.simulate import run_participant, start_app, stop_app
 from stratexplain.tasks.socialnav import study as sn
@@ -123,31 +124,16 @@ def time_requests(url: str, n: int, tag: str) -> list[float]:
 
 def time_browser(url: str, games: int, tag: str) -> tuple[list[float], list[float]] | None:
     """Redraw ms and tick-to-frame ms of ``games`` games with held keys (None without Chromium)."""
-    import shutil
-
-    if not (shutil.which("chromium") and shutil.which("chromedriver")):
+    if not chromium_available():
         return None
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
     from selenium.webdriver.common.action_chains import ActionChains
     from selenium.webdriver.common.by import By
     from selenium.webdriver.common.keys import Keys
 
-    options = webdriver.ChromeOptions()
-    options.binary_location = shutil.which("chromium")
-    for arg in ("--headless=new", "--no-sandbox", "--disable-dev-shm-usage", "--disable-gpu",
-                "--window-size=900,900"):  # fmt: skip
-        options.add_argument(arg)
-    session = webdriver.Chrome(options=options, service=Service(shutil.which("chromedriver")))
+    session = headless_chromium(900, 900)
 
-    def wait(script: str, timeout: float = 40.0) -> object:
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            value = session.execute_script(script)
-            if value:
-                return value
-            time.sleep(0.02)
-        raise RuntimeError(f"timed out: {script}")
+    def wait(script: str) -> object:
+        return wait_for(session, script, timeout=40.0, interval=0.02)
 
     draws: list[float] = []
     ticks: list[float] = []

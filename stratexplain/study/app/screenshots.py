@@ -13,40 +13,14 @@ Guide: docs/study-app.md.
 from __future__ import annotations
 
 import argparse
-import shutil
 import sys
 import tempfile
-import time
 from collections.abc import Sequence
 from pathlib import Path
 
+from stratexplain.study.app.chromium import headless_chromium, wait_for
+
 __all__ = ["main", "take_screenshots"]
-
-
-def _browser(width: int, height: int):  # noqa: ANN202
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
-
-    if not (shutil.which("chromium") and shutil.which("chromedriver")):
-        raise RuntimeError(
-            "screenshots: chromium and chromedriver are needed (apt install chromium-driver)"
-        )
-    options = webdriver.ChromeOptions()
-    options.binary_location = shutil.which("chromium")
-    for arg in ("--headless=new", "--no-sandbox", "--disable-dev-shm-usage", "--disable-gpu",
-                f"--window-size={width},{height}", "--hide-scrollbars"):  # fmt: skip
-        options.add_argument(arg)
-    return webdriver.Chrome(options=options, service=Service(shutil.which("chromedriver")))
-
-
-def _wait(session, script: str, timeout: float = 30.0):  # noqa: ANN001, ANN202
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        value = session.execute_script(script)
-        if value:
-            return value
-        time.sleep(0.05)
-    raise RuntimeError(f"screenshots: timed out waiting for {script}")
 
 
 def _save(session, path: Path) -> None:  # noqa: ANN001
@@ -60,9 +34,9 @@ def _past_consent(session, url: str, pid: str) -> None:  # noqa: ANN001
     from selenium.webdriver.common.by import By
 
     session.get(f"{url}/?participant={pid}")
-    _wait(session, "return document.getElementById('agree')")
+    wait_for(session, "return document.getElementById('agree')")
     session.find_element(By.ID, "agree").click()
-    _wait(session, "return document.getElementById('next')")
+    wait_for(session, "return document.getElementById('next')")
 
 
 def take_screenshots(url: str, out: Path) -> list[Path]:
@@ -77,7 +51,7 @@ def take_screenshots(url: str, out: Path) -> list[Path]:
 
     out.mkdir(parents=True, exist_ok=True)
     written = []
-    session = _browser(1000, 1000)
+    session = headless_chromium(1000, 1000, "--hide-scrollbars")
     try:
         for i in range(8):
             pid = f"shot-{i}"
@@ -87,17 +61,17 @@ def take_screenshots(url: str, out: Path) -> list[Path]:
                 == "landmark_images"
             ):
                 break
-        _wait(
+        wait_for(
             session, "const i = document.querySelector('#explanation img'); return i && i.complete"
         )
         written.append(out / "study_explanation.png")
         _save(session, written[-1])
         session.find_element(By.ID, "next").click()
-        _wait(session, "return document.getElementById('game')")
+        wait_for(session, "return document.getElementById('game')")
         for key in (Keys.ARROW_RIGHT, Keys.ARROW_RIGHT, Keys.ARROW_UP):
             t = session.execute_script("return window.studyApp.view.t")
             ActionChains(session).send_keys(key).perform()
-            _wait(session, f"return window.studyApp.view.t > {t}")
+            wait_for(session, f"return window.studyApp.view.t > {t}")
         written.append(out / "study_game.png")
         _save(session, written[-1])
     finally:
@@ -111,15 +85,15 @@ def take_socialnav_screenshot(url: str, out: Path) -> Path:
     from selenium.webdriver.common.by import By
     from selenium.webdriver.common.keys import Keys
 
-    session = _browser(800, 900)
+    session = headless_chromium(800, 900, "--hide-scrollbars")
     try:
         _past_consent(session, url, "shot-nav")
         session.find_element(By.ID, "next").click()
-        _wait(session, "return document.getElementById('game')")
+        wait_for(session, "return document.getElementById('game')")
         ActionChains(session).key_down(Keys.ARROW_UP).perform()
-        _wait(session, "return window.studyApp.view.t >= 15")
+        wait_for(session, "return window.studyApp.view.t >= 15")
         ActionChains(session).key_up(Keys.ARROW_UP).key_down(Keys.ARROW_LEFT).perform()
-        _wait(session, "return window.studyApp.view.t >= 32")
+        wait_for(session, "return window.studyApp.view.t >= 32")
         path = out / "study_socialnav_game.png"
         _save(session, path)
         ActionChains(session).key_up(Keys.ARROW_LEFT).perform()
