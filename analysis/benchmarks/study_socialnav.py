@@ -33,7 +33,7 @@ import numpy as np
 
 from stratexplain.study.app.chromium import chromium_available, headless_chromium, wait_for
 from stratexplain.study.db import StudyDatabase
-from stratexplain.study.simulate import run_participant, start_app, stop_app
+from stratexplain.study.simulate import run_participant, sample_peak_memory, start_app, stop_app
 from stratexplain.tasks.socialnav import study as sn
 from stratexplain.tasks.socialnav.partner import unicycle_step
 
@@ -159,18 +159,6 @@ def time_browser(url: str, games: int, tag: str) -> tuple[list[float], list[floa
         session.quit()
 
 
-def _sample_rss(pid: int, stop: threading.Event, peak: list[int]) -> None:
-    import psutil
-
-    process = psutil.Process(pid)
-    while not stop.is_set():
-        try:
-            peak[0] = max(peak[0], process.memory_info().rss)
-        except psutil.Error:
-            return
-        stop.wait(0.1)
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--ticks", type=int, default=300, help="requests timed per measurement")
@@ -213,7 +201,9 @@ def main(argv: Sequence[str] | None = None) -> int:
 
                 threading.Thread(target=play, daemon=True).start()
             sampler_stop = threading.Event()
-            sampler = threading.Thread(target=_sample_rss, args=(proc.pid, sampler_stop, peak))
+            sampler = threading.Thread(
+                target=sample_peak_memory, args=(proc.pid, sampler_stop, peak, 0.1)
+            )
             sampler.start()
             time.sleep(1.0 if load else 0.0)
             tag = f"l{load}"

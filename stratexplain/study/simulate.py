@@ -43,6 +43,7 @@ __all__ = [
     "answer_questionnaire",
     "free_port",
     "run_participant",
+    "sample_peak_memory",
     "simulate_participants",
     "start_app",
     "stop_app",
@@ -230,7 +231,13 @@ def run_participant(
     return run
 
 
-def _memory_sampler(pid: int, stop: threading.Event, peak: list[int]) -> None:
+def sample_peak_memory(
+    pid: int, stop: threading.Event, peak: list[int], interval: float = 0.2
+) -> None:
+    """Keep ``peak[0]`` at the largest resident memory (bytes) of process ``pid`` until ``stop``.
+
+    Meant for a thread beside a running server; it returns early when the process is gone.
+    """
     import psutil
 
     process = psutil.Process(pid)
@@ -239,7 +246,7 @@ def _memory_sampler(pid: int, stop: threading.Event, peak: list[int]) -> None:
             peak[0] = max(peak[0], process.memory_info().rss)
         except psutil.Error:
             return
-        stop.wait(0.2)
+        stop.wait(interval)
 
 
 def simulate_participants(
@@ -271,7 +278,7 @@ def simulate_participants(
     sampler = None
     if server_pid is not None:
         sampler = threading.Thread(
-            target=_memory_sampler, args=(server_pid, stop, peak), daemon=True
+            target=sample_peak_memory, args=(server_pid, stop, peak), daemon=True
         )
         sampler.start()
     started = time.perf_counter()
