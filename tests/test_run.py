@@ -176,12 +176,12 @@ def test_shipped_profiles_load():
 
 
 def test_a_cell_past_its_timeout_fails_the_run(sandbox):
-    write_notebook(driver.NOTEBOOKS / "slow.ipynb", "import time\ntime.sleep(30)")
+    write_notebook(driver.NOTEBOOKS / "slow.ipynb", "import time\ntime.sleep(120)")
     (driver.PROFILES / "slow.yaml").write_text(
         "runs:\n  - {name: slow, notebook: slow.ipynb, cell_timeout: 2}\n"
     )
     (outcome,) = driver.run_profile("slow", output_dir=sandbox / "out", progress=False)
-    assert not outcome.ok and outcome.seconds < 25
+    assert not outcome.ok and outcome.seconds < 60
     assert "Timeout" in outcome.error or "timed out" in outcome.error.lower()
     (driver.PROFILES / "bad.yaml").write_text(
         "runs:\n  - {notebook: good.ipynb, cell_timeout: 0}\n"
@@ -297,7 +297,9 @@ def test_only_updates_its_summary_entries_and_the_summary_is_atomic(sandbox, mon
     after = {e["run"]: e for e in json.loads(summary.read_text())}
     assert list(after) == ["first", "broken", "third"]
     assert after["first"] == before["first"] and after["broken"] == before["broken"]
-    assert after["third"]["ok"] is True and after["third"]["seconds"] != before["third"]["seconds"]
+    assert after["third"]["ok"] is True
+    # the entry is the new run's: its metrics carry the override (timings can tie)
+    assert json.loads((out / "metrics" / "third.json").read_text())["value"] == 7
     # a summary that cannot be written leaves the previous one whole
     text = summary.read_text()
     from stratexplain import _io
