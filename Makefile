@@ -11,7 +11,7 @@ DB ?= analysis/output/study/study.sqlite
 # Lab refuses to run as root unless told; a normal user does not need it.
 ALLOW_ROOT := $(if $(filter 0,$(shell id -u)),--allow-root)
 
-.PHONY: venv git-filter test test-all reproduce beyond all smoke lab study lint lock clean-output
+.PHONY: venv git-filter test test-slow test-all reproduce beyond all smoke lab study lint lock clean-output
 
 venv: $(STAMP) $(LAB_SETTINGS) git-filter
 
@@ -43,11 +43,14 @@ $(LAB_SETTINGS): analysis/jupyterlab/overrides.json $(STAMP)
 	cp $< $@
 
 # The default run leaves out the tests marked slow and runs on TEST_JOBS processes (pytest-xdist;
-# a test file's tests stay on one process, so they share its fixtures); `make test-all` (and CI)
-# runs every test in one process.
+# a test file's tests stay on one process, so they share its fixtures); `make test-slow` runs the
+# slow ones, `make test-all` every test in one process. CI (.ci/run) runs `test`, then `test-slow`.
 TEST_JOBS ?= auto
 test: venv
 	$(BIN)/python -m pytest -m "not slow" -n $(TEST_JOBS) --dist loadfile
+
+test-slow: venv
+	$(BIN)/python -m pytest -m slow
 
 test-all: venv
 	$(BIN)/python -m pytest
