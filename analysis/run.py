@@ -98,6 +98,7 @@ import re
 import shutil
 import sys
 import threading
+import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -140,6 +141,8 @@ JOBS = 2
 smoke runs 1.76x faster than one at a time on a loaded 2-core machine
 (``python -m analysis.benchmarks.driver_jobs``)."""
 INTERRUPTED = 130
+STOP_GRACE_SECONDS = 10.0
+"""Seconds the driver waits, on Ctrl-C or a run's error, for the runs still going to end."""
 """The exit status after Ctrl-C (128 + SIGINT, as a shell reports it)."""
 SUMMARY = "run_summary.json"
 PROG = "python -m analysis.run"
@@ -839,8 +842,10 @@ def run_in_threads(
 
     A free slot takes the first ready run in the order of ``runs`` (the driver passes them longest
     chain first, :func:`analysis.scheduling.start_order`); a run's dependants are ready as soon as
-    it finishes. ``done`` is called in this thread, as each finishes. The threads are daemons: on Ctrl-C this
-    function raises at once and the notebooks' kernels end with this process.
+    it finishes. ``done`` is called in this thread, as each finishes. The threads are daemons: on
+    Ctrl-C (or a run's error) this function waits up to :data:`STOP_GRACE_SECONDS` for the runs
+    still going to end, so that none writes into the staging folder after the driver removed it,
+    then raises; the notebooks' kernels end with this process.
     """
     import queue
 
@@ -848,6 +853,7 @@ def run_in_threads(
 
     order = Ordering(runs)
     results: queue.Queue[tuple[Run, Outcome | None, BaseException | None]] = queue.Queue()
+    threads: list[threading.Thread] = []
     running = 0
 
     def work(run: Run) -> None:
@@ -859,18 +865,26 @@ def run_in_threads(
     def start_ready() -> None:
         nonlocal running
         for run in order.ready(limit=jobs - running):
-            threading.Thread(target=work, args=(run,), name=f"run {run.name}", daemon=True).start()
+            thread = threading.Thread(target=work, args=(run,), name=f"run {run.name}", daemon=True)
+            thread.start()
+            threads.append(thread)
             running += 1
 
-    start_ready()
-    while running:
-        run, outcome, err = results.get()
-        running -= 1
-        if err is not None:
-            raise err
-        done(outcome)
-        order.finished(run)
+    try:
         start_ready()
+        while running:
+            run, outcome, err = results.get()
+            running -= 1
+            if err is not None:
+                raise err
+            done(outcome)
+            order.finished(run)
+            start_ready()
+    except BaseException:
+        deadline = time.monotonic() + STOP_GRACE_SECONDS
+        for thread in threads:
+            thread.join(timeout=max(0.0, deadline - time.monotonic()))
+        raise
 
 
 def _cache_words(cache: Any) -> str:

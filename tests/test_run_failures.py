@@ -169,6 +169,8 @@ def test_ctrl_c_is_one_line_and_leaves_no_staging(sandbox, capsys, monkeypatch):
     old = earlier_outputs(out)
 
     def interrupted(run, staging, params):
+        if run.name != "first":  # a run still going when the first is interrupted
+            time.sleep(0.5)
         staging.mkdir(parents=True, exist_ok=True)
         (staging / f"{run.name}.ipynb").write_text("{}")
         raise KeyboardInterrupt
@@ -178,6 +180,7 @@ def test_ctrl_c_is_one_line_and_leaves_no_staging(sandbox, capsys, monkeypatch):
     err = capsys.readouterr().err
     assert code == driver.INTERRUPTED == 130
     assert one_line(err) and "interrupted" in err
+    time.sleep(1.0)  # what a run still going would write has been written by now
     assert not (out / ".staging").exists()
     for path, text in old.items():
         assert path.read_text() == text
