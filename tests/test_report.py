@@ -286,4 +286,7 @@ def test_a_run_whose_metrics_are_a_table_gets_its_page(tmp_path):
     assert report.main(["--profile", "smoke", "--output-dir", str(out)]) == 1
     page = (out / "report" / "table.html").read_text()
     assert "greedy" in page and "11.25" in page
-    assert "expected a JSON object or a list of objects" in (out / "report" / "numbers.html").read_text()
+    assert (
+        "expected a JSON object or a list of objects"
+        in (out / "report" / "numbers.html").read_text()
+    )

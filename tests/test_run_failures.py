@@ -136,7 +136,7 @@ def test_wait_waits_for_the_holder(sandbox):
     held = threading.Event()
     holder = threading.Thread(target=hold_a_while)
     holder.start()
-    held.wait(10)
+    assert held.wait(60)
     (outcome,) = driver.run_profile("mini", only=["first"], output_dir=out, progress=False,
                                     wait=True)  # fmt: skip
     holder.join()

@@ -84,7 +84,9 @@ def main(argv: list[str] | None = None) -> None:
         fits.append(before / after)
         print(f"round {r + 1}: cloning, previous {before:.1f} s, now {after:.1f} s, "
               f"ratio {fits[-1]:.1f}x")  # fmt: skip
-    print(f"cloning ratio previous / now: median {statistics.median(fits):.1f}x, min {min(fits):.1f}x")
+    print(
+        f"cloning ratio previous / now: median {statistics.median(fits):.1f}x, min {min(fits):.1f}x"
+    )
     model = fit_human_model(args.layout, seed=0, waits=False, history=True)
     with tempfile.TemporaryDirectory() as folder:
         strategies, _ = robot.kitchen_strategies(args.layout)

@@ -236,17 +236,19 @@ def sample_peak_memory(
 ) -> None:
     """Keep ``peak[0]`` at the largest resident memory (bytes) of process ``pid`` until ``stop``.
 
-    Meant for a thread beside a running server; it returns early when the process is gone.
+    Meant for a thread beside a running server; it returns early when the process is gone. It
+    samples at least once, even when ``stop`` is set before it starts.
     """
     import psutil
 
-    process = psutil.Process(pid)
-    while not stop.is_set():
-        try:
+    try:
+        process = psutil.Process(pid)
+        while True:
             peak[0] = max(peak[0], process.memory_info().rss)
-        except psutil.Error:
-            return
-        stop.wait(interval)
+            if stop.wait(interval):
+                return
+    except psutil.Error:
+        return
 
 
 def simulate_participants(

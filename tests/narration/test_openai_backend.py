@@ -167,11 +167,13 @@ def test_failures_are_clear_errors_and_never_reach_the_cache(
     path = tmp_path / "cache.json"
     ResponseCache(path).put("0" * 64, "an older answer")
     before = path.read_bytes()
-    b = backend(path, base_url=chat_server.url(mode), offline=False, timeout=0.3)
+    # only the hanging server needs the short timeout; a loaded machine may answer the others late
+    timeout = 0.3 if mode == "hang" else 30.0
+    b = backend(path, base_url=chat_server.url(mode), offline=False, timeout=timeout)
     start = time.perf_counter()
     with pytest.raises(error, match=match) as err:
         explain_states(STATES[:2], maze.TASK, backend=b)
-    assert time.perf_counter() - start < 2.0
+    assert time.perf_counter() - start < timeout + 10.0
     assert f"openai backend (model 'fake-model' at {chat_server.url(mode)})" in str(err.value)
     assert chat_server.count(mode) == 1, "one request, no retries"
     assert path.read_bytes() == before

@@ -197,7 +197,9 @@ def _motion_goals(mlam: Any, state: Any, player: int, parts: frozenset) -> list 
             # This side cannot use what it fetches: take from the dispensers only, for the other.
             if "dishes" in parts and soon and not other_dish and not dish_waiting:
                 goals = mlam.pickup_dish_actions(counters, only_use_dispensers=True)
-            elif "onions" in parts and sum(c in shared for c in counters["onion"]) < len(shared) - 1:
+            elif (
+                "onions" in parts and sum(c in shared for c in counters["onion"]) < len(shared) - 1
+            ):
                 goals = mlam.pickup_onion_actions(counters, only_use_dispensers=True)
         elif "dishes" in parts and soon and not other_dish:
             goals = mlam.pickup_dish_actions(counters)

@@ -88,7 +88,7 @@ def test_killed_server_keeps_completed_games_and_the_participant_resumes(
     assert [s["t"] for s in records.steps(games[1]["id"])] == list(range(5))
     assert len(records.responses("k1")) == 7
     with running_app(db, media_dir) as (_proc, url):
-        screen = httpx.post(f"{url}/api/start", json={"participant": "k1"}).json()
+        screen = httpx.post(f"{url}/api/start", json={"participant": "k1"}, timeout=60).json()
         assert screen["kind"] == "game" and screen["game"] == games[1]["id"]
         assert screen["view"]["t"] == 5
         rest = run_participant(url, "k1", seed=4)

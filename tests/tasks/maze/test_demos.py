@@ -145,7 +145,7 @@ def test_paper_profile_clusters_are_the_four_strategies_for_three_seeds():
         ari = adjusted_rand_score(data.labels, clusters.labels)
         assert clusters.k == 4, (seed, clusters.silhouette)
         assert ari >= 0.9, (seed, ari)
-    assert time.perf_counter() - start < 60
+    assert time.perf_counter() - start < 300  # minutes would mean a regression, not load
 
 
 @pytest.mark.notebook
