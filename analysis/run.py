@@ -510,15 +510,21 @@ def check_override(
 
 
 def select(runs: Sequence[Run], only: Sequence[str] | None) -> list[Run]:
-    """The runs named by ``only`` (run names or notebook names, with or without .ipynb)."""
+    """The runs named by ``only``, in the profile's order.
+
+    A run's name selects that run alone (``explanation_text`` is not also
+    ``explanation_text_socialnav``, a run of the same notebook); a notebook's name with
+    ``.ipynb``, or without it when no run has that name, selects every run of that notebook.
+    """
     if not only:
         return list(runs)
-    wanted = {o.removesuffix(".ipynb") for o in only}
-    chosen = [r for r in runs if r.name in wanted or r.notebook.stem in wanted]
-    matched = {r.name for r in chosen} | {r.notebook.stem for r in chosen}
-    unknown = sorted(wanted - matched)
+    run_names = {r.name for r in runs}
+    by_name = {o for o in only if not o.endswith(".ipynb") and o in run_names}
+    by_notebook = {o.removesuffix(".ipynb") for o in only} - by_name
+    chosen = [r for r in runs if r.name in by_name or r.notebook.stem in by_notebook]
+    unknown = sorted(by_notebook - {r.notebook.stem for r in chosen})
     if unknown:
-        names = sorted({r.name for r in runs} | {r.notebook.stem for r in runs})
+        names = sorted(run_names | {r.notebook.stem for r in runs})
         raise ValueError(f"--only: got {unknown}; expected among {names}")
     return chosen
 
@@ -926,7 +932,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--only",
         action="append",
         metavar="NOTEBOOK",
-        help="run only this notebook or run name (repeatable)",
+        help="run only this run (by name) or every run of this notebook (NAME.ipynb, or NAME when no run has that name); repeatable",
     )
     parser.add_argument(
         "-p",

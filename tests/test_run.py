@@ -98,6 +98,26 @@ def test_only_and_overrides(sandbox):
     assert by_notebook.run.name == "third"
 
 
+def test_a_run_name_selects_that_run_alone_and_a_notebook_name_all_its_runs(sandbox):
+    (driver.PROFILES / "twins.yaml").write_text(
+        "runs:\n"
+        "  - {name: good, notebook: good.ipynb}\n"
+        "  - {name: good_again, notebook: good.ipynb}\n"
+        "  - {name: third, notebook: other.ipynb}\n"
+    )
+    runs = driver.load_profile("twins")[1]
+
+    def names(only):
+        return [r.name for r in driver.select(runs, only)]
+
+    assert names(["good"]) == ["good"]  # not also good_again, a run of the same notebook
+    assert names(["good.ipynb"]) == ["good", "good_again"]
+    assert names(["other"]) == names(["other.ipynb"]) == ["third"]
+    assert names(["third", "good_again"]) == ["good_again", "third"]
+    with pytest.raises(ValueError, match=r"--only: got \['ghost'\]"):
+        driver.select(runs, ["good", "ghost"])
+
+
 def test_bad_requests_are_clear(sandbox):
     with pytest.raises(ValueError, match=r"profile: got 'nope'; expected one of \['mini'\]"):
         driver.load_profile("nope")
