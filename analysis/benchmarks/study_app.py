@@ -17,17 +17,20 @@ the ratio of the loaded run to the alone run.
 from __future__ import annotations
 
 import argparse
-import tempfile
-import threading
 import time
 from collections.abc import Sequence
-from pathlib import Path
 
 import httpx
 import numpy as np
 
+from analysis.benchmarks.study_players import (
+    add_app_arguments,
+    other_players,
+    start_bench_app,
+    to_game,
+)
 from stratexplain.study.app.chromium import chromium_available, headless_chromium, wait_for
-from stratexplain.study.simulate import run_participant, start_app, stop_app
+from stratexplain.study.simulate import stop_app
 from stratexplain.tasks.maze import study as maze_study
 
 KEYS = {0: "\ue00d", 1: "\ue013", 2: "\ue015", 3: "\ue012", 4: "\ue014"}  # selenium key codes
@@ -43,12 +46,6 @@ def _knowledge(url: str) -> object:
     return maze_study.landmarks_from(info["landmarks"])
 
 
-def _to_game(client: httpx.Client, pid: str) -> dict:
-    client.post("/api/start", json={"participant": pid})
-    client.post(f"/api/participant/{pid}/consent", json={"position": 0, "agree": True}).json()
-    return client.post(f"/api/participant/{pid}/next", json={"position": 1}).json()
-
-
 def time_requests(url: str, n: int, pace: float, tag: str) -> list[float]:
     """Round-trip ms of ``n`` step requests (new participants whenever a game ends)."""
     landmarks = _knowledge(url)
@@ -58,7 +55,7 @@ def time_requests(url: str, n: int, pace: float, tag: str) -> list[float]:
         while len(out) < n:
             pid = f"bench-{tag}-{i}"
             i += 1
-            screen = _to_game(client, pid)
+            screen = to_game(client, pid)
             player = maze_study.simulated_player(landmarks, 0, "random", seed=i)
             view = screen["view"]
             while not view["done"] and len(out) < n:
@@ -145,49 +142,23 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--moves", type=int, default=120, help="moves timed per measurement")
     parser.add_argument("--pace", type=float, default=0.25, help="seconds between moves")
-    parser.add_argument("--media-dir", default=None, help="explanations cache to reuse")
-    parser.add_argument("--demonstrations", type=int, default=60)
-    parser.add_argument("--frame-stride", type=int, default=1)
-    parser.add_argument("--freeze-seconds", type=float, default=4.0)
+    add_app_arguments(parser)
     args = parser.parse_args(argv)
-    folder = Path(tempfile.mkdtemp(prefix="study_app_bench_"))
-    extra = [
-        "--media-dir", args.media_dir or str(folder / "media"), "--tasks", "maze",
-        "--demonstrations", str(args.demonstrations), "--frame-stride", str(args.frame_stride),
-        "--freeze-seconds", str(args.freeze_seconds),
-    ]  # fmt: skip
-    proc, url = start_app(str(folder / "bench.db"), extra=extra)
+    proc, url = start_bench_app(args, "maze")
     try:
         print(f"game step (in process):      {_stats(time_game_steps(url, 2000))}")
         results = {}
         for load in (0, 3):
-            stop = threading.Event()
-            others = []
-            for j in range(load):
-
-                def play(j: int = j, stop: threading.Event = stop) -> None:
-                    k = 0
-                    while not stop.is_set():
-                        run_participant(
-                            url, f"load{j}-{k}", seed=100 * j + k, step_seconds=args.pace
-                        )
-                        k += 1
-
-                thread = threading.Thread(target=play, daemon=True)
-                thread.start()
-                others.append(thread)
-            time.sleep(1.0 if load else 0.0)
-            tag = f"l{load}"
-            requests = time_requests(url, args.moves, args.pace, tag)
-            keys = time_key_presses(url, args.moves, args.pace, tag)
-            stop.set()
+            with other_players(url, load, step_seconds=args.pace):
+                time.sleep(1.0 if load else 0.0)
+                tag = f"l{load}"
+                requests = time_requests(url, args.moves, args.pace, tag)
+                keys = time_key_presses(url, args.moves, args.pace, tag)
             results[load] = (requests, keys)
             label = "alone" if load == 0 else f"with {load} others"
             print(f"request, {label:15s}       {_stats(requests)}")
             if keys is not None:
                 print(f"key to redraw, {label:15s} {_stats(keys)}")
-            for thread in others:
-                thread.join(timeout=120)
         for i, name in ((0, "request"), (1, "key to redraw")):
             alone, loaded = results[0][i], results[3][i]
             if alone and loaded:

@@ -31,9 +31,15 @@ from pathlib import Path
 import httpx
 import numpy as np
 
+from analysis.benchmarks.study_players import (
+    add_app_arguments,
+    other_players,
+    start_bench_app,
+    to_game,
+)
 from stratexplain.study.app.chromium import chromium_available, headless_chromium, wait_for
 from stratexplain.study.db import StudyDatabase
-from stratexplain.study.simulate import run_participant, sample_peak_memory, start_app, stop_app
+from stratexplain.study.simulate import sample_peak_memory, stop_app
 from stratexplain.tasks.socialnav import study as sn
 from stratexplain.tasks.socialnav.partner import unicycle_step
 
@@ -90,12 +96,6 @@ def time_server_parts(url: str, folder: Path, n: int) -> dict[str, list[float]]:
     return out
 
 
-def _to_game(client: httpx.Client, pid: str) -> dict:
-    client.post("/api/start", json={"participant": pid})
-    client.post(f"/api/participant/{pid}/consent", json={"position": 0, "agree": True})
-    return client.post(f"/api/participant/{pid}/next", json={"position": 1}).json()
-
-
 def time_requests(url: str, n: int, tag: str) -> list[float]:
     """Round-trip ms of ``n`` tick requests at 10 Hz (new participants when a game ends)."""
     knowledge = _knowledge(url)
@@ -105,7 +105,7 @@ def time_requests(url: str, n: int, tag: str) -> list[float]:
         while len(out) < n:
             pid = f"bench-{tag}-{i}"
             i += 1
-            screen = _to_game(client, pid)
+            screen = to_game(client, pid)
             player = sn.simulated_player(knowledge, -1, "random", seed=i)
             view = screen["view"]
             while not view["done"] and len(out) < n:
@@ -163,22 +163,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--ticks", type=int, default=300, help="requests timed per measurement")
     parser.add_argument("--games", type=int, default=2, help="Chromium games per measurement")
-    parser.add_argument("--media-dir", default=None, help="explanations cache to reuse")
-    parser.add_argument("--demonstrations", type=int, default=60)
-    parser.add_argument("--frame-stride", type=int, default=1)
-    parser.add_argument("--freeze-seconds", type=float, default=4.0)
+    add_app_arguments(parser)
     parser.add_argument(
         "--k", type=int, default=None, help="social navigation's k (default: silhouette)"
     )
     args = parser.parse_args(argv)
-    folder = Path(tempfile.mkdtemp(prefix="study_socialnav_bench_"))
-    extra = [
-        "--media-dir", args.media_dir or str(folder / "media"), "--tasks", "socialnav",
-        "--demonstrations", str(args.demonstrations), "--frame-stride", str(args.frame_stride),
-        "--freeze-seconds", str(args.freeze_seconds),
-        *(["--k", f"socialnav={args.k}"] if args.k else []),
-    ]  # fmt: skip
-    proc, url = start_app(str(folder / "bench.db"), extra=extra)
+    folder = Path(tempfile.mkdtemp(prefix="study_socialnav_parts_"))
+    proc, url = start_bench_app(
+        args, "socialnav", more=["--k", f"socialnav={args.k}"] if args.k else []
+    )
     try:
         parts = time_server_parts(url, folder, 2000)
         for key, label in (("policy", "robots' policy"), ("dynamics", "dynamics (RK4)"),
@@ -187,31 +180,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         results = {}
         peak = [0]
         for load in (0, 3):
-            stop = threading.Event()
-            for j in range(load):
-
-                def play(j: int = j, stop: threading.Event = stop) -> None:
-                    k = 0
-                    while not stop.is_set():
-                        try:
-                            run_participant(url, f"load{j}-{k}", seed=100 * j + k, step_seconds=0.1)
-                        except (httpx.HTTPError, RuntimeError):
-                            return  # the app was stopped under a participant in flight
-                        k += 1
-
-                threading.Thread(target=play, daemon=True).start()
             sampler_stop = threading.Event()
             sampler = threading.Thread(
                 target=sample_peak_memory, args=(proc.pid, sampler_stop, peak, 0.1)
             )
-            sampler.start()
-            time.sleep(1.0 if load else 0.0)
-            tag = f"l{load}"
-            requests = time_requests(url, args.ticks, tag)
-            browser = time_browser(url, args.games, tag)
-            stop.set()
-            sampler_stop.set()
-            sampler.join()
+            # the players' sessions in flight end with the app
+            with other_players(url, load, step_seconds=0.1, join_seconds=0.0):
+                sampler.start()
+                time.sleep(1.0 if load else 0.0)
+                tag = f"l{load}"
+                requests = time_requests(url, args.ticks, tag)
+                browser = time_browser(url, args.games, tag)
+                sampler_stop.set()
+                sampler.join()
             results[load] = (requests, browser)
             label = "alone" if load == 0 else f"{load + 1} at once"
             print(f"request, {label:19s} {_stats(requests)}")
