@@ -141,9 +141,9 @@ JOBS = 2
 smoke runs 1.76x faster than one at a time on a loaded 2-core machine
 (``python -m analysis.benchmarks.driver_jobs``)."""
 INTERRUPTED = 130
+"""The exit status after Ctrl-C (128 + SIGINT, as a shell reports it)."""
 STOP_GRACE_SECONDS = 10.0
 """Seconds the driver waits, on Ctrl-C or a run's error, for the runs still going to end."""
-"""The exit status after Ctrl-C (128 + SIGINT, as a shell reports it)."""
 SUMMARY = "run_summary.json"
 PROG = "python -m analysis.run"
 
@@ -931,8 +931,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument(
         "--only",
         action="append",
-        metavar="NOTEBOOK",
-        help="run only this run (by name) or every run of this notebook (NAME.ipynb, or NAME when no run has that name); repeatable",
+        metavar="NAME",
+        help="run only the run NAME, or every run of notebook NAME.ipynb (repeatable)",
     )
     parser.add_argument(
         "-p",
